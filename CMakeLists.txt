@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.18)
+project(filmdem VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FILMDEM_NATIVE "Optimise for the build machine (-march=native)" OFF)
+option(FILMDEM_WERROR "Treat warnings as errors" OFF)
+set(FILMDEM_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
+option(FILMDEM_BUILD_TESTS "Build the CTest suite" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Boost 1.67 REQUIRED COMPONENTS program_options)
+
+add_library(filmdem_warnings INTERFACE)
+target_compile_options(filmdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+  -Wno-sign-conversion $<$<BOOL:${FILMDEM_WERROR}>:-Werror>)
+if(FILMDEM_NATIVE)
+  target_compile_options(filmdem_warnings INTERFACE -march=native)
+endif()
+if(FILMDEM_SANITIZE)
+  string(REPLACE ";" "," _san "${FILMDEM_SANITIZE}")
+  target_compile_options(filmdem_warnings INTERFACE -fsanitize=${_san} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  target_link_options(filmdem_warnings INTERFACE -fsanitize=${_san})
+endif()
+
+add_subdirectory(common)
+foreach(tool convert gen-aggregates deposit porosity psd fragments dem-run)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/${tool}/main.cpp)
+    add_executable(${tool} tools/${tool}/main.cpp)
+    target_link_libraries(${tool} PRIVATE filmdem_common filmdem_warnings)
+    install(TARGETS ${tool} RUNTIME DESTINATION bin)
+  endif()
+endforeach()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+if(FILMDEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,18 @@
+#pragma once
+// Error classes every tool maps to its exit status (0 success, 1 data/runtime error, 2 usage error).
+#include <stdexcept>
+#include <string>
+
+namespace filmdem {
+
+// A problem with input data or at run time: exit status 1.
+struct DataError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A problem with the command line or a parameter value: exit status 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace filmdem
