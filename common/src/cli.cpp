@@ -105,7 +105,7 @@ po::variables_map Cli::parse(int argc, const char* const* argv) {
 namespace {
 std::string any_to_string(const boost::any& v) {
   std::ostringstream s;
-  s.precision(17);
+  s.precision(15);
   if (auto str = boost::any_cast<std::string>(&v)) return *str;
   if (auto d = boost::any_cast<double>(&v)) s << *d;
   else if (auto i = boost::any_cast<int>(&v)) s << *i;

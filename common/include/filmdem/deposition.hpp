@@ -1,0 +1,69 @@
+#pragma once
+// Ballistic deposition of aggregates onto a substrate at z = 0, periodic in x and y.
+#include <functional>
+
+#include "filmdem/aggregation.hpp"
+#include "filmdem/film.hpp"
+
+namespace filmdem {
+
+struct DepositionParams {
+  double box_x = 2.0e-6, box_y = 2.0e-6;  // lateral box (m), paper sec. 2.2.1
+  long target_primaries = 600000;         // stop at this many primaries (paper: 600,000) ...
+  long target_aggregates = 0;             // ... or this many aggregates (> 0 wins) ...
+  double target_height = 0;               // ... or once the film is this high (m, > 0 wins)
+  void validate() const;
+};
+
+// Supplies deposited aggregate number k (relative positions about its centre of mass).
+using AggregateSource = std::function<const Aggregate&(std::uint64_t k)>;
+
+struct DepositionSummary {
+  long aggregates = 0, primaries = 0;
+  double height = 0;    // highest primary top, m
+  double porosity = 0;  // 1 - V_p / (L_x L_y height)
+};
+
+// Drops aggregates straight down (-z), each with a fresh random orientation and lateral position
+// (deterministic in seed and k), until the first contact with the substrate or a deposited
+// primary, periodic images included (model: deposited primary j stops primary i when
+// z_i - z_j = sqrt((r_i + r_j)^2 - rho^2), rho the minimum-image lateral distance).
+// `max_extent` bounds every aggregate's radius about its centre of mass (for the box check).
+Film deposit(const AggregateSource& source, double max_extent, double max_radius,
+             const DepositionParams& p, std::uint64_t seed, bool quiet,
+             DepositionSummary& summary);
+
+// Largest distance of a primary's surface from its aggregate's centre of mass.
+double aggregate_extent(const Aggregate& a);
+
+// Aggregates drawn from a library: each pass uses every aggregate once, in a seeded random order.
+class LibrarySource {
+ public:
+  LibrarySource(std::vector<Aggregate> lib, std::uint64_t seed);
+  const Aggregate& operator()(std::uint64_t k);
+  double max_extent() const { return max_extent_; }
+  double max_radius() const { return max_radius_; }
+
+ private:
+  std::vector<Aggregate> lib_;
+  std::vector<std::size_t> order_;
+  std::uint64_t seed_, pass_ = UINT64_MAX;
+  double max_extent_ = 0, max_radius_ = 0;
+};
+
+// Aggregates generated on the fly, aggregate k built from (seed, k) as gen-aggregates would.
+class GeneratedSource {
+ public:
+  GeneratedSource(const AggregationParams& p, std::uint64_t seed) : p_(p), seed_(seed) {}
+  const Aggregate& operator()(std::uint64_t k);
+  // Bound from the fractal law for the largest allowed aggregate of the largest primaries.
+  double max_extent() const;
+  double max_radius() const { return 0.5 * p_.diameter_max; }
+
+ private:
+  AggregationParams p_;
+  std::uint64_t seed_;
+  Aggregate current_;
+};
+
+}  // namespace filmdem
