@@ -253,12 +253,12 @@ bool merge(const AggregationParams& p, Cluster& A, const Cluster& B, CounterRng&
     }
   }
   shuffle(pairs, rng);
-  if (pairs.size() > 48) pairs.resize(48);
+  if (pairs.size() > 256) pairs.resize(256);
   for (const Pair& pr : pairs) {
     const double s = A.r[pr.i] + B.r[pr.j];
     const Vec3 yj = B.x[pr.j] - B.cm;
     const double ej = yj.norm();
-    for (int t = 0; t < 8; ++t) {
+    for (int t = 0; t < 4; ++t) {
       const double D = rng.uniform(pr.lo, pr.hi);
       Vec3 cmB, xj;
       if (!sphere_intersection_point(A.cm, gamma, A.x[pr.i], D, rng.uniform(0, 2 * M_PI), cmB))
@@ -297,55 +297,57 @@ double sample_diameter(const AggregationParams& p, CounterRng& rng) {
   }
 }
 
-bool try_build(const AggregationParams& p, int n, CounterRng& rng, Cluster& out) {
-  std::vector<double> radii(n);
-  for (double& r : radii) r = 0.5 * sample_diameter(p, rng);
+bool try_build(const AggregationParams& p, const std::vector<double>& radii, CounterRng& rng,
+               Cluster& out) {
+  const int n = static_cast<int>(radii.size());
   // Particle-cluster growth of 2^k sub-clusters of >= 4 primaries, then hierarchical
-  // cluster-cluster merging (FracVAL's scheme).
+  // cluster-cluster merging (FracVAL's scheme). Which sub-cluster a primary joins is free: when
+  // the law cannot take the next primary of the pool (Gamma^2 <= 0 or no place to touch), a later
+  // one is tried, so that all primaries are used and none is redrawn.
+  std::vector<double> pool = radii;
+  shuffle(pool, rng);
   int levels = 0;
   while ((n >> (levels + 1)) >= 4) ++levels;
   const int nsub = 1 << levels;
   std::vector<Cluster> clusters;
-  std::size_t next = 0;
   for (int c = 0; c < nsub; ++c) {
     const int size = n / nsub + (c < n % nsub ? 1 : 0);
     Cluster C;
-    C.x = {Vec3::Zero()};
-    C.r = {radii[next++]};
-    const double r1 = radii[next++];
-    C.x.push_back(random_unit_vector(rng) * (C.r[0] + r1));
-    C.r.push_back(r1);
+    C.x = {Vec3::Zero(), Vec3::Zero()};
+    C.r = {pool.back()};
+    pool.pop_back();
+    C.x[1] = random_unit_vector(rng) * (C.r[0] + pool.back());
+    C.r.push_back(pool.back());
+    pool.pop_back();
     C.refresh();
-    for (int k = 2; k < size; ++k)
-      if (!add_primary(p, C, radii[next++], rng)) return false;
+    for (int k = 2; k < size; ++k) {
+      bool placed = false;
+      for (std::size_t q = pool.size(); q-- > 0 && !placed;)
+        if (add_primary(p, C, pool[q], rng)) {
+          pool.erase(pool.begin() + static_cast<long>(q));
+          placed = true;
+        }
+      if (!placed) return false;
+    }
     clusters.push_back(std::move(C));
   }
   while (clusters.size() > 1) {
     shuffle(clusters, rng);
-    std::vector<Cluster> merged;
+    std::vector<Cluster> next_level;
     std::vector<bool> used(clusters.size(), false);
     for (std::size_t a = 0; a < clusters.size(); ++a) {
       if (used[a]) continue;
       used[a] = true;
-      bool done = false;
-      for (std::size_t b = a + 1; b < clusters.size() && !done; ++b) {
-        if (used[b]) continue;
-        if (merge(p, clusters[a], clusters[b], rng)) {
+      for (std::size_t b = a + 1; b < clusters.size(); ++b)
+        if (!used[b] && merge(p, clusters[a], clusters[b], rng)) {
           used[b] = true;
-          done = true;
+          break;
         }
-      }
-      // A cluster with no partner left waits for the next level; one that found none at all
-      // (every partner failed) means this attempt failed.
-      if (!done) {
-        bool any_free = false;
-        for (std::size_t b = a + 1; b < clusters.size(); ++b) any_free = any_free || !used[b];
-        if (any_free) return false;
-      }
-      merged.push_back(std::move(clusters[a]));
+      // A cluster that found no partner waits for the next level.
+      next_level.push_back(std::move(clusters[a]));
     }
-    if (merged.size() == clusters.size()) return false;
-    clusters = std::move(merged);
+    if (next_level.size() == clusters.size()) return false;  // no merge at all: give up
+    clusters = std::move(next_level);
   }
   out = std::move(clusters[0]);
   return true;
@@ -354,25 +356,26 @@ bool try_build(const AggregationParams& p, int n, CounterRng& rng, Cluster& out)
 }  // namespace
 
 Aggregate build_aggregate(const AggregationParams& p, std::uint64_t seed, std::uint64_t index, int n) {
+  // The radii are drawn once, from their own stream: retrying the geometry must not bias the size
+  // distribution towards primaries that are easy to place.
+  CounterRng radius_rng(seed, 2, index);
+  std::vector<double> radii(static_cast<std::size_t>(n));
+  for (double& r : radii) r = 0.5 * sample_diameter(p, radius_rng);
   for (int attempt = 0; attempt < p.max_attempts; ++attempt) {
     CounterRng rng(seed, 100u + static_cast<std::uint32_t>(attempt), index);
     Cluster C;
-    if (n == 1) {
-      C.x = {Vec3::Zero()};
-      C.r = {0.5 * sample_diameter(p, rng)};
-      C.refresh();
-    } else if (n < 4) {
+    C.x = {Vec3::Zero()};
+    C.r = {radii[0]};
+    C.refresh();
+    if (n >= 2 && n < 4) {
       // Too small for the hierarchy: a dimer, then particle-cluster steps.
-      C.x = {Vec3::Zero()};
-      C.r = {0.5 * sample_diameter(p, rng)};
-      const double r1 = 0.5 * sample_diameter(p, rng);
-      C.x.push_back(random_unit_vector(rng) * (C.r[0] + r1));
-      C.r.push_back(r1);
+      C.x.push_back(random_unit_vector(rng) * (radii[0] + radii[1]));
+      C.r.push_back(radii[1]);
       C.refresh();
       bool ok = true;
-      for (int k = 2; k < n && ok; ++k) ok = add_primary(p, C, 0.5 * sample_diameter(p, rng), rng);
+      for (int k = 2; k < n && ok; ++k) ok = add_primary(p, C, radii[k], rng);
       if (!ok) continue;
-    } else if (!try_build(p, n, rng, C)) {
+    } else if (n >= 4 && !try_build(p, radii, rng, C)) {
       continue;
     }
     Aggregate agg;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "filmdem/error.hpp"
 #include "filmdem/geometry.hpp"
@@ -26,10 +27,8 @@ double aggregate_extent(const Aggregate& a) {
 LibrarySource::LibrarySource(std::vector<Aggregate> lib, std::uint64_t seed)
     : lib_(std::move(lib)), seed_(seed) {
   if (lib_.empty()) throw DataError("the aggregate library is empty");
-  for (const auto& a : lib_) {
-    max_extent_ = std::max(max_extent_, aggregate_extent(a));
+  for (const auto& a : lib_)
     for (double r : a.radius) max_radius_ = std::max(max_radius_, r);
-  }
 }
 
 const Aggregate& LibrarySource::operator()(std::uint64_t k) {
@@ -48,16 +47,6 @@ const Aggregate& GeneratedSource::operator()(std::uint64_t k) {
   current_ = build_aggregate(p_, seed_, k, aggregate_size(p_, seed_, k));
   return current_;
 }
-
-double GeneratedSource::max_extent() const {
-  // R_g of the largest aggregate from the law; a fractal aggregate's primaries lie within a few
-  // R_g of its centre: 3 R_g + the largest diameter bounds it generously.
-  const int nmax = p_.fixed_size > 0 ? p_.fixed_size : p_.size_max;
-  const double rg = 0.5 * p_.diameter_max * std::pow(nmax / p_.fractal_prefactor, 1 / p_.fractal_dimension);
-  return 3 * rg + p_.diameter_max;
-}
-
-namespace {
 
 // Columns of the deposited film on a lateral grid; each column keeps its primaries and the highest
 // primary top, so a falling primary only looks at the columns within reach.
@@ -106,88 +95,97 @@ class ColumnGrid {
   std::vector<double> top_;
 };
 
+
+namespace {
 double wrap_coordinate(double x, double l) {
   x -= l * std::floor(x / l);
   return x >= l ? 0.0 : x;
 }
-
 }  // namespace
 
-Film deposit(const AggregateSource& source, double max_extent, double max_radius,
-             const DepositionParams& p, std::uint64_t seed, bool quiet,
-             DepositionSummary& summary) {
+BallisticFilm::BallisticFilm(double box_x, double box_y, double max_radius)
+    : grid_(std::make_unique<ColumnGrid>(box_x, box_y, 2 * max_radius)), max_radius_(max_radius) {
+  film_.box.edges = Vec3(box_x, box_y, 0);
+  film_.box.periodic = {true, true, false};
+}
+
+BallisticFilm::~BallisticFilm() = default;
+
+double BallisticFilm::drop(const std::vector<Vec3>& rel, const std::vector<double>& radius, double X,
+                           double Y, std::int64_t label) {
+  const double lx = film_.box.edges.x(), ly = film_.box.edges.y();
+  const std::size_t m = rel.size();
+  double land = -1e300;
+  for (std::size_t i = 0; i < m; ++i) land = std::max(land, radius[i] - rel[i].z());  // substrate
+  for (std::size_t i = 0; i < m; ++i) {
+    const double ri = radius[i];
+    if (ri > max_radius_) throw DataError("primary radius exceeds the grid's maximum radius");
+    const Vec3 here(wrap_coordinate(X + rel[i].x(), lx), wrap_coordinate(Y + rel[i].y(), ly), 0);
+    grid_->visit(
+        here.x(), here.y(), ri + max_radius_,
+        [&](std::uint32_t j) {
+          const double s = ri + film_.radius[j];
+          const Vec3 d = minimum_image(here, Vec3(film_.position[j].x(), film_.position[j].y(), 0),
+                                       film_.box);
+          const double rho2 = d.x() * d.x() + d.y() * d.y();
+          if (rho2 >= s * s) return;
+          land = std::max(land, film_.position[j].z() + std::sqrt(s * s - rho2) - rel[i].z());
+        },
+        [&](double column_top) { return column_top + ri - rel[i].z() <= land; });
+  }
+  for (std::size_t i = 0; i < m; ++i) {
+    const Vec3 x(wrap_coordinate(X + rel[i].x(), lx), wrap_coordinate(Y + rel[i].y(), ly),
+                 land + rel[i].z());
+    const auto idx = static_cast<std::uint32_t>(film_.size());
+    film_.position.push_back(x);
+    film_.radius.push_back(radius[i]);
+    film_.aggregate.push_back(label);
+    film_.id.push_back(static_cast<std::int64_t>(idx) + 1);
+    grid_->insert(idx, x.x(), x.y(), x.z() + radius[i]);
+    height_ = std::max(height_, x.z() + radius[i]);
+    solid_ += 4.0 / 3.0 * M_PI * radius[i] * radius[i] * radius[i];
+  }
+  film_.box.edges[2] = height_;
+  return land;
+}
+
+Film deposit(const AggregateSource& source, double max_radius, const DepositionParams& p,
+             std::uint64_t seed, bool quiet, DepositionSummary& summary) {
   p.validate();
-  if (2 * max_extent >= std::min(p.box_x, p.box_y))
-    throw UsageError("--box is smaller than an aggregate: the largest spans " +
-                     std::to_string(2 * max_extent) + " m, the box " +
-                     std::to_string(std::min(p.box_x, p.box_y)) +
-                     " m (it would touch its own periodic image)");
-  Film film;
-  film.box.edges = Vec3(p.box_x, p.box_y, 0);
-  film.box.periodic = {true, true, false};
-  ColumnGrid grid(p.box_x, p.box_y, 2 * max_radius);
-  Box lateral = film.box;
-  lateral.periodic = {true, true, false};
-  double height = 0, solid = 0;
+  BallisticFilm bf(p.box_x, p.box_y, max_radius);
   const std::uint64_t total =
       p.target_height > 0 ? 0 : (p.target_aggregates > 0 ? p.target_aggregates : p.target_primaries);
   ProgressBar bar("deposit", total, quiet || total == 0);
   std::vector<Vec3> rel;
   for (std::uint64_t k = 0;; ++k) {
-    const long n_now = static_cast<long>(film.size());
-    if (p.target_height > 0 ? height >= p.target_height
+    const long n_now = static_cast<long>(bf.film().size());
+    if (p.target_height > 0 ? bf.height() >= p.target_height
         : p.target_aggregates > 0 ? static_cast<long>(k) >= p.target_aggregates
                                   : n_now >= p.target_primaries)
       break;
     const Aggregate& agg = source(k);
+    const double span = 2 * aggregate_extent(agg), box = std::min(p.box_x, p.box_y);
+    if (span >= box) {
+      char msg[200];
+      std::snprintf(msg, sizeof msg,
+                    "--box is smaller than an aggregate: aggregate %llu spans up to %.4g nm, the "
+                    "box %.4g nm (it could touch its own periodic image)",
+                    static_cast<unsigned long long>(k), span * 1e9, box * 1e9);
+      throw UsageError(msg);
+    }
     CounterRng rng(seed, 21, k);
     const Eigen::Matrix3d R = random_rotation(rng).toRotationMatrix();
     const double X = rng.uniform(0, p.box_x), Y = rng.uniform(0, p.box_y);
-    const std::size_t m = agg.position.size();
-    rel.resize(m);
-    // Landing height of the centre of mass: the highest of all first contacts.
-    double land = -1e300;
-    for (std::size_t i = 0; i < m; ++i) {
-      rel[i] = R * agg.position[i];
-      land = std::max(land, agg.radius[i] - rel[i].z());  // substrate contact
-    }
-    for (std::size_t i = 0; i < m; ++i) {
-      const double ri = agg.radius[i];
-      const double xi = wrap_coordinate(X + rel[i].x(), p.box_x);
-      const double yi = wrap_coordinate(Y + rel[i].y(), p.box_y);
-      const Vec3 here(xi, yi, 0);
-      grid.visit(
-          xi, yi, ri + max_radius,
-          [&](std::uint32_t j) {
-            const double s = ri + film.radius[j];
-            const Vec3 d = minimum_image(here, Vec3(film.position[j].x(), film.position[j].y(), 0),
-                                         lateral);
-            const double rho2 = d.x() * d.x() + d.y() * d.y();
-            if (rho2 >= s * s) return;
-            land = std::max(land, film.position[j].z() + std::sqrt(s * s - rho2) - rel[i].z());
-          },
-          [&](double column_top) { return column_top + ri - rel[i].z() <= land; });
-    }
-    for (std::size_t i = 0; i < m; ++i) {
-      const Vec3 x(wrap_coordinate(X + rel[i].x(), p.box_x), wrap_coordinate(Y + rel[i].y(), p.box_y),
-                   land + rel[i].z());
-      const std::uint32_t idx = static_cast<std::uint32_t>(film.size());
-      film.position.push_back(x);
-      film.radius.push_back(agg.radius[i]);
-      film.aggregate.push_back(static_cast<std::int64_t>(k));
-      film.id.push_back(static_cast<std::int64_t>(idx) + 1);
-      grid.insert(idx, x.x(), x.y(), x.z() + agg.radius[i]);
-      height = std::max(height, x.z() + agg.radius[i]);
-      solid += 4.0 / 3.0 * M_PI * std::pow(agg.radius[i], 3);
-    }
+    rel.resize(agg.position.size());
+    for (std::size_t i = 0; i < rel.size(); ++i) rel[i] = R * agg.position[i];
+    bf.drop(rel, agg.radius, X, Y, static_cast<std::int64_t>(k));
     summary.aggregates = static_cast<long>(k) + 1;
-    bar.update(p.target_aggregates > 0 ? k + 1 : film.size());
+    bar.update(p.target_aggregates > 0 ? k + 1 : bf.film().size());
   }
-  film.box.edges[2] = height;
-  summary.primaries = static_cast<long>(film.size());
-  summary.height = height;
-  summary.porosity = height > 0 ? 1 - solid / (p.box_x * p.box_y * height) : 1.0;
-  return film;
+  summary.primaries = static_cast<long>(bf.film().size());
+  summary.height = bf.height();
+  summary.porosity = bf.height() > 0 ? 1 - bf.solid_volume() / (p.box_x * p.box_y * bf.height()) : 1.0;
+  return std::move(bf.film());
 }
 
 }  // namespace filmdem

@@ -46,11 +46,11 @@ int main(int argc, char** argv) {
       const std::string in = cli.common().inputs[0];
       lib_film = read_film(in);
       LibrarySource src(film_to_library(lib_film, in == "-" ? "<stdin>" : in), seed);
-      film = deposit(std::ref(src), src.max_extent(), src.max_radius(), dp, seed,
+      film = deposit(std::ref(src), src.max_radius(), dp, seed,
                      cli.common().quiet, sum);
     } else {
       GeneratedSource src(ap, seed);
-      film = deposit(std::ref(src), src.max_extent(), src.max_radius(), dp, seed,
+      film = deposit(std::ref(src), src.max_radius(), dp, seed,
                      cli.common().quiet, sum);
     }
     film.provenance = lib_film.provenance;

@@ -1,6 +1,7 @@
 #pragma once
 // Ballistic deposition of aggregates onto a substrate at z = 0, periodic in x and y.
 #include <functional>
+#include <memory>
 
 #include "filmdem/aggregation.hpp"
 #include "filmdem/film.hpp"
@@ -24,14 +25,35 @@ struct DepositionSummary {
   double porosity = 0;  // 1 - V_p / (L_x L_y height)
 };
 
+class ColumnGrid;
+
+// The growing film: drop() lets one rigid cluster fall straight down (-z) from above until its
+// first contact with the substrate z = 0 or a deposited primary (periodic images in x and y).
+class BallisticFilm {
+ public:
+  BallisticFilm(double box_x, double box_y, double max_radius);
+  ~BallisticFilm();
+  // `rel` are primary positions relative to the cluster's reference point, placed laterally at
+  // (x, y). Returns the reference point's landing height; the primaries join the film.
+  double drop(const std::vector<Vec3>& rel, const std::vector<double>& radius, double x, double y,
+              std::int64_t label);
+  Film& film() { return film_; }
+  double height() const { return height_; }
+  double solid_volume() const { return solid_; }
+
+ private:
+  Film film_;
+  std::unique_ptr<ColumnGrid> grid_;
+  double max_radius_, height_ = 0, solid_ = 0;
+};
+
 // Drops aggregates straight down (-z), each with a fresh random orientation and lateral position
 // (deterministic in seed and k), until the first contact with the substrate or a deposited
 // primary, periodic images included (model: deposited primary j stops primary i when
 // z_i - z_j = sqrt((r_i + r_j)^2 - rho^2), rho the minimum-image lateral distance).
-// `max_extent` bounds every aggregate's radius about its centre of mass (for the box check).
-Film deposit(const AggregateSource& source, double max_extent, double max_radius,
-             const DepositionParams& p, std::uint64_t seed, bool quiet,
-             DepositionSummary& summary);
+// `max_radius` bounds the primaries' radii. An aggregate that spans the box is an error.
+Film deposit(const AggregateSource& source, double max_radius, const DepositionParams& p,
+             std::uint64_t seed, bool quiet, DepositionSummary& summary);
 
 // Largest distance of a primary's surface from its aggregate's centre of mass.
 double aggregate_extent(const Aggregate& a);
@@ -41,14 +63,13 @@ class LibrarySource {
  public:
   LibrarySource(std::vector<Aggregate> lib, std::uint64_t seed);
   const Aggregate& operator()(std::uint64_t k);
-  double max_extent() const { return max_extent_; }
   double max_radius() const { return max_radius_; }
 
  private:
   std::vector<Aggregate> lib_;
   std::vector<std::size_t> order_;
   std::uint64_t seed_, pass_ = UINT64_MAX;
-  double max_extent_ = 0, max_radius_ = 0;
+  double max_radius_ = 0;
 };
 
 // Aggregates generated on the fly, aggregate k built from (seed, k) as gen-aggregates would.
@@ -56,8 +77,6 @@ class GeneratedSource {
  public:
   GeneratedSource(const AggregationParams& p, std::uint64_t seed) : p_(p), seed_(seed) {}
   const Aggregate& operator()(std::uint64_t k);
-  // Bound from the fractal law for the largest allowed aggregate of the largest primaries.
-  double max_extent() const;
   double max_radius() const { return 0.5 * p_.diameter_max; }
 
  private:
