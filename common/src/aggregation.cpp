@@ -55,28 +55,27 @@ void AggregationParams::validate() const {
 }
 
 void add_aggregation_options(po::options_description& d, AggregationParams& p) {
-  d.add_options()
-      ("df", po::value(&p.fractal_dimension)->default_value(p.fractal_dimension),
-       "fractal dimension D_f, in (1, 3)")
-      ("kf", po::value(&p.fractal_prefactor)->default_value(p.fractal_prefactor),
-       "fractal prefactor k_f")
-      ("dp-median", po::value<double>()->default_value(9.0), "primary diameter median (nm)")
-      ("dp-gsd", po::value(&p.diameter_gsd)->default_value(p.diameter_gsd),
-       "primary diameter geometric standard deviation")
-      ("dp-min", po::value<double>()->default_value(5.0), "smallest primary diameter (nm)")
-      ("dp-max", po::value<double>()->default_value(20.0), "largest primary diameter (nm)")
-      ("n-median", po::value(&p.size_median)->default_value(p.size_median),
-       "aggregate size median (primaries)")
-      ("n-gsd", po::value(&p.size_gsd)->default_value(p.size_gsd),
-       "aggregate size geometric standard deviation (assumed default)")
-      ("n-min", po::value(&p.size_min)->default_value(p.size_min), "smallest aggregate")
-      ("n-max", po::value(&p.size_max)->default_value(p.size_max), "largest aggregate")
-      ("size", po::value(&p.fixed_size)->default_value(0), "fixed aggregate size (0: distribution)")
-      ("size-list", po::value<std::string>(), "file of aggregate sizes, one per line, used in turn")
-      ("touch-tolerance", po::value(&p.touch_tolerance)->default_value(p.touch_tolerance),
-       "relative overlap tolerance between primaries")
-      ("max-attempts", po::value(&p.max_attempts)->default_value(p.max_attempts),
-       "rebuilds of one aggregate before giving up");
+  d.add_options()("df", po::value(&p.fractal_dimension)->default_value(p.fractal_dimension),
+                  "fractal dimension D_f, in (1, 3)")(
+      "kf", po::value(&p.fractal_prefactor)->default_value(p.fractal_prefactor),
+      "fractal prefactor k_f")("dp-median", po::value<double>()->default_value(9.0),
+                               "primary diameter median (nm)")(
+      "dp-gsd", po::value(&p.diameter_gsd)->default_value(p.diameter_gsd),
+      "primary diameter geometric standard deviation")(
+      "dp-min", po::value<double>()->default_value(5.0), "smallest primary diameter (nm)")(
+      "dp-max", po::value<double>()->default_value(20.0), "largest primary diameter (nm)")(
+      "n-median", po::value(&p.size_median)->default_value(p.size_median),
+      "aggregate size median (primaries)")(
+      "n-gsd", po::value(&p.size_gsd)->default_value(p.size_gsd),
+      "aggregate size geometric standard deviation (assumed default)")(
+      "n-min", po::value(&p.size_min)->default_value(p.size_min), "smallest aggregate")(
+      "n-max", po::value(&p.size_max)->default_value(p.size_max), "largest aggregate")(
+      "size", po::value(&p.fixed_size)->default_value(0), "fixed aggregate size (0: distribution)")(
+      "size-list", po::value<std::string>(), "file of aggregate sizes, one per line, used in turn")(
+      "touch-tolerance", po::value(&p.touch_tolerance)->default_value(p.touch_tolerance),
+      "relative overlap tolerance between primaries")(
+      "max-attempts", po::value(&p.max_attempts)->default_value(p.max_attempts),
+      "rebuilds of one aggregate before giving up");
 }
 
 void finish_aggregation_options(const po::variables_map& vm, AggregationParams& p) {
@@ -355,7 +354,8 @@ bool try_build(const AggregationParams& p, const std::vector<double>& radii, Cou
 
 }  // namespace
 
-Aggregate build_aggregate(const AggregationParams& p, std::uint64_t seed, std::uint64_t index, int n) {
+Aggregate build_aggregate(const AggregationParams& p, std::uint64_t seed, std::uint64_t index,
+                          int n) {
   // The radii are drawn once, from their own stream: retrying the geometry must not bias the size
   // distribution towards primaries that are easy to place.
   CounterRng radius_rng(seed, 2, index);

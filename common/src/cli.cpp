@@ -86,9 +86,9 @@ po::variables_map Cli::parse(int argc, const char* const* argv) {
   if (vm.count("input")) common_.inputs = vm["input"].as<std::vector<std::string>>();
   const int n = static_cast<int>(common_.inputs.size());
   if (n < min_inputs_)
-    throw UsageError(min_inputs_ == 1 ? "missing input file (use '-' for stdin)"
-                                      : "expected at least " + std::to_string(min_inputs_) +
-                                            " input files");
+    throw UsageError(min_inputs_ == 1
+                         ? "missing input file (use '-' for stdin)"
+                         : "expected at least " + std::to_string(min_inputs_) + " input files");
   if (max_inputs_ >= 0 && n > max_inputs_)
     throw UsageError("too many input files (" + std::to_string(n) + "), expected at most " +
                      std::to_string(max_inputs_));
@@ -107,11 +107,16 @@ std::string any_to_string(const boost::any& v) {
   std::ostringstream s;
   s.precision(15);
   if (auto str = boost::any_cast<std::string>(&v)) return *str;
-  if (auto d = boost::any_cast<double>(&v)) s << *d;
-  else if (auto i = boost::any_cast<int>(&v)) s << *i;
-  else if (auto l = boost::any_cast<long>(&v)) s << *l;
-  else if (auto u = boost::any_cast<std::uint64_t>(&v)) s << *u;
-  else if (auto b = boost::any_cast<bool>(&v)) s << (*b ? "true" : "false");
+  if (auto d = boost::any_cast<double>(&v))
+    s << *d;
+  else if (auto i = boost::any_cast<int>(&v))
+    s << *i;
+  else if (auto l = boost::any_cast<long>(&v))
+    s << *l;
+  else if (auto u = boost::any_cast<std::uint64_t>(&v))
+    s << *u;
+  else if (auto b = boost::any_cast<bool>(&v))
+    s << (*b ? "true" : "false");
   else if (auto list = boost::any_cast<std::vector<std::string>>(&v))
     for (std::size_t k = 0; k < list->size(); ++k) s << (k ? "," : "") << (*list)[k];
   else

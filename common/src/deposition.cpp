@@ -69,7 +69,8 @@ class ColumnGrid {
   // caller drop whole columns whose highest top cannot matter.
   template <class F, class Skip>
   void visit(double x, double y, double reach, F&& f, Skip&& skip) const {
-    const int ix = static_cast<int>(std::floor(x / cx_)), iy = static_cast<int>(std::floor(y / cy_));
+    const int ix = static_cast<int>(std::floor(x / cx_)),
+              iy = static_cast<int>(std::floor(y / cy_));
     const int rx = std::min(static_cast<int>(std::ceil(reach / cx_)), (nx_ - 1) / 2 + 1);
     const int ry = std::min(static_cast<int>(std::ceil(reach / cy_)), (ny_ - 1) / 2 + 1);
     const int x0 = ix - rx, x1 = std::min(ix + rx, x0 + nx_ - 1);
@@ -95,7 +96,6 @@ class ColumnGrid {
   std::vector<double> top_;
 };
 
-
 namespace {
 double wrap_coordinate(double x, double l) {
   x -= l * std::floor(x / l);
@@ -111,8 +111,8 @@ BallisticFilm::BallisticFilm(double box_x, double box_y, double max_radius)
 
 BallisticFilm::~BallisticFilm() = default;
 
-double BallisticFilm::drop(const std::vector<Vec3>& rel, const std::vector<double>& radius, double X,
-                           double Y, std::int64_t label) {
+double BallisticFilm::drop(const std::vector<Vec3>& rel, const std::vector<double>& radius,
+                           double X, double Y, std::int64_t label) {
   const double lx = film_.box.edges.x(), ly = film_.box.edges.y();
   const std::size_t m = rel.size();
   double land = -1e300;
@@ -125,8 +125,8 @@ double BallisticFilm::drop(const std::vector<Vec3>& rel, const std::vector<doubl
         here.x(), here.y(), ri + max_radius_,
         [&](std::uint32_t j) {
           const double s = ri + film_.radius[j];
-          const Vec3 d = minimum_image(here, Vec3(film_.position[j].x(), film_.position[j].y(), 0),
-                                       film_.box);
+          const Vec3 d =
+              minimum_image(here, Vec3(film_.position[j].x(), film_.position[j].y(), 0), film_.box);
           const double rho2 = d.x() * d.x() + d.y() * d.y();
           if (rho2 >= s * s) return;
           land = std::max(land, film_.position[j].z() + std::sqrt(s * s - rho2) - rel[i].z());
@@ -154,12 +154,13 @@ Film deposit(const AggregateSource& source, double max_radius, const DepositionP
   p.validate();
   BallisticFilm bf(p.box_x, p.box_y, max_radius);
   const std::uint64_t total =
-      p.target_height > 0 ? 0 : (p.target_aggregates > 0 ? p.target_aggregates : p.target_primaries);
+      p.target_height > 0 ? 0
+                          : (p.target_aggregates > 0 ? p.target_aggregates : p.target_primaries);
   ProgressBar bar("deposit", total, quiet || total == 0);
   std::vector<Vec3> rel;
   for (std::uint64_t k = 0;; ++k) {
     const long n_now = static_cast<long>(bf.film().size());
-    if (p.target_height > 0 ? bf.height() >= p.target_height
+    if (p.target_height > 0       ? bf.height() >= p.target_height
         : p.target_aggregates > 0 ? static_cast<long>(k) >= p.target_aggregates
                                   : n_now >= p.target_primaries)
       break;
@@ -184,7 +185,8 @@ Film deposit(const AggregateSource& source, double max_radius, const DepositionP
   }
   summary.primaries = static_cast<long>(bf.film().size());
   summary.height = bf.height();
-  summary.porosity = bf.height() > 0 ? 1 - bf.solid_volume() / (p.box_x * p.box_y * bf.height()) : 1.0;
+  summary.porosity =
+      bf.height() > 0 ? 1 - bf.solid_volume() / (p.box_x * p.box_y * bf.height()) : 1.0;
   return std::move(bf.film());
 }
 

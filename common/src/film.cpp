@@ -117,15 +117,17 @@ std::vector<T> per_particle(const h5::Reader& r, const std::string& path, hsize_
   std::vector<hsize_t> dims;
   std::vector<T> v;
   if constexpr (std::is_same_v<T, double>) {
-    v = e.time_dependent ? r.read_double_slice(e.value_path, 1, std::min(frame, frame_count(r, e) - 1), &dims)
-                         : r.read_double(e.value_path, 1, &dims);
+    v = e.time_dependent
+            ? r.read_double_slice(e.value_path, 1, std::min(frame, frame_count(r, e) - 1), &dims)
+            : r.read_double(e.value_path, 1, &dims);
   } else {
-    v = e.time_dependent ? r.read_int_slice(e.value_path, 1, std::min(frame, frame_count(r, e) - 1), &dims)
-                         : r.read_int(e.value_path, 1, &dims);
+    v = e.time_dependent
+            ? r.read_int_slice(e.value_path, 1, std::min(frame, frame_count(r, e) - 1), &dims)
+            : r.read_int(e.value_path, 1, &dims);
   }
   if (dims[0] != n)
-    r.fail(e.value_path, "wrong shape [" + std::to_string(dims[0]) + "] (expected [" +
-                             std::to_string(n) + "])");
+    r.fail(e.value_path,
+           "wrong shape [" + std::to_string(dims[0]) + "] (expected [" + std::to_string(n) + "])");
   return v;
 }
 
@@ -149,9 +151,10 @@ void read_box(const h5::Reader& r, const std::string& g, Film& f) {
   const Element edges = element(r, box + "/edges");
   if (!r.exists(edges.value_path)) r.fail(box + "/edges", "missing dataset");
   std::vector<hsize_t> dims;
-  std::vector<double> e = edges.time_dependent
-                              ? r.read_double_slice(edges.value_path, 1, frame_count(r, edges) - 1, &dims)
-                              : r.read_double(edges.value_path, 1, &dims);
+  std::vector<double> e =
+      edges.time_dependent
+          ? r.read_double_slice(edges.value_path, 1, frame_count(r, edges) - 1, &dims)
+          : r.read_double(edges.value_path, 1, &dims);
   if (dims.size() != 1 || dims[0] != 3) r.fail(edges.value_path, "wrong shape (expected [3])");
   const double s = r.unit_scale(edges.value_path, "length", 1, 0, 0);
   for (int k = 0; k < 3; ++k) {
@@ -204,7 +207,8 @@ void read_bridges(const h5::Reader& r, Film& f) {
   auto Mt = vec("twist_moment", "moment", 2, 1, -2), Mb = vec("bend_moment", "moment", 2, 1, -2);
   auto tb = scalar("break_time", "time", 0, 0, 1);
   auto pb = vec("break_position", "length", 1, 0, 0);
-  auto sb = scalar("break_sigma", "stress", -1, 1, -2), ub = scalar("break_tau", "stress", -1, 1, -2);
+  auto sb = scalar("break_sigma", "stress", -1, 1, -2),
+       ub = scalar("break_tau", "stress", -1, 1, -2);
   auto st = r.read_int(s + "/status", 1, &dims);
   if (dims[0] != m) r.fail(s + "/status", "wrong shape");
   f.bridges.resize(m);
@@ -252,7 +256,9 @@ void read_provenance(const h5::Reader& r, Film& f) {
   for (const auto& name : r.children("/parameters/provenance")) {
     const std::string g = "/parameters/provenance/" + name;
     ProvenanceEntry e;
-    auto str = [&](const char* a) { return r.has_attr(g, a) ? r.attr_string(g, a) : std::string(); };
+    auto str = [&](const char* a) {
+      return r.has_attr(g, a) ? r.attr_string(g, a) : std::string();
+    };
     e.tool = str("tool");
     e.version = str("version");
     e.command_line = str("command_line");
@@ -309,7 +315,8 @@ Film read_film(const std::string& path, const ReadOptions& opt) {
     if (r.exists(base + "/step") && r.shape(base + "/step").size() == 1)
       f.step = r.read_int(base + "/step", 1).at(fr);
     if (r.exists(base + "/time") && r.shape(base + "/time").size() == 1)
-      f.time = r.read_double(base + "/time", 1).at(fr) * r.unit_scale(base + "/time", "time", 0, 0, 1);
+      f.time =
+          r.read_double(base + "/time", 1).at(fr) * r.unit_scale(base + "/time", "time", 0, 0, 1);
   }
 
   if (r.exists(g + "/radius")) {
@@ -318,8 +325,7 @@ Film read_film(const std::string& path, const ReadOptions& opt) {
     const double s = r.unit_scale(re.value_path, "length", 1, 0, 0);
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(f.radius[i])) r.fail(re.value_path, "NaN or infinite value");
-      if (!(f.radius[i] > 0))
-        r.fail(re.value_path, "radius <= 0 at particle " + std::to_string(i));
+      if (!(f.radius[i] > 0)) r.fail(re.value_path, "radius <= 0 at particle " + std::to_string(i));
       f.radius[i] *= s;
     }
   } else if (opt.radius) {

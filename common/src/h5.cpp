@@ -62,8 +62,8 @@ std::vector<T> read_checked(const Reader& r, const std::string& name, int rank, 
   std::vector<hsize_t> dims = dataset_dims(d);
   const int file_rank = rank + (slice ? 1 : 0);  // a slice drops the leading (frame) dimension
   if (static_cast<int>(dims.size()) != file_rank)
-    r.fail(name, "wrong shape " + dims_text(dims) + " (expected rank " + std::to_string(file_rank) +
-                     ")");
+    r.fail(name,
+           "wrong shape " + dims_text(dims) + " (expected rank " + std::to_string(file_rank) + ")");
   Handle fspace(H5Dget_space(d), H5Sclose);
   Handle mspace;
   if (slice) {
@@ -76,14 +76,14 @@ std::vector<T> read_checked(const Reader& r, const std::string& name, int rank, 
     H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
     dims.erase(dims.begin());
     std::vector<hsize_t> mdims = dims.empty() ? std::vector<hsize_t>{1} : dims;
-    mspace = Handle(H5Screate_simple(static_cast<int>(mdims.size()), mdims.data(), nullptr), H5Sclose);
+    mspace =
+        Handle(H5Screate_simple(static_cast<int>(mdims.size()), mdims.data(), nullptr), H5Sclose);
   }
   hsize_t total = 1;
   for (hsize_t v : dims) total *= v;
   std::vector<T> data(total);
-  if (total > 0 &&
-      H5Dread(d, mem_type, slice ? mspace.get() : H5S_ALL, slice ? fspace.get() : H5S_ALL,
-              H5P_DEFAULT, data.data()) < 0)
+  if (total > 0 && H5Dread(d, mem_type, slice ? mspace.get() : H5S_ALL,
+                           slice ? fspace.get() : H5S_ALL, H5P_DEFAULT, data.data()) < 0)
     r.fail(name, "cannot be read");
   if (out_dims) *out_dims = dims;
   return data;
@@ -111,7 +111,8 @@ void quiet_hdf5_errors() {
 Reader::Reader(const std::string& path) : path_(path == "-" ? "<stdin>" : path) {
   quiet_hdf5_errors();
   if (path == "-") {
-    if (isatty(STDIN_FILENO)) throw DataError("<stdin>: is a terminal, expected an HDF5 file image");
+    if (isatty(STDIN_FILENO))
+      throw DataError("<stdin>: is a terminal, expected an HDF5 file image");
     std::vector<char> image((std::istreambuf_iterator<char>(std::cin)),
                             std::istreambuf_iterator<char>());
     if (image.empty()) throw DataError("<stdin>: empty input, expected an HDF5 file");
@@ -123,7 +124,8 @@ Reader::Reader(const std::string& path) : path_(path == "-" ? "<stdin>" : path) 
     file_ = Handle(f, H5Fclose);
     return;
   }
-  if (access(path.c_str(), R_OK) != 0) throw DataError(path + ": cannot open: " + std::strerror(errno));
+  if (access(path.c_str(), R_OK) != 0)
+    throw DataError(path + ": cannot open: " + std::strerror(errno));
   if (H5Fis_hdf5(path.c_str()) <= 0) throw DataError(path + ": not an HDF5 file");
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) throw DataError(path + ": cannot open as HDF5");
@@ -289,7 +291,8 @@ Writer::Writer(const std::string& path) : path_(path) {
   hid_t f;
   if (path == "-") {
     if (isatty(STDOUT_FILENO))
-      throw UsageError("refusing to write binary HDF5 to a terminal; redirect stdout or use -o FILE");
+      throw UsageError(
+          "refusing to write binary HDF5 to a terminal; redirect stdout or use -o FILE");
     to_stdout_ = true;
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     H5Pset_fapl_core(fapl, 1 << 22, 0);
@@ -330,9 +333,9 @@ void write_raw(Writer& w, const std::string& path_name, const std::string& datas
   Handle space(dims.empty() ? H5Screate(H5S_SCALAR)
                             : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                H5Sclose);
-  Handle d(H5Dcreate2(w.file(), dataset.c_str(), ftype, space, H5P_DEFAULT, H5P_DEFAULT,
-                      H5P_DEFAULT),
-           H5Dclose);
+  Handle d(
+      H5Dcreate2(w.file(), dataset.c_str(), ftype, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose);
   if (!d.valid()) throw DataError(path_name + ": cannot create dataset " + dataset);
   hsize_t total = 1;
   for (hsize_t v : dims) total *= v;

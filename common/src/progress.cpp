@@ -13,13 +13,16 @@ ProgressBar::ProgressBar(std::string label, std::uint64_t total, bool quiet)
       start_(std::chrono::steady_clock::now()),
       last_(start_) {}
 
-ProgressBar::~ProgressBar() { finish(); }
+ProgressBar::~ProgressBar() {
+  finish();
+}
 
 void ProgressBar::update(std::uint64_t done, const std::string& status) {
   if (!active_) return;
   const auto now = std::chrono::steady_clock::now();
   // Quiet for the first two seconds (short jobs show nothing), then at most 5 redraws a second.
-  if (now - start_ < std::chrono::seconds(2) || now - last_ < std::chrono::milliseconds(200)) return;
+  if (now - start_ < std::chrono::seconds(2) || now - last_ < std::chrono::milliseconds(200))
+    return;
   last_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double frac = total_ ? static_cast<double>(done) / static_cast<double>(total_) : 0.0;

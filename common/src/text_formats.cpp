@@ -2,13 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iostream>
-#include <algorithm>
 #include <limits>
 #include <map>
 #include <memory>
@@ -61,7 +61,8 @@ void bounding_box(Film& f) {
 
 std::array<bool, 3> parse_boundary(const std::string& text) {
   auto t = tokens(text);
-  if (t.size() != 3) throw UsageError("--boundary needs three entries, e.g. periodic,periodic,none");
+  if (t.size() != 3)
+    throw UsageError("--boundary needs three entries, e.g. periodic,periodic,none");
   std::array<bool, 3> p{};
   for (int k = 0; k < 3; ++k) {
     if (t[k] == "periodic" || t[k] == "p")
@@ -196,7 +197,8 @@ Film read_lammps_data(const std::string& path, double length_scale) {
         auto it = index_of.find(std::stoll(a[0]));
         if (it == index_of.end() || a.size() < 7)
           throw DataError(where + ": Velocities: bad line '" + line + "'");
-        f.velocity[it->second] = Vec3(std::stod(a[1]), std::stod(a[2]), std::stod(a[3])) * length_scale;
+        f.velocity[it->second] =
+            Vec3(std::stod(a[1]), std::stod(a[2]), std::stod(a[3])) * length_scale;
         f.angular_velocity[it->second] = Vec3(std::stod(a[4]), std::stod(a[5]), std::stod(a[6]));
         ++read;
       }
@@ -245,9 +247,8 @@ void write_xyz(const std::string& path, const Film& f, double s, const std::stri
     << "\" Properties=species:S:1:pos:R:3:radius:R:1:aggregate:I:1:id:I:1 unit=" << unit
     << " time=" << f.time << "\n";
   for (std::size_t i = 0; i < f.size(); ++i)
-    o << "Ti " << f.position[i][0] / s << " " << f.position[i][1] / s << " "
-      << f.position[i][2] / s << " " << f.radius[i] / s << " " << f.aggregate[i] << " " << f.id[i]
-      << "\n";
+    o << "Ti " << f.position[i][0] / s << " " << f.position[i][1] / s << " " << f.position[i][2] / s
+      << " " << f.radius[i] / s << " " << f.aggregate[i] << " " << f.id[i] << "\n";
   write_text_atomic(path, o.str());
 }
 
@@ -275,7 +276,8 @@ void write_xdmf(const std::string& xmf_path, const std::string& h5_path) {
       << "    <Time Value=\"" << times[t] << "\"/>\n"
       << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
       << "    <Geometry GeometryType=\"XYZ\">\n"
-      << "     <DataItem ItemType=\"HyperSlab\" Dimensions=\"1 " << n << " 3\" Type=\"HyperSlab\">\n"
+      << "     <DataItem ItemType=\"HyperSlab\" Dimensions=\"1 " << n
+      << " 3\" Type=\"HyperSlab\">\n"
       << "      <DataItem Dimensions=\"3 3\" Format=\"XML\">" << t << " 0 0 1 1 1 1 " << n
       << " 3</DataItem>\n"
       << "      <DataItem Dimensions=\"" << frames << " " << n

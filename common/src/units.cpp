@@ -16,11 +16,10 @@ struct Base {
 // Base symbols and their SI scale; "g" is the gram so that "kg" comes out right with the prefix.
 const std::map<std::string, Base>& bases() {
   static const std::map<std::string, Base> table = {
-      {"m", {1.0, {1, 0, 0}}},        {"s", {1.0, {0, 0, 1}}},
-      {"g", {1e-3, {0, 1, 0}}},       {"N", {1.0, {1, 1, -2}}},
-      {"Pa", {1.0, {-1, 1, -2}}},     {"J", {1.0, {2, 1, -2}}},
-      {"Angstrom", {1e-10, {1, 0, 0}}}, {"A", {1e-10, {1, 0, 0}}},
-      {"rad", {1.0, {0, 0, 0}}},      {"1", {1.0, {0, 0, 0}}},
+      {"m", {1.0, {1, 0, 0}}},          {"s", {1.0, {0, 0, 1}}},    {"g", {1e-3, {0, 1, 0}}},
+      {"N", {1.0, {1, 1, -2}}},         {"Pa", {1.0, {-1, 1, -2}}}, {"J", {1.0, {2, 1, -2}}},
+      {"Angstrom", {1e-10, {1, 0, 0}}}, {"A", {1e-10, {1, 0, 0}}},  {"rad", {1.0, {0, 0, 0}}},
+      {"1", {1.0, {0, 0, 0}}},
   };
   return table;
 }
@@ -50,7 +49,8 @@ Base parse(const std::string& unit) {
   std::string factor;
   while (in >> factor) {
     std::size_t k = factor.size();
-    while (k > 0 && (std::isdigit(static_cast<unsigned char>(factor[k - 1])) || factor[k - 1] == '-'))
+    while (k > 0 &&
+           (std::isdigit(static_cast<unsigned char>(factor[k - 1])) || factor[k - 1] == '-'))
       --k;
     int power = 1;
     if (k < factor.size()) power = std::stoi(factor.substr(k));
@@ -69,7 +69,11 @@ Base parse(const std::string& unit) {
 
 }  // namespace
 
-double to_si(const std::string& unit) { return parse(unit).scale; }
-Dimension dimension(const std::string& unit) { return parse(unit).dim; }
+double to_si(const std::string& unit) {
+  return parse(unit).scale;
+}
+Dimension dimension(const std::string& unit) {
+  return parse(unit).dim;
+}
 
 }  // namespace filmdem::units

@@ -35,39 +35,38 @@ inline void fail(const char* file, int line, const std::string& what) {
 
 #define CHECK_CAT2(a, b) a##b
 #define CHECK_CAT(a, b) CHECK_CAT2(a, b)
-#define TEST(name)                                                               \
-  static void name();                                                            \
-  static check::Register CHECK_CAT(check_reg_, name)(#name, name);               \
+#define TEST(name)                                                 \
+  static void name();                                              \
+  static check::Register CHECK_CAT(check_reg_, name)(#name, name); \
   static void name()
 
-#define CHECK(cond)                                                              \
-  do {                                                                           \
-    if (!(cond)) check::fail(__FILE__, __LINE__, "CHECK(" #cond ")");            \
+#define CHECK(cond)                                                   \
+  do {                                                                \
+    if (!(cond)) check::fail(__FILE__, __LINE__, "CHECK(" #cond ")"); \
   } while (0)
 
-#define CHECK_NEAR(a, b, tol)                                                    \
-  do {                                                                           \
-    const double check_a_ = (a), check_b_ = (b), check_t_ = (tol);               \
-    if (!(std::fabs(check_a_ - check_b_) <= check_t_)) {                         \
-      std::ostringstream check_s_;                                               \
-      check_s_.precision(10);                                                    \
-      check_s_ << #a " = " << check_a_ << ", " #b " = " << check_b_              \
+#define CHECK_NEAR(a, b, tol)                                                           \
+  do {                                                                                  \
+    const double check_a_ = (a), check_b_ = (b), check_t_ = (tol);                      \
+    if (!(std::fabs(check_a_ - check_b_) <= check_t_)) {                                \
+      std::ostringstream check_s_;                                                      \
+      check_s_.precision(10);                                                           \
+      check_s_ << #a " = " << check_a_ << ", " #b " = " << check_b_                     \
                << ", |diff| = " << std::fabs(check_a_ - check_b_) << " > " << check_t_; \
-      check::fail(__FILE__, __LINE__, check_s_.str());                           \
-    }                                                                            \
+      check::fail(__FILE__, __LINE__, check_s_.str());                                  \
+    }                                                                                   \
   } while (0)
 
-#define CHECK_REL(a, b, rel)                                                     \
-  CHECK_NEAR(a, b, (rel) * std::fabs(static_cast<double>(b)))
+#define CHECK_REL(a, b, rel) CHECK_NEAR(a, b, (rel)*std::fabs(static_cast<double>(b)))
 
-#define CHECK_THROWS(expr, type)                                                 \
-  do {                                                                           \
-    bool check_thrown_ = false;                                                  \
-    try {                                                                        \
-      (void)(expr);                                                              \
-    } catch (const type&) {                                                      \
-      check_thrown_ = true;                                                      \
-    }                                                                            \
+#define CHECK_THROWS(expr, type)                                                        \
+  do {                                                                                  \
+    bool check_thrown_ = false;                                                         \
+    try {                                                                               \
+      (void)(expr);                                                                     \
+    } catch (const type&) {                                                             \
+      check_thrown_ = true;                                                             \
+    }                                                                                   \
     if (!check_thrown_) check::fail(__FILE__, __LINE__, #expr " did not throw " #type); \
   } while (0)
 

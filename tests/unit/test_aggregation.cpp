@@ -24,7 +24,8 @@ void test_gyration(const Aggregate& g, double& rg, double& a) {
   cm /= m;
   double s = 0;
   for (std::size_t i = 0; i < g.position.size(); ++i)
-    s += std::pow(g.radius[i], 3) * ((g.position[i] - cm).squaredNorm() + 0.6 * std::pow(g.radius[i], 2));
+    s += std::pow(g.radius[i], 3) *
+         ((g.position[i] - cm).squaredNorm() + 0.6 * std::pow(g.radius[i], 2));
   rg = std::sqrt(s / m);
   a = std::exp(lr / static_cast<double>(g.position.size()));
 }
@@ -57,7 +58,8 @@ bool connected_under(const Aggregate& g, double f_create) {
     const int i = stack.back();
     stack.pop_back();
     for (std::size_t j = 0; j < n; ++j)
-      if (!seen[j] && (g.position[i] - g.position[j]).norm() < f_create * (g.radius[i] + g.radius[j])) {
+      if (!seen[j] &&
+          (g.position[i] - g.position[j]).norm() < f_create * (g.radius[i] + g.radius[j])) {
         seen[j] = 1;
         ++count;
         stack.push_back(static_cast<int>(j));
@@ -128,7 +130,8 @@ TEST(library_is_independent_of_thread_count) {
   const auto b = build_library(p, 3, sizes, true);
   for (std::size_t k = 0; k < a.size(); ++k) {
     CHECK(a[k].position.size() == b[k].position.size());
-    for (std::size_t i = 0; i < a[k].position.size(); ++i) CHECK(a[k].position[i] == b[k].position[i]);
+    for (std::size_t i = 0; i < a[k].position.size(); ++i)
+      CHECK(a[k].position[i] == b[k].position[i]);
   }
 }
 

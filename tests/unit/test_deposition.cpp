@@ -68,8 +68,7 @@ TEST(box_smaller_than_an_aggregate_is_rejected) {
   DepositionParams dp;
   dp.box_x = dp.box_y = 50e-9;
   DepositionSummary sum;
-  CHECK_THROWS(deposit(std::ref(src), src.max_radius(), dp, 4, true, sum),
-               UsageError);
+  CHECK_THROWS(deposit(std::ref(src), src.max_radius(), dp, 4, true, sum), UsageError);
   dp.box_x = -1;
   CHECK_THROWS(dp.validate(), UsageError);
 }

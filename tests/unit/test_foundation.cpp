@@ -178,7 +178,8 @@ TEST(film_units_attribute_is_honoured) {
     h5::Writer w(path);
     w.group("/particles/all/box");
     w.attr("/particles/all/box", "dimension", std::vector<std::int64_t>{3});
-    w.attr("/particles/all/box", "boundary", std::vector<std::string>{"periodic", "periodic", "none"});
+    w.attr("/particles/all/box", "boundary",
+           std::vector<std::string>{"periodic", "periodic", "none"});
     const double edges[3] = {100, 100, 50};
     w.write("/particles/all/box/edges", edges, {3}, "nm");
     const double pos[6] = {1, 2, 3, 4, 5, 6};

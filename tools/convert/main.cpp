@@ -29,18 +29,22 @@ int main(int argc, char** argv) {
     std::string from, to, unit, columns, box, boundary, group;
     double shift = 0, radius = 0;
     long frame = -1;
-    cli.options().add_options()
-        ("from", po::value(&from)->default_value("auto"), "input format: auto, text, lammps, film")
-        ("to", po::value(&to)->default_value("auto"), "output format: auto, film, xyz, xdmf")
-        ("length-unit", po::value(&unit)->default_value("m"), "length unit of text input / XYZ output")
-        ("columns", po::value(&columns)->default_value("x,y,z,r,aggregate"),
-         "text columns: x,y,z,r|d,aggregate,id,skip")
-        ("radius-shift", po::value(&shift)->default_value(0), "add to every radius (m), e.g. -0.075e-9")
-        ("box", po::value(&box), "box edges LX,LY,LZ (input length unit); default: bounding box")
-        ("boundary", po::value(&boundary), "periodic/none per axis (default with --box: periodic,periodic,none)")
-        ("group", po::value(&group), "H5MD particle group of a film input")
-        ("frame", po::value(&frame)->default_value(-1), "frame of a film input (negative: from the end)")
-        ("radius", po::value(&radius), "radius (m) for H5MD inputs without one");
+    cli.options().add_options()("from", po::value(&from)->default_value("auto"),
+                                "input format: auto, text, lammps, film")(
+        "to", po::value(&to)->default_value("auto"), "output format: auto, film, xyz, xdmf")(
+        "length-unit", po::value(&unit)->default_value("m"),
+        "length unit of text input / XYZ output")(
+        "columns", po::value(&columns)->default_value("x,y,z,r,aggregate"),
+        "text columns: x,y,z,r|d,aggregate,id,skip")("radius-shift",
+                                                     po::value(&shift)->default_value(0),
+                                                     "add to every radius (m), e.g. -0.075e-9")(
+        "box", po::value(&box), "box edges LX,LY,LZ (input length unit); default: bounding box")(
+        "boundary", po::value(&boundary),
+        "periodic/none per axis (default with --box: periodic,periodic,none)")(
+        "group", po::value(&group), "H5MD particle group of a film input")(
+        "frame", po::value(&frame)->default_value(-1),
+        "frame of a film input (negative: from the end)")("radius", po::value(&radius),
+                                                          "radius (m) for H5MD inputs without one");
     cli.inputs(1, 1);
     cli.needs_output(true);
     auto vm = cli.parse(argc, argv);
@@ -55,7 +59,8 @@ int main(int argc, char** argv) {
       throw UsageError(std::string("--length-unit: ") + e.what());
     }
     if (to == "xdmf") {
-      if (from != "film") throw UsageError("an XDMF sidecar describes a film file; give one as input");
+      if (from != "film")
+        throw UsageError("an XDMF sidecar describes a film file; give one as input");
       write_xdmf(out, in);
       return 0;
     }

@@ -9,22 +9,22 @@ using namespace filmdem;
 
 int main(int argc, char** argv) {
   return run_tool("deposit", [&] {
-    Cli cli("deposit [LIB.h5|-] [--primaries N | --aggregates M | --height H] [options] -o FILM.h5",
-            "",
-            "Drops aggregates from a library (or generated on the fly when no library is given)\n"
-            "straight down onto the substrate z = 0 of a box periodic in x and y.",
-            "gen-aggregates --primaries 20000 -o - | deposit - --box 4e-7,4e-7 --seed 2 -o film.h5");
+    Cli cli(
+        "deposit", "[LIB.h5|-] [--primaries N | --aggregates M | --height H] [options] -o FILM.h5",
+        "Drops aggregates from a library (or generated on the fly when no library is given)\n"
+        "straight down onto the substrate z = 0 of a box periodic in x and y.",
+        "gen-aggregates --primaries 20000 -o - | deposit - --box 4e-7,4e-7 --seed 2 -o film.h5");
     DepositionParams dp;
     AggregationParams ap;
     std::string box = "2e-6,2e-6";
-    cli.options().add_options()
-        ("box", po::value(&box)->default_value(box), "lateral box LX,LY (m)")
-        ("primaries", po::value(&dp.target_primaries)->default_value(dp.target_primaries),
-         "stop at this many primaries")
-        ("aggregates", po::value(&dp.target_aggregates)->default_value(0),
-         "stop at this many aggregates (overrides --primaries)")
-        ("height", po::value(&dp.target_height)->default_value(0),
-         "stop once the film is this high (m; overrides the others)");
+    cli.options().add_options()("box", po::value(&box)->default_value(box),
+                                "lateral box LX,LY (m)")(
+        "primaries", po::value(&dp.target_primaries)->default_value(dp.target_primaries),
+        "stop at this many primaries")("aggregates",
+                                       po::value(&dp.target_aggregates)->default_value(0),
+                                       "stop at this many aggregates (overrides --primaries)")(
+        "height", po::value(&dp.target_height)->default_value(0),
+        "stop once the film is this high (m; overrides the others)");
     po::options_description gen("On-the-fly generation (no library given)");
     add_aggregation_options(gen, ap);
     cli.options().add(gen);
@@ -46,12 +46,10 @@ int main(int argc, char** argv) {
       const std::string in = cli.common().inputs[0];
       lib_film = read_film(in);
       LibrarySource src(film_to_library(lib_film, in == "-" ? "<stdin>" : in), seed);
-      film = deposit(std::ref(src), src.max_radius(), dp, seed,
-                     cli.common().quiet, sum);
+      film = deposit(std::ref(src), src.max_radius(), dp, seed, cli.common().quiet, sum);
     } else {
       GeneratedSource src(ap, seed);
-      film = deposit(std::ref(src), src.max_radius(), dp, seed,
-                     cli.common().quiet, sum);
+      film = deposit(std::ref(src), src.max_radius(), dp, seed, cli.common().quiet, sum);
     }
     film.provenance = lib_film.provenance;
     film.provenance.push_back(cli.provenance(vm, true));

@@ -15,9 +15,9 @@ int main(int argc, char** argv) {
             "gen-aggregates --primaries 20000 --df 1.8 --kf 1.3 --seed 7 -o lib.h5");
     AggregationParams params;
     long primaries = 0, aggregates = 0;
-    cli.options().add_options()
-        ("primaries", po::value(&primaries), "stop once this many primaries are generated")
-        ("aggregates", po::value(&aggregates), "generate exactly this many aggregates");
+    cli.options().add_options()("primaries", po::value(&primaries),
+                                "stop once this many primaries are generated")(
+        "aggregates", po::value(&aggregates), "generate exactly this many aggregates");
     add_aggregation_options(cli.options(), params);
     cli.inputs(0, 0);
     cli.needs_output(true);

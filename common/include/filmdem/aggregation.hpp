@@ -21,14 +21,14 @@ struct AggregationParams {
   double diameter_gsd = 1.45;       // geometric standard deviation, paper sec. 2.2.1
   double diameter_min = 5.0e-9;     // truncation (m): the authors' example spans 5-20 nm
   double diameter_max = 20.0e-9;
-  double size_median = 35;   // aggregate size N, log-normal median (paper: median 35)
-  double size_gsd = 1.6;     // (assumed) geometric standard deviation of N
+  double size_median = 35;            // aggregate size N, log-normal median (paper: median 35)
+  double size_gsd = 1.6;              // (assumed) geometric standard deviation of N
   int size_min = 13, size_max = 128;  // paper: 13-128 primaries
   int fixed_size = 0;                 // > 0: every aggregate has this many primaries
   std::vector<int> size_list;         // non-empty: aggregate sizes, used in turn
   double touch_tolerance = 1e-6;      // relative: |x_i - x_j| >= (1 - tol)(r_i + r_j)
   int max_attempts = 200;             // rebuilds of one aggregate before giving up
-  void validate() const;  // throws UsageError
+  void validate() const;              // throws UsageError
 };
 
 // Registers the generator's options (shared by gen-aggregates and deposit's on-the-fly mode).
@@ -48,7 +48,8 @@ struct Aggregate {
 int aggregate_size(const AggregationParams& p, std::uint64_t seed, std::uint64_t index);
 // Builds aggregate `index` with `n` primaries; deterministic in (seed, index). Throws DataError if
 // no arrangement is found in max_attempts.
-Aggregate build_aggregate(const AggregationParams& p, std::uint64_t seed, std::uint64_t index, int n);
+Aggregate build_aggregate(const AggregationParams& p, std::uint64_t seed, std::uint64_t index,
+                          int n);
 // Radius of gyration and geometric-mean radius by the definition above.
 void gyration(const std::vector<Vec3>& x, const std::vector<double>& r, double& rg, double& a);
 

@@ -24,7 +24,8 @@ struct CommonOptions {
 
 class Cli {
  public:
-  // `usage` is the synopsis after the tool name; `example` a full command line shown first in --help.
+  // `usage` is the synopsis after the tool name; `example` a full command line shown first in
+  // --help.
   Cli(std::string tool, std::string usage, std::string summary, std::string example);
   po::options_description& options() { return tool_options_; }
   // Positional arguments: at most `max` (use -1 for any number), at least `min`.

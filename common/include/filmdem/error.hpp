@@ -1,5 +1,6 @@
 #pragma once
-// Error classes every tool maps to its exit status (0 success, 1 data/runtime error, 2 usage error).
+// Error classes every tool maps to its exit status (0 success, 1 data/runtime error, 2 usage
+// error).
 #include <stdexcept>
 #include <string>
 

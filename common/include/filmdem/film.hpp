@@ -38,12 +38,12 @@ struct TimeSeries {
 
 struct Film {
   Box box;
-  std::int64_t step = 0;  // frame (step, time) the state below belongs to
-  double time = 0.0;      // s
-  std::vector<Vec3> position;  // m
-  std::vector<double> radius;  // nominal radius, m
-  std::vector<std::int64_t> aggregate;  // aggregate label
-  std::vector<std::int64_t> id;         // particle identifier, stable across tools
+  std::int64_t step = 0;                           // frame (step, time) the state below belongs to
+  double time = 0.0;                               // s
+  std::vector<Vec3> position;                      // m
+  std::vector<double> radius;                      // nominal radius, m
+  std::vector<std::int64_t> aggregate;             // aggregate label
+  std::vector<std::int64_t> id;                    // particle identifier, stable across tools
   std::vector<Vec3> velocity, angular_velocity;    // m/s, rad/s; empty when not present
   std::vector<std::array<double, 4>> orientation;  // unit quaternion (w, x, y, z); empty if absent
   std::vector<SinterBridge> bridges;               // /connectivity/sinter_bridges + state
@@ -65,9 +65,9 @@ struct Film {
 };
 
 struct ReadOptions {
-  std::string group;               // particle group under /particles; empty: "all" or the only one
-  std::optional<long> frame;       // frame index; negative counts from the end; default: last
-  std::optional<double> radius;    // radius (m) for files without a radius dataset
+  std::string group;             // particle group under /particles; empty: "all" or the only one
+  std::optional<long> frame;     // frame index; negative counts from the end; default: last
+  std::optional<double> radius;  // radius (m) for files without a radius dataset
 };
 
 // Reads a film file (or another code's H5MD file). `-` reads stdin.

@@ -55,7 +55,8 @@ class Reader {
   // Reads a floating-point dataset (any precision) converted to double; `rank` is checked.
   std::vector<double> read_double(const std::string& dataset, int rank,
                                   std::vector<hsize_t>* dims = nullptr) const;
-  // Reads slice `index` of the leading (frame) dimension: [T][...] -> [...]; `rank` is the slice rank.
+  // Reads slice `index` of the leading (frame) dimension: [T][...] -> [...]; `rank` is the slice
+  // rank.
   std::vector<double> read_double_slice(const std::string& dataset, int rank, hsize_t index,
                                         std::vector<hsize_t>* dims = nullptr) const;
   std::vector<std::int64_t> read_int(const std::string& dataset, int rank,
@@ -70,8 +71,8 @@ class Reader {
   double attr_double(const std::string& object, const std::string& name) const;
   std::vector<std::string> attr_names(const std::string& object) const;
   // The `unit` attribute converted to an SI factor; missing unit means SI.
-  double unit_scale(const std::string& dataset, const char* expected_dimension_name,
-                    int length, int mass, int time) const;
+  double unit_scale(const std::string& dataset, const char* expected_dimension_name, int length,
+                    int mass, int time) const;
 
   [[noreturn]] void fail(const std::string& object, const std::string& what) const;
 

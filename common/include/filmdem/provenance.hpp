@@ -1,8 +1,8 @@
 #pragma once
 // Provenance: each tool appends one entry to the chain it read, never rewriting earlier ones.
 #include <cstdint>
-#include <string>
 #include <map>
+#include <string>
 #include <vector>
 
 namespace filmdem {

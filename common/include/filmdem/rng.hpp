@@ -1,7 +1,7 @@
 #pragma once
-// Counter-based random numbers (Philox4x32-10; Salmon et al., SC'11 "Parallel random numbers: as easy
-// as 1, 2, 3"). A stream is keyed by (seed, stream, object index): the numbers an object gets do not
-// depend on which thread draws them or in which order objects are processed.
+// Counter-based random numbers (Philox4x32-10; Salmon et al., SC'11 "Parallel random numbers: as
+// easy as 1, 2, 3"). A stream is keyed by (seed, stream, object index): the numbers an object gets
+// do not depend on which thread draws them or in which order objects are processed.
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -12,7 +12,8 @@ class CounterRng {
  public:
   CounterRng(std::uint64_t seed, std::uint32_t stream, std::uint64_t object)
       : key_{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)},
-        ctr_{0u, stream, static_cast<std::uint32_t>(object), static_cast<std::uint32_t>(object >> 32)} {}
+        ctr_{0u, stream, static_cast<std::uint32_t>(object),
+             static_cast<std::uint32_t>(object >> 32)} {}
 
   std::uint32_t next_u32() {
     if (used_ == 4) refill();

@@ -1,5 +1,6 @@
 #pragma once
-// Text interchange: sphere lists, LAMMPS data files, extended XYZ, and the XDMF sidecar for ParaView.
+// Text interchange: sphere lists, LAMMPS data files, extended XYZ, and the XDMF sidecar for
+// ParaView.
 #include <string>
 #include <vector>
 
@@ -15,8 +16,8 @@ struct SphereListOptions {
   double radius_shift = 0.0;  // added to every radius after scaling (m)
 };
 
-// Reads `x y z r [aggregate]` lines (whitespace or comma separated, '#' comments, an optional header
-// line). `-` reads stdin. Box: bounding box, non-periodic (callers may replace it).
+// Reads `x y z r [aggregate]` lines (whitespace or comma separated, '#' comments, an optional
+// header line). `-` reads stdin. Box: bounding box, non-periodic (callers may replace it).
 Film read_sphere_list(const std::string& path, const SphereListOptions& options);
 
 // Reads a LAMMPS data file with atom style sphere or bpm/sphere (from the `Atoms # style` comment),

@@ -5,9 +5,9 @@
 namespace filmdem::units {
 
 // Factor that converts a value expressed in `unit` to SI (e.g. "nm" -> 1e-9).
-// Understands SI prefixes on m, s, g, N, Pa, J and the LAMMPS spellings "Angstrom", "A", "fs", "ps",
-// composite units written as space-separated factors with integer powers ("m s-1", "nm ps-1", "kg m2").
-// An empty unit string means "already SI". Throws std::invalid_argument on anything else.
+// Understands SI prefixes on m, s, g, N, Pa, J and the LAMMPS spellings "Angstrom", "A", "fs",
+// "ps", composite units written as space-separated factors with integer powers ("m s-1", "nm ps-1",
+// "kg m2"). An empty unit string means "already SI". Throws std::invalid_argument on anything else.
 double to_si(const std::string& unit);
 
 // Physical dimension of a unit as exponents of (m, kg, s); used to check that a length dataset
