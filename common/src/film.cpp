@@ -291,6 +291,12 @@ void read_extras(const h5::Reader& r, Film& f) {
 
 }  // namespace
 
+std::vector<ProvenanceEntry> read_provenance(const h5::Reader& r) {
+  Film f;
+  read_provenance(r, f);
+  return f.provenance;
+}
+
 Film read_film(const std::string& path, const ReadOptions& opt) {
   h5::Reader r(path);
   Film f;
@@ -403,6 +409,31 @@ void write_time_element(h5::Writer& w, const std::string& g, std::int64_t step, 
 
 }  // namespace
 
+void write_provenance(h5::Writer& w, const std::vector<ProvenanceEntry>& chain) {
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    const auto& e = chain[k];
+    char idx[32];
+    std::snprintf(idx, sizeof idx, "%04zu", k);
+    const std::string pg = std::string("/parameters/provenance/") + idx;
+    w.group(pg);
+    w.attr(pg, "tool", e.tool);
+    w.attr(pg, "version", e.version);
+    w.attr(pg, "command_line", e.command_line);
+    w.attr(pg, "start_time", e.start_time);
+    w.attr(pg, "end_time", e.end_time);
+    w.attr(pg, "seed", std::vector<std::int64_t>{e.seed});
+    w.attr(pg, "threads", std::vector<std::int64_t>{e.threads});
+    w.attr(pg, "inputs", e.inputs.empty() ? std::vector<std::string>{""} : e.inputs);
+    w.group(pg + "/settings");
+    for (const auto& [key, value] : e.settings) w.attr(pg + "/settings", key, value);
+    // The latest settings of each tool, for quick inspection.
+    const std::string tg = "/parameters/" + e.tool;
+    w.group(tg);
+    for (const auto& [key, value] : e.settings) w.attr(tg, key, value);
+  }
+
+}
+
 void write_film(const std::string& path, const Film& f) {
   f.validate(path);
   h5::Writer w(path);
@@ -486,27 +517,7 @@ void write_film(const std::string& path, const Film& f) {
     w.write(og + "/value", ts.value.data(), {t}, ts.unit.empty() ? "1" : ts.unit);
   }
 
-  for (std::size_t k = 0; k < f.provenance.size(); ++k) {
-    const auto& e = f.provenance[k];
-    char idx[32];
-    std::snprintf(idx, sizeof idx, "%04zu", k);
-    const std::string pg = std::string("/parameters/provenance/") + idx;
-    w.group(pg);
-    w.attr(pg, "tool", e.tool);
-    w.attr(pg, "version", e.version);
-    w.attr(pg, "command_line", e.command_line);
-    w.attr(pg, "start_time", e.start_time);
-    w.attr(pg, "end_time", e.end_time);
-    w.attr(pg, "seed", std::vector<std::int64_t>{e.seed});
-    w.attr(pg, "threads", std::vector<std::int64_t>{e.threads});
-    w.attr(pg, "inputs", e.inputs.empty() ? std::vector<std::string>{""} : e.inputs);
-    w.group(pg + "/settings");
-    for (const auto& [key, value] : e.settings) w.attr(pg + "/settings", key, value);
-    // The latest settings of each tool, for quick inspection.
-    const std::string tg = "/parameters/" + e.tool;
-    w.group(tg);
-    for (const auto& [key, value] : e.settings) w.attr(tg, key, value);
-  }
+  write_provenance(w, f.provenance);
 
   for (const auto& [name, x] : f.extras) {
     std::vector<hsize_t> dims(x.dims.begin(), x.dims.end());

@@ -1,6 +1,7 @@
 #pragma once
 // The film: the one in-memory model of what every tool reads and writes (docs/file-format.md).
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <map>

@@ -15,6 +15,16 @@ struct ProvenanceEntry {
   std::map<std::string, std::string> settings;  // resolved settings of the tool
 };
 
+namespace h5 {
+class Writer;
+class Reader;
+}  // namespace h5
+
+// Writes the chain under /parameters/provenance/NNNN (and each tool's latest settings under
+// /parameters/<tool>); reads it back.
+void write_provenance(h5::Writer& w, const std::vector<ProvenanceEntry>& chain);
+std::vector<ProvenanceEntry> read_provenance(const h5::Reader& r);
+
 // ISO 8601 UTC time stamp of now.
 std::string utc_now();
 
