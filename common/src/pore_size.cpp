@@ -79,6 +79,61 @@ struct Neighbourhood {
     }
     return d;
   }
+  // Steepest ascent direction of dist at c over the surfaces within eps of the nearest one: the
+  // minimum-norm point of the convex hull of their outward unit normals (zero when c is a local
+  // maximum to that resolution). This follows ridges where several surfaces are equidistant,
+  // which fixed pattern directions miss.
+  Vec3 ascent(const Vec3& c, double value, double eps) const {
+    std::array<Vec3, 8> g;
+    int m = 0;
+    if (c.z() - z_lo <= value + eps) g[m++] = Vec3::UnitZ();
+    if (z_hi - c.z() <= value + eps) g[m++] = -Vec3::UnitZ();
+    const double cn = c.norm();
+    const std::size_t n = x.size();
+    for (std::size_t i = 0; i < n && m < 8; ++i) {
+      if (2 * lb[i] - cn > value + eps) break;
+      const Vec3 d(c.x() - x[i], c.y() - y[i], c.z() - z[i]);
+      const double len = d.norm();
+      if (len - r[i] <= value + eps && len > 0) g[m++] = d / len;
+    }
+    if (m == 0) return Vec3::Zero();
+    auto valid = [&](const Vec3& w) {
+      const double w2 = w.squaredNorm();
+      for (int i = 0; i < m; ++i)
+        if (g[i].dot(w) < w2 - 1e-12) return false;
+      return true;
+    };
+    Vec3 best = Vec3::Zero();
+    double best_norm = 1e300;
+    auto consider = [&](const Vec3& w) {
+      const double nw = w.squaredNorm();
+      if (nw < best_norm && valid(w)) {
+        best = w;
+        best_norm = nw;
+      }
+    };
+    for (int i = 0; i < m; ++i) consider(g[i]);
+    for (int i = 0; i < m; ++i)
+      for (int j = i + 1; j < m; ++j) {
+        const Vec3 e = g[j] - g[i];
+        const double e2 = e.squaredNorm();
+        if (e2 <= 0) continue;
+        const double t = -g[i].dot(e) / e2;
+        if (t > 0 && t < 1) consider(g[i] + t * e);
+      }
+    for (int i = 0; i < m; ++i)
+      for (int j = i + 1; j < m; ++j)
+        for (int k = j + 1; k < m; ++k) {
+          const Vec3 e1 = g[j] - g[i], e2 = g[k] - g[i];
+          Eigen::Matrix2d A;
+          A << e1.dot(e1), e1.dot(e2), e1.dot(e2), e2.dot(e2);
+          const Eigen::Vector2d b(-g[i].dot(e1), -g[i].dot(e2));
+          if (std::fabs(A.determinant()) < 1e-14) continue;
+          const Eigen::Vector2d t = A.inverse() * b;
+          if (t[0] > 0 && t[1] > 0 && t[0] + t[1] < 1) consider(g[i] + t[0] * e1 + t[1] * e2);
+        }
+    return best_norm < 1e300 ? best : Vec3::Zero();
+  }
   // Radius of the largest empty sphere through the point (the origin) with its centre along u:
   // the sphere B(R u, R) first touches primary i at R = (|d|^2 - r^2) / (2 (r + u.d)), the plane
   // z = z_lo at R = -z_lo / (1 - u_z) and the plane z = z_hi at R = z_hi / (1 + u_z).
@@ -145,6 +200,9 @@ class LocalView {
     return m_ > 0 && (c - c0_).norm() + radius <= m_;
   }
   double dist(const Vec3& c) const { return covers(c) ? local_.dist(c) : all_.dist(c); }
+  Vec3 ascent(const Vec3& c, double value, double eps) const {
+    return covers(c) && eps <= m_ ? local_.ascent(c, value, eps) : all_.ascent(c, value, eps);
+  }
   double anchored(const Vec3& u) const {
     const double R = local_.anchored(u);
     if (R <= d0_ + m_ && covers(R * u)) return R;
@@ -206,7 +264,11 @@ double climb(const Neighbourhood& nb, Vec3& c, double value) {
     if (!view.covers_ball(c, step)) view.centre_on(c, 4 * step);
     double best = value;
     Vec3 best_c = c;
-    for (const Vec3& e : pattern_directions()) {
+    std::array<Vec3, 15> dirs;
+    std::copy(pattern_directions().begin(), pattern_directions().end(), dirs.begin());
+    const Vec3 w = view.ascent(c, value, step);
+    dirs[14] = w.squaredNorm() > 1e-20 ? Vec3(w.normalized()) : Vec3(dirs[0]);
+    for (const Vec3& e : dirs) {
       Vec3 t = c + step * e;
       double v = view.dist(t);
       const double tn = t.norm();
@@ -270,23 +332,43 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
       reach = 2.5 * top[0].first + grid.max_radius();
       continue;
     }
+    // Each refined direction is climbed from: the best sphere through p need not lead to the
+    // best sphere containing it.
     PoreSphere best;
     best.radius = -1;
     for (const auto& [R, k] : top) {
       Vec3 u = dirs[k];
       const double v = refine_direction(nb, u, R);
-      if (v > best.radius) {
-        best.radius = v;
-        best.centre = v * u;
-      }
+      Vec3 c = v * u;
+      const double w = climb(nb, c, v);
+      if (w > best.radius) best = {c, w};
     }
-    // (2) ascents from the best sphere through p and from p itself.
-    Vec3 c = best.centre;
-    double v = climb(nb, c, best.radius);
-    if (v > best.radius) best = {c, v};
-    c = Vec3::Zero();
-    v = climb(nb, c, std::max(nb.dist(c), 0.0));
-    if (v > best.radius) best = {c, v};
+    // Spheres that contain p without touching it sit around local maxima of the distance to the
+    // surfaces: climb from p itself and from the two best centres of a coarse lattice (spacing
+    // R/2 over +-1.5 R, R the best radius so far) whose spheres contain p.
+    std::array<std::pair<double, Vec3>, 3> starts;
+    starts.fill({-1.0, Vec3::Zero()});
+    starts[2] = {std::max(nb.dist(Vec3::Zero()), 0.0), Vec3::Zero()};
+    const double h = 0.5 * best.radius;
+    for (int a = -3; a <= 3; ++a)
+      for (int b = -3; b <= 3; ++b)
+        for (int e = -3; e <= 3; ++e) {
+          const Vec3 c(a * h, b * h, e * h);
+          const double v = nb.dist(c);
+          if (c.norm() > v) continue;
+          if (v > starts[0].first) {
+            starts[1] = starts[0];
+            starts[0] = {v, c};
+          } else if (v > starts[1].first) {
+            starts[1] = {v, c};
+          }
+        }
+    for (auto& [v0, c0] : starts) {
+      if (v0 < 0) continue;
+      Vec3 c = c0;
+      const double v = climb(nb, c, v0);
+      if (v > best.radius) best = {c, v};
+    }
     // Every primary that could cut a sphere of radius R containing p has its surface within 2R
     // of p; if those were all gathered the answer is final.
     if (2 * best.radius <= reach) {
@@ -354,7 +436,8 @@ PsdResult pore_size_distribution(const SphereGrid& grid, const Region& region, c
                    box.offset.y() + rng.uniform() * box.edges.y(),
                    region.zmin + rng.uniform() * (region.zmax - region.zmin));
       if (grid.inside(p)) {
-        if (++res.solid_rejected > 1000 && res.solid_rejected > 1000 * (res.points + 1))
+        const long accepted = res.points + static_cast<long>(batch_points.size());
+        if (++res.solid_rejected > 1000 && res.solid_rejected > 1000 * (accepted + 1))
           throw DataError("the region has (almost) no pore space");
         continue;
       }
