@@ -1,0 +1,57 @@
+#pragma once
+// F_cap + F_solv tabulated against the separation from nominal contact, s = r - (d_i + d_j)/2, per
+// pair of radius classes, linearly interpolated (the authors used 450 points). Class width and
+// table resolution are accuracy knobs (docs/accuracy.md).
+#include <vector>
+
+#include "filmdem/dem/capillary_force.hpp"
+#include "filmdem/dem/solvation_force.hpp"
+#include "filmdem/dem/tio2_particle.hpp"
+
+namespace filmdem::dem {
+
+struct AdhesionTableParams {
+  double class_width = 0.5e-9;  // nominal-diameter class width, m (assumed default)
+  int points = 450;             // table points (authors' code)
+  double s_min = -1.0e-9;       // table start (overlap side); below it the first value holds
+  double s_max = 1.5e-9;        // table end; beyond it no adhesion (every meniscus has ruptured)
+  void validate() const;
+};
+
+class AdhesionTable {
+ public:
+  // Tables for diameters in [d_min, d_max]; `capillary`/`solvation` choose the terms applied.
+  // contact_force() always holds the full F_cap + F_solv at s = 0 (it sets the Hertz stiffness).
+  AdhesionTable(const ParticleSizes& sizes, const CapillaryParams& cap, const SolvationParams& solv,
+                const AdhesionTableParams& p, double d_min, double d_max, bool capillary,
+                bool solvation);
+  int classify(double d) const;
+  int pair_index(int a, int b) const {
+    if (a > b) std::swap(a, b);
+    return a * classes_ - a * (a - 1) / 2 + (b - a);
+  }
+  double force(int pair, double s) const {
+    double u = (s - s_min_) * inv_ds_;
+    if (u >= points_ - 1) return 0.0;
+    if (u < 0) u = 0;
+    const int k = static_cast<int>(u);
+    const double t = u - k;
+    const double* row = &values_[static_cast<std::size_t>(pair) * points_];
+    return row[k] + t * (row[k + 1] - row[k]);
+  }
+  double contact_force(int pair) const { return contact_[pair]; }
+  double reach() const { return s_max_; }  // largest separation with a force
+  int classes() const { return classes_; }
+  double class_diameter(int c) const { return d_min_ + (c + 0.5) * width_; }
+  // Direct evaluation (no table) for the pair of diameters, for tests and table checks.
+  static double direct(const ParticleSizes& sizes, const CapillaryParams& cap,
+                       const SolvationParams& solv, double d1, double d2, double r,
+                       bool capillary, bool solvation);
+
+ private:
+  int classes_ = 1, points_ = 2;
+  double d_min_ = 0, width_ = 1, s_min_ = 0, s_max_ = 0, inv_ds_ = 1;
+  std::vector<double> values_, contact_;
+};
+
+}  // namespace filmdem::dem

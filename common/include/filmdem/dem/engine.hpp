@@ -1,0 +1,113 @@
+#pragma once
+// The DEM engine: velocity Verlet for translation and rotation of spheres, a half neighbour list
+// with skin (rebuilt on displacement, contact history carried over), periodic x and y, and the
+// pair loop instantiated for the scene's set of pair effects. Forces are deterministic whatever
+// the thread count: every pair and bridge writes its own slot, and each particle then sums its
+// slots in a fixed order.
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "filmdem/dem/scene.hpp"
+#include "filmdem/film.hpp"
+
+namespace filmdem::dem {
+
+struct Observables {
+  long step = 0;
+  double time = 0;
+  double kinetic_energy = 0;     // translational + rotational, J
+  double coordination = 0;       // mean number of overlapping contacts per particle
+  double wall_lower = 0, wall_upper = 0;          // wall heights, m
+  double force_lower = 0, force_upper = 0;        // sum of normal wall forces, N
+  double pressure_lower = 0, pressure_upper = 0;  // force / (L_x L_y), Pa
+  double film_height = 0;        // highest primary top (nominal radius), m
+  double porosity_walls = 0;     // 1 - V_p / (A gap)
+  long bridges_intact = 0, bridges_broken_normal = 0, bridges_broken_tangential = 0;
+};
+
+class Engine {
+ public:
+  // Bridges are created from aggregate labels if the scene has them and the film has none.
+  Engine(const Film& film, const Scene& scene);
+  ~Engine();
+  void step();
+  void run(long steps);
+  Observables observe() const;
+  Film state() const;  // the current state as a film (for output)
+  long step_count() const { return step_; }
+  double time() const { return time_; }
+  // The time-step limit from the stiffest bridge and contact (2 sqrt(m/k)) and the Rayleigh step.
+  double stability_limit() const;
+  double rayleigh_step() const;
+  // For the protocol and tests.
+  void set_wall_velocity(double v) { wall_velocity_ = v; }
+  void set_drag(double c) { drag_ = c; }
+  double upper_wall() const { return wall_hi_; }
+  double lower_wall() const { return wall_lo_; }
+  void set_walls(double lo, double hi) {
+    wall_lo_ = lo;
+    wall_hi_ = hi;
+  }
+  std::vector<Vec3>& positions() { return x_; }
+  std::vector<Vec3>& velocities() { return v_; }
+  std::vector<Vec3>& angular_velocities() { return w_; }
+  const std::vector<Vec3>& forces() const { return f_; }
+  const std::vector<Vec3>& torques() const { return t_; }
+  const std::vector<SinterBridge>& bridge_state() const { return bridges_; }
+  double mass(std::size_t i) const { return mass_[i]; }
+  double inertia(std::size_t i) const { return inertia_[i]; }
+  void compute_forces();  // public for tests that inspect forces at a configuration
+  // A frozen particle keeps its velocity and angular velocity (clamped supports, driven parts).
+  void freeze(std::size_t i) { frozen_[i] = 1; }
+  // A constant external force on particle i (loads in tests and user scenes), N.
+  void set_external_force(std::size_t i, const Vec3& f);
+  // Elastic energy stored in the intact bridges, J (for energy-conservation checks).
+  double bridge_energy() const;
+
+ private:
+  template <unsigned E>
+  void pair_forces();
+  template <std::size_t... I>
+  static std::array<void (Engine::*)(), sizeof...(I)> pair_table(std::index_sequence<I...>);
+  void dispatch_pair_forces();
+  void bridge_forces();
+  void wall_forces();
+  void build_neighbours();
+  void create_bridges();
+  void check_state() const;
+
+  Film film_;  // static data and provenance; positions are taken from the arrays below
+  Scene scene_;
+  std::unique_ptr<AdhesionTable> table_;
+  std::size_t n_ = 0;
+  std::vector<Vec3> x_, v_, w_, f_, t_, x_at_build_;
+  std::vector<double> radius_, contact_radius_, mass_, inertia_;
+  std::vector<int> class_;
+  std::vector<double> hertz_coef_;  // per class pair: -F_nb(d_m) / delta0^1.5
+  // Half neighbour list (j > i, sorted), its transposed index and per-pair outputs/history.
+  std::vector<std::uint32_t> nl_start_, nl_, tr_start_, tr_;
+  std::vector<Vec3> slip_, pair_force_, pair_torque_i_, pair_torque_j_;
+  std::vector<std::uint8_t> in_contact_;
+  double list_cut_extra_ = 0;  // pair range beyond contact: table reach or contact offset
+  // Bridges.
+  std::vector<SinterBridge> bridges_;
+  std::vector<BridgeStiffness> bridge_k_;
+  std::vector<std::uint32_t> br_start_, br_, brt_start_, brt_;
+  std::vector<Vec3> br_force_, br_torque_i_, br_torque_j_;
+  // Walls.
+  std::vector<WallHistory> wall_hist_lo_, wall_hist_hi_;
+  std::vector<double> wall_fn_lo_, wall_fn_hi_;
+  double wall_lo_ = 0, wall_hi_ = 0, wall_velocity_ = 0, drag_ = 0;
+  long step_ = 0;
+  double time_ = 0;
+  long builds_ = 0;
+  long long bad_pair_ = -1;
+  std::vector<std::uint8_t> frozen_;
+  std::vector<std::pair<std::size_t, Vec3>> external_;
+};
+
+}  // namespace filmdem::dem

@@ -1,0 +1,21 @@
+#pragma once
+// Viscous damping by the adsorbed water in the contact (Laube et al. 2018; model notes sec. 2):
+// while the contact spheres overlap, F = -g_n (2 R*)^2 v_n, v_n = (v_i - v_j).n (positive: apart).
+#include <stdexcept>
+
+namespace filmdem::dem {
+
+struct NormalDampingParams {
+  double coefficient = 5e6;  // g_n, N s/m3 (authors' code)
+  void validate() const {
+    if (coefficient < 0) throw std::invalid_argument("damping: g_n must be >= 0");
+  }
+};
+
+inline double normal_damping_force(const NormalDampingParams& p, double effective_radius,
+                                   double normal_velocity) {
+  const double d = 2 * effective_radius;
+  return -p.coefficient * d * d * normal_velocity;
+}
+
+}  // namespace filmdem::dem

@@ -1,0 +1,48 @@
+#pragma once
+// A scene: which effects act and every parameter of the model, from the INI file that dem-run
+// reads with --config (sections name the terms: [capillary], [bridges], ...). SI units.
+#include <boost/program_options.hpp>
+#include <string>
+
+#include "filmdem/dem/adhesion_table.hpp"
+#include "filmdem/dem/effects.hpp"
+#include "filmdem/dem/hertz_repulsion.hpp"
+#include "filmdem/dem/normal_damping.hpp"
+#include "filmdem/dem/rolling_resistance.hpp"
+#include "filmdem/dem/sinter_bridge.hpp"
+#include "filmdem/dem/sliding_friction.hpp"
+#include "filmdem/dem/wall_contact.hpp"
+
+namespace filmdem::dem {
+
+struct Scene {
+  unsigned effects = effect::capillary | effect::solvation | effect::hertz | effect::damping |
+                     effect::sliding | effect::rolling | effect::bridges;
+  double dt = 5e-13;          // s (paper sec. 2.2.3)
+  double skin = 1.0e-9;       // neighbour-list skin, m (assumed)
+  double dt_safety = 0.5;     // warn when dt exceeds this fraction of the stability limit
+  double max_overlap = 0.25;  // stop when an overlap exceeds this fraction of the smaller radius
+  ParticleSizes sizes;
+  CapillaryParams capillary;
+  SolvationParams solvation;
+  AdhesionTableParams table;
+  HertzParams hertz;
+  NormalDampingParams damping;
+  SlidingParams sliding;
+  RollingParams rolling;
+  SinterBridgeParams bridge;
+  WallParams wall;
+  double wall_lower = 0, wall_upper = 0;  // wall heights (m); both 0: just below/above the film
+  double wall_upper_velocity = 0;         // m/s (negative: down)
+  double wall_gap_margin = 0.5e-9;        // free space between film and walls when auto-placed, m
+  double drag_coefficient = 1e-10;        // c, N s/m (paper sec. 2.2.3: 100 pN/(m/s))
+  void validate() const;  // throws UsageError naming the option
+  void add_options(boost::program_options::options_description& d);
+  void resolve(const boost::program_options::variables_map& vm);  // strings -> enums, validate
+
+ private:
+  std::string effects_text_ = "capillary,solvation,hertz,damping,sliding,rolling,bridges";
+  std::string break_mode_ = "magnitude", rotation_ = "authors";
+};
+
+}  // namespace filmdem::dem

@@ -1,0 +1,97 @@
+#pragma once
+// Elastic, breakable sinter bridge between two primaries of one aggregate (Potyondy & Cundall,
+// Int. J. Rock Mech. Min. Sci. 41 (2004) 1329; compaction paper Eqs. 1-6). A beam of radius
+// R_B = lambda min(R_i, R_j), rest length L0, with stiffnesses
+//   normal E A / L0, shear G A / L0, twist G J / L0, bending E I / L0   (paper Eqs. 1-4),
+//   A = pi R_B^2, I = pi R_B^4 / 4, J = 2 I, G = E / (2 (1 + nu)).
+// The normal force is total, k_n (L0 - r) n; shear force, twist and bending moments are
+// incremental (the authors' scheme): increments from relative velocities each step, stored
+// vectors re-projected onto the new bond axis with their length kept.
+// Breakage (paper Eqs. 5-6), stresses at the rim:
+//   sigma = N / A + |M_bend| R_B / I >= sigma_B  -> broken in normal mode,
+//   tau = |F_shear| / A + |M_twist| R_B / J >= tau_B  -> broken in tangential mode,
+// N = |F_n| (magnitude, the authors' code), max(0, tension) (tension) or the signed tension.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "filmdem/bridge_history.hpp"
+
+namespace filmdem::dem {
+
+enum class BreakMode { magnitude, tension, signed_tension };
+enum class BridgeRotation { authors, potyondy_cundall };
+
+struct SinterBridgeParams {
+  double youngs_modulus = 56e9;     // E_B, Pa (paper Table 1)
+  double poisson_ratio = 0.28;      // nu_B (paper Table 1)
+  double tensile_strength = 15e9;   // sigma_B, Pa (paper's best match; 4.2e9 bulk literature)
+  double shear_strength = 15e9;     // tau_B, Pa
+  double radius_factor = 0.48;      // lambda (paper Table 1)
+  double create_factor = 1.1;       // bridges where r < f (R_i + R_j), nominal radii (paper 2.2.2)
+  bool breakable = true;
+  BreakMode break_mode = BreakMode::magnitude;
+  BridgeRotation rotation = BridgeRotation::authors;
+  void validate() const {
+    if (!(youngs_modulus > 0)) throw std::invalid_argument("bridges: E_B must be > 0");
+    if (!(poisson_ratio > -1 && poisson_ratio < 0.5))
+      throw std::invalid_argument("bridges: nu_B must lie in (-1, 0.5)");
+    if (!(tensile_strength > 0) || !(shear_strength > 0))
+      throw std::invalid_argument("bridges: strengths must be > 0");
+    if (!(radius_factor > 0 && radius_factor <= 1))
+      throw std::invalid_argument("bridges: radius factor must lie in (0, 1]");
+    if (!(create_factor >= 1)) throw std::invalid_argument("bridges: f_create must be >= 1");
+  }
+  double shear_modulus() const { return youngs_modulus / (2 * (1 + poisson_ratio)); }
+};
+
+struct BridgeStiffness {
+  double normal, shear, twist, bend;  // N/m, N/m, N m/rad, N m/rad
+};
+
+inline BridgeStiffness bridge_stiffness(const SinterBridgeParams& p, double radius, double L0) {
+  const double A = M_PI * radius * radius, I = 0.25 * M_PI * radius * radius * radius * radius;
+  const double G = p.shear_modulus();
+  return {p.youngs_modulus * A / L0, G * A / L0, G * 2 * I / L0, p.youngs_modulus * I / L0};
+}
+
+// Rim stresses of a bridge with the given stored loads (Eqs. 5-6). `tension` > 0 when stretched.
+inline void bridge_stresses(const SinterBridgeParams& p, const SinterBridge& b, double tension,
+                            double& sigma, double& tau) {
+  const double R = b.bridge_radius, A = M_PI * R * R, I = 0.25 * M_PI * R * R * R * R, J = 2 * I;
+  const double fn = b.normal_force.norm();
+  const double N = p.break_mode == BreakMode::magnitude ? fn
+                   : p.break_mode == BreakMode::tension ? std::max(0.0, tension)
+                                                         : tension;
+  sigma = N / A + b.bend_moment.norm() * R / I;
+  tau = b.shear_force.norm() / A + b.twist_moment.norm() * R / J;
+}
+
+// Re-projects a stored vector onto the plane normal to n, keeping its length.
+inline void keep_tangential(Eigen::Vector3d& v, const Eigen::Vector3d& n) {
+  const double len = v.norm();
+  if (len == 0) return;
+  v -= v.dot(n) * n;
+  const double now = v.norm();
+  if (now > 0) v *= len / now;
+}
+
+// One step of the bridge law. n: unit vector from j to i; r: centre distance; v_t: tangential
+// relative velocity at the bridge; w_rel: relative angular velocity by the chosen measure.
+// Updates the stored loads of `b`; force_i is the force on i; moment_i the bridge moment on i.
+inline void sinter_bridge_step(const BridgeStiffness& k, SinterBridge& b, const Eigen::Vector3d& n,
+                               double r, const Eigen::Vector3d& v_t, const Eigen::Vector3d& w_rel,
+                               double dt) {
+  b.normal_force = k.normal * (b.rest_length - r) * n;
+  keep_tangential(b.shear_force, n);
+  b.shear_force -= k.shear * dt * v_t;
+  const double twist = b.twist_moment.dot(n);
+  const double wn = w_rel.dot(n);
+  b.twist_moment = (twist - k.twist * dt * wn) * n;
+  keep_tangential(b.bend_moment, n);
+  b.bend_moment -= k.bend * dt * (w_rel - wn * n);
+}
+
+}  // namespace filmdem::dem

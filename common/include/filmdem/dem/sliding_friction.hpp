@@ -1,0 +1,44 @@
+#pragma once
+// Stick-slip sliding friction (Laube et al. 2018; model notes sec. 2). While the contact spheres
+// overlap: contact circle a^2 = R'_i^2 - ((R'_i^2 - R'_j^2 + r^2) / (2 r))^2, A_c = pi a^2,
+// limit F_max = tau_s A_c, spring k_t = F_max / slip_length. The slip xi accumulates v_t dt in the
+// tangent plane; F_t = -k_t xi, and when |F_t| exceeds F_max the limit force acts this step and xi
+// resets to zero, which gives a sawtooth of period slip_length in steady sliding.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <stdexcept>
+
+namespace filmdem::dem {
+
+struct SlidingParams {
+  double shear_strength = 0.65e9;  // tau_s, Pa (authors' code)
+  double slip_length = 0.5e-9;     // xi at which F_max is reached, m (authors' code)
+  void validate() const {
+    if (!(shear_strength >= 0) || !(slip_length > 0))
+      throw std::invalid_argument("sliding: tau_s >= 0 and slip length > 0 required");
+  }
+};
+
+// Area of the circle where the two contact spheres intersect (0 when they do not).
+inline double contact_area(double Ri, double Rj, double r) {
+  const double x = (Ri * Ri - Rj * Rj + r * r) / (2 * r);
+  const double a2 = Ri * Ri - x * x;
+  return a2 > 0 ? M_PI * a2 : 0.0;
+}
+
+// History: the slip vector. Updates it with this step's tangential velocity and returns F_t on i.
+inline Eigen::Vector3d sliding_force(const SlidingParams& p, double area, const Eigen::Vector3d& n,
+                                     const Eigen::Vector3d& v_t, double dt, Eigen::Vector3d& slip) {
+  slip += v_t * dt;
+  slip -= slip.dot(n) * n;  // keep it in the current tangent plane
+  const double f_max = p.shear_strength * area, k_t = f_max / p.slip_length;
+  Eigen::Vector3d f = -k_t * slip;
+  const double fn = f.norm();
+  if (fn > f_max) {
+    f *= f_max / fn;
+    slip.setZero();
+  }
+  return f;
+}
+
+}  // namespace filmdem::dem

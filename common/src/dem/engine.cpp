@@ -1,0 +1,667 @@
+#include "filmdem/dem/engine.hpp"
+
+#include <omp.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <utility>
+
+#include "filmdem/error.hpp"
+
+namespace filmdem::dem {
+namespace {
+
+inline void minimum_image(Vec3& d, const Box& box) {
+  for (int k = 0; k < 2; ++k)
+    if (box.periodic[k]) {
+      const double L = box.edges[k];
+      if (d[k] > 0.5 * L)
+        d[k] -= L;
+      else if (d[k] < -0.5 * L)
+        d[k] += L;
+    }
+}
+
+// Cell list over the particles for pair searches up to `cut`; calls visit(i, j, d) for i < j with
+// |d| < cut, d = x_i - x_j (minimum image), in a fixed order for each i.
+template <class Visit>
+void for_pairs_within(const std::vector<Vec3>& x, const Box& box, double cut, Visit&& visit) {
+  const std::size_t n = x.size();
+  Vec3 lo = Vec3::Constant(1e300), hi = -lo;
+  for (const auto& p : x) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  int nc[3];
+  double h[3], origin[3];
+  for (int k = 0; k < 3; ++k) {
+    if (box.periodic[k]) {
+      origin[k] = box.offset[k];
+      nc[k] = std::max(1, static_cast<int>(box.edges[k] / cut));
+      h[k] = box.edges[k] / nc[k];
+    } else {
+      origin[k] = lo[k];
+      nc[k] = std::max(1, static_cast<int>((hi[k] - lo[k]) / cut) + 1);
+      h[k] = std::max(cut, (hi[k] - lo[k]) / nc[k] + 1e-30);
+    }
+  }
+  auto cell_of = [&](const Vec3& p, int k) {
+    int c = static_cast<int>(std::floor((p[k] - origin[k]) / h[k]));
+    if (box.periodic[k]) c = ((c % nc[k]) + nc[k]) % nc[k];
+    return std::clamp(c, 0, nc[k] - 1);
+  };
+  const std::size_t ncell = static_cast<std::size_t>(nc[0]) * nc[1] * nc[2];
+  std::vector<std::uint32_t> start(ncell + 1, 0), items(n), cell(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cell_of(x[i], 2)) * nc[1] + cell_of(x[i], 1)) * nc[0] +
+                                         cell_of(x[i], 0));
+    ++start[cell[i] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) items[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+  const double cut2 = cut * cut;
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cx = cell_of(x[i], 0), cy = cell_of(x[i], 1), cz = cell_of(x[i], 2);
+    int span[3][2];
+    const int c[3] = {cx, cy, cz};
+    for (int k = 0; k < 3; ++k) {
+      span[k][0] = c[k] - 1;
+      span[k][1] = c[k] + 1;
+      if (nc[k] < 3) {  // few cells: visit each once
+        span[k][0] = 0;
+        span[k][1] = nc[k] - 1;
+      } else if (!box.periodic[k]) {
+        span[k][0] = std::max(span[k][0], 0);
+        span[k][1] = std::min(span[k][1], nc[k] - 1);
+      }
+    }
+    for (int az = span[2][0]; az <= span[2][1]; ++az)
+      for (int ay = span[1][0]; ay <= span[1][1]; ++ay)
+        for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
+          const int wx = (ax % nc[0] + nc[0]) % nc[0], wy = (ay % nc[1] + nc[1]) % nc[1],
+                    wz = (az % nc[2] + nc[2]) % nc[2];
+          const std::size_t cc = (static_cast<std::size_t>(wz) * nc[1] + wy) * nc[0] + wx;
+          for (std::uint32_t q = start[cc]; q < start[cc + 1]; ++q) {
+            const std::uint32_t j = items[q];
+            if (j <= i) continue;
+            Vec3 d = x[i] - x[j];
+            minimum_image(d, box);
+            if (d.squaredNorm() < cut2) visit(i, j, d);
+          }
+        }
+  }
+}
+
+}  // namespace
+
+Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene) {
+  scene_.validate();
+  n_ = film.size();
+  if (n_ == 0) throw DataError("the film has no particles");
+  const Box& box = film_.box;
+  if (box.periodic[2]) throw DataError("z must not be periodic: films are open in z");
+  x_ = film.position;
+  v_ = film.velocity.empty() ? std::vector<Vec3>(n_, Vec3::Zero()) : film.velocity;
+  w_ = film.angular_velocity.empty() ? std::vector<Vec3>(n_, Vec3::Zero()) : film.angular_velocity;
+  f_.assign(n_, Vec3::Zero());
+  t_.assign(n_, Vec3::Zero());
+  frozen_.assign(n_, 0);
+  radius_ = film.radius;
+  contact_radius_.resize(n_);
+  mass_.resize(n_);
+  inertia_.resize(n_);
+  double dmin = 1e300, dmax = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double d = 2 * radius_[i];
+    if (scene_.sizes.core_diameter(d) <= 0)
+      throw DataError("particle " + std::to_string(i) + ": diameter " + std::to_string(d) +
+                      " m is below the core offset (model valid for TiO2 of 5-20 nm)");
+    contact_radius_[i] = 0.5 * scene_.sizes.contact_diameter(d);
+    mass_[i] = scene_.sizes.density * 4.0 / 3.0 * M_PI * std::pow(contact_radius_[i], 3);
+    inertia_[i] = 0.4 * mass_[i] * contact_radius_[i] * contact_radius_[i];
+    dmin = std::min(dmin, d);
+    dmax = std::max(dmax, d);
+  }
+  const bool adhesion = scene_.effects & (effect::capillary | effect::solvation);
+  table_ = std::make_unique<AdhesionTable>(scene_.sizes, scene_.capillary, scene_.solvation,
+                                           scene_.table, dmin, dmax, scene_.effects & effect::capillary,
+                                           scene_.effects & effect::solvation);
+  class_.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i) class_[i] = table_->classify(2 * radius_[i]);
+  const int pairs = table_->classes() * (table_->classes() + 1) / 2;
+  hertz_coef_.resize(pairs);
+  const double d0 = scene_.sizes.contact_offset;
+  for (int k = 0; k < pairs; ++k)
+    hertz_coef_[k] = -scene_.hertz.stiffness_scale * table_->contact_force(k) / (d0 * std::sqrt(d0));
+  list_cut_extra_ = adhesion ? table_->reach() : scene_.sizes.contact_offset;
+  drag_ = (scene_.effects & effect::drag) ? scene_.drag_coefficient : 0.0;
+  wall_velocity_ = scene_.wall_upper_velocity;
+  if (scene_.effects & effect::walls) {
+    if (scene_.wall_lower == 0 && scene_.wall_upper == 0) {
+      double lo = 1e300, hi = -1e300;
+      for (std::size_t i = 0; i < n_; ++i) {
+        lo = std::min(lo, x_[i].z() - contact_radius_[i]);
+        hi = std::max(hi, x_[i].z() + contact_radius_[i]);
+      }
+      wall_lo_ = lo - scene_.wall_gap_margin;
+      wall_hi_ = hi + scene_.wall_gap_margin;
+    } else {
+      wall_lo_ = scene_.wall_lower;
+      wall_hi_ = scene_.wall_upper;
+    }
+    // Walls carried in the film by an earlier stage win over the defaults.
+    auto lo = film.observables.find("wall_lower_position"), hi = film.observables.find("wall_upper_position");
+    if (scene_.wall_lower == 0 && scene_.wall_upper == 0 && lo != film.observables.end() &&
+        hi != film.observables.end() && !lo->second.value.empty() && !hi->second.value.empty()) {
+      wall_lo_ = lo->second.value.back();
+      wall_hi_ = hi->second.value.back();
+    }
+    wall_hist_lo_.assign(n_, {});
+    wall_hist_hi_.assign(n_, {});
+    wall_fn_lo_.assign(n_, 0.0);
+    wall_fn_hi_.assign(n_, 0.0);
+  }
+  step_ = film.step;
+  time_ = film.time;
+  if (scene_.effects & effect::bridges) {
+    bridges_ = film.bridges;
+    if (bridges_.empty()) create_bridges();
+    bridge_k_.resize(bridges_.size());
+    for (std::size_t b = 0; b < bridges_.size(); ++b)
+      bridge_k_[b] = bridge_stiffness(scene_.bridge, bridges_[b].bridge_radius, bridges_[b].rest_length);
+    // Incidence lists: bridges where a particle is first (own) or second (transposed).
+    br_start_.assign(n_ + 1, 0);
+    brt_start_.assign(n_ + 1, 0);
+    for (const auto& b : bridges_) {
+      ++br_start_[b.i + 1];
+      ++brt_start_[b.j + 1];
+    }
+    for (std::size_t i = 0; i < n_; ++i) {
+      br_start_[i + 1] += br_start_[i];
+      brt_start_[i + 1] += brt_start_[i];
+    }
+    br_.resize(bridges_.size());
+    brt_.resize(bridges_.size());
+    std::vector<std::uint32_t> fa(br_start_.begin(), br_start_.end() - 1), fb(brt_start_.begin(), brt_start_.end() - 1);
+    for (std::size_t b = 0; b < bridges_.size(); ++b) {
+      br_[fa[bridges_[b].i]++] = static_cast<std::uint32_t>(b);
+      brt_[fb[bridges_[b].j]++] = static_cast<std::uint32_t>(b);
+    }
+    br_force_.assign(bridges_.size(), Vec3::Zero());
+    br_torque_i_.assign(bridges_.size(), Vec3::Zero());
+    br_torque_j_.assign(bridges_.size(), Vec3::Zero());
+  } else {
+    bridges_ = film.bridges;  // kept in the output unchanged
+  }
+  // Contact history carried in the film (a resumed or staged run).
+  build_neighbours();
+  auto hist = film.extras.find("contact_history");
+  if (hist != film.extras.end() && hist->second.dims.size() == 2 && hist->second.dims[1] == 5) {
+    const auto& v = hist->second.values;
+    for (std::size_t r = 0; r + 4 < v.size(); r += 5) {
+      const auto i = static_cast<std::uint32_t>(v[r]), j = static_cast<std::uint32_t>(v[r + 1]);
+      if (i >= n_) continue;
+      auto first = nl_.begin() + nl_start_[i], last = nl_.begin() + nl_start_[i + 1];
+      auto it = std::lower_bound(first, last, j);
+      if (it != last && *it == j) slip_[it - nl_.begin()] = Vec3(v[r + 2], v[r + 3], v[r + 4]);
+    }
+  }
+  compute_forces();
+}
+
+Engine::~Engine() = default;
+
+void Engine::create_bridges() {
+  double rmax = 0;
+  for (double r : radius_) rmax = std::max(rmax, r);
+  const double f = scene_.bridge.create_factor;
+  std::vector<std::vector<SinterBridge>> found(n_);
+  long long coincident = -1;
+  for_pairs_within(x_, film_.box, 2 * f * rmax, [&](std::size_t i, std::size_t j, const Vec3& d) {
+    const double r = d.norm();
+    if (r < 1e-3 * (radius_[i] + radius_[j])) {
+#pragma omp critical
+      coincident = (static_cast<long long>(i) << 32) | j;
+    }
+    if (film_.aggregate[i] != film_.aggregate[j]) return;
+    if (r >= f * (radius_[i] + radius_[j]) || r < 1e-3 * (radius_[i] + radius_[j])) return;
+    SinterBridge b;
+    b.i = static_cast<std::int64_t>(i);
+    b.j = static_cast<std::int64_t>(j);
+    b.rest_length = r;
+    b.bridge_radius = scene_.bridge.radius_factor * std::min(radius_[i], radius_[j]);
+    found[i].push_back(b);
+  });
+  if (coincident >= 0)
+    throw DataError("particles " + std::to_string(coincident >> 32) + " and " +
+                    std::to_string(coincident & 0xffffffff) + " sit at nearly the same centre");
+  for (auto& list : found) {
+    std::sort(list.begin(), list.end(), [](const SinterBridge& a, const SinterBridge& b) { return a.j < b.j; });
+    bridges_.insert(bridges_.end(), list.begin(), list.end());
+  }
+}
+
+void Engine::build_neighbours() {
+  const Box& box = film_.box;
+  for (std::size_t i = 0; i < n_; ++i)
+    for (int k = 0; k < 2; ++k)
+      if (box.periodic[k]) {
+        const double L = box.edges[k], o = box.offset[k];
+        x_[i][k] -= L * std::floor((x_[i][k] - o) / L);
+      }
+  double rmax = 0;
+  for (double r : contact_radius_) rmax = std::max(rmax, r);
+  const double cut = 2 * rmax + list_cut_extra_ + scene_.skin;
+  for (int k = 0; k < 2; ++k)
+    if (box.periodic[k] && box.edges[k] < 2 * cut)
+      throw DataError("the periodic box (" + std::to_string(box.edges[k]) +
+                      " m) is narrower than twice the interaction range (" + std::to_string(cut) + " m)");
+  std::vector<std::vector<std::uint32_t>> lists(n_);
+  for_pairs_within(x_, box, cut, [&](std::size_t i, std::size_t j, const Vec3& d) {
+    const double range = contact_radius_[i] + contact_radius_[j] + list_cut_extra_ + scene_.skin;
+    if (d.squaredNorm() < range * range) lists[i].push_back(static_cast<std::uint32_t>(j));
+  });
+  std::vector<std::uint32_t> start(n_ + 1, 0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    std::sort(lists[i].begin(), lists[i].end());
+    start[i + 1] = start[i] + static_cast<std::uint32_t>(lists[i].size());
+  }
+  std::vector<std::uint32_t> nl(start[n_]);
+  std::vector<Vec3> slip(start[n_], Vec3::Zero());
+  for (std::size_t i = 0; i < n_; ++i) {
+    std::copy(lists[i].begin(), lists[i].end(), nl.begin() + start[i]);
+    if (nl_start_.empty()) continue;
+    // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
+    std::uint32_t a = nl_start_[i], b = start[i];
+    while (a < nl_start_[i + 1] && b < start[i + 1]) {
+      if (nl_[a] < nl[b]) ++a;
+      else if (nl_[a] > nl[b]) ++b;
+      else slip[b++] = slip_[a++];
+    }
+  }
+  nl_start_ = std::move(start);
+  nl_ = std::move(nl);
+  slip_ = std::move(slip);
+  const std::size_t m = nl_.size();
+  pair_force_.assign(m, Vec3::Zero());
+  pair_torque_i_.assign(m, Vec3::Zero());
+  pair_torque_j_.assign(m, Vec3::Zero());
+  in_contact_.assign(m, 0);
+  tr_start_.assign(n_ + 1, 0);
+  for (std::uint32_t j : nl_) ++tr_start_[j + 1];
+  for (std::size_t i = 0; i < n_; ++i) tr_start_[i + 1] += tr_start_[i];
+  tr_.resize(m);
+  std::vector<std::uint32_t> fill(tr_start_.begin(), tr_start_.end() - 1);
+  for (std::size_t i = 0; i < n_; ++i)
+    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) tr_[fill[nl_[k]]++] = k;
+  x_at_build_ = x_;
+  ++builds_;
+}
+
+template <unsigned E>
+void Engine::pair_forces() {
+  const Box& box = film_.box;
+  const double dt = scene_.dt;
+  const AdhesionTable& table = *table_;
+  const int nclass = table.classes();
+  (void)nclass;
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Vec3 xi = x_[i];
+    const double ri = radius_[i], rci = contact_radius_[i];
+    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
+      const std::uint32_t j = nl_[k];
+      Vec3 d = xi - x_[j];
+      minimum_image(d, box);
+      const double r2 = d.squaredNorm();
+      const double rcj = contact_radius_[j];
+      const double contact = rci + rcj;
+      const double range = std::max(radius_[j] + ri + list_cut_extra_, contact);
+      Vec3 force = Vec3::Zero(), ti = Vec3::Zero(), tj = Vec3::Zero();
+      std::uint8_t touching = 0;
+      if (r2 < range * range) {
+        const double r = std::sqrt(r2);
+        if (r < 1e-3 * contact) {  // reported after the loop: no exceptions inside OpenMP
+#pragma omp critical
+          bad_pair_ = (static_cast<long long>(i) << 32) | j;
+          continue;
+        }
+        const Vec3 n = d / r;
+        const int pair = table.pair_index(class_[i], class_[j]);
+        double fn = 0;
+        if constexpr ((E & (effect::capillary | effect::solvation)) != 0) fn += table.force(pair, r - ri - radius_[j]);
+        const double overlap = contact - r;
+        if (overlap > 0) {
+          touching = 1;
+          const double reff = rci * rcj / contact;
+          if constexpr ((E & effect::hertz) != 0) fn += hertz_coef_[pair] * overlap * std::sqrt(overlap);
+          if constexpr ((E & (effect::damping | effect::sliding)) != 0) {
+            const Vec3 vrel = v_[i] - v_[j] - (rci * w_[i] + rcj * w_[j]).cross(n);
+            const double vn = vrel.dot(n);
+            if constexpr ((E & effect::damping) != 0) fn += normal_damping_force(scene_.damping, reff, vn);
+            if constexpr ((E & effect::sliding) != 0) {
+              const double area = contact_area(rci, rcj, r);
+              const Vec3 ft = sliding_force(scene_.sliding, area, n, vrel - vn * n, dt, slip_[k]);
+              force += ft;
+              const Vec3 lever_i = -rci * n, lever_j = -rcj * n;
+              ti += lever_i.cross(ft);
+              tj += lever_j.cross(ft);
+            }
+          }
+          if constexpr ((E & effect::rolling) != 0) {
+            const double area = contact_area(rci, rcj, r);
+            const Vec3 m = rolling_torque(scene_.rolling, area, reff, n, w_[i] - w_[j]);
+            ti += m;
+            tj -= m;
+          }
+        } else if constexpr ((E & effect::sliding) != 0) {
+          slip_[k].setZero();  // the contact has opened
+        }
+        force += fn * n;
+      } else if constexpr ((E & effect::sliding) != 0) {
+        slip_[k].setZero();
+      }
+      pair_force_[k] = force;
+      pair_torque_i_[k] = ti;
+      pair_torque_j_[k] = tj;
+      in_contact_[k] = touching;
+    }
+  }
+}
+
+template <std::size_t... I>
+std::array<void (Engine::*)(), sizeof...(I)> Engine::pair_table(std::index_sequence<I...>) {
+  return {{&Engine::pair_forces<static_cast<unsigned>(I)>...}};
+}
+
+void Engine::dispatch_pair_forces() {
+  // One instantiation of the pair loop per subset of the six pair effects (bits 0-5).
+  static const auto table = pair_table(std::make_index_sequence<64>{});
+  bad_pair_ = -1;
+  (this->*table[scene_.effects & effect::pair_effects])();
+  if (bad_pair_ >= 0)
+    throw DataError("step " + std::to_string(step_) + ": particles " +
+                    std::to_string(bad_pair_ >> 32) + " and " + std::to_string(bad_pair_ & 0xffffffff) +
+                    " sit at nearly the same centre");
+}
+
+void Engine::bridge_forces() {
+  const Box& box = film_.box;
+  const double dt = scene_.dt;
+  const SinterBridgeParams& bp = scene_.bridge;
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < bridges_.size(); ++b) {
+    SinterBridge& br = bridges_[b];
+    br_force_[b].setZero();
+    br_torque_i_[b].setZero();
+    br_torque_j_[b].setZero();
+    if (br.status != BridgeStatus::intact) continue;
+    const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
+    Vec3 d = x_[i] - x_[j];
+    minimum_image(d, box);
+    const double r = d.norm();
+    const Vec3 n = d / r;
+    const double Ri = radius_[i], Rj = radius_[j];
+    const double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
+    const Vec3 vrel = v_[i] - v_[j] - (li * w_[i] + lj * w_[j]).cross(n);
+    const Vec3 vt = vrel - vrel.dot(n) * n;
+    const Vec3 wrel = bp.rotation == BridgeRotation::authors ? Vec3((Ri * w_[i] - Rj * w_[j]) / r)
+                                                             : Vec3(w_[i] - w_[j]);
+    sinter_bridge_step(bridge_k_[b], br, n, r, vt, wrel, dt);
+    if (bp.breakable) {
+      double sigma, tau;
+      bridge_stresses(bp, br, bridge_k_[b].normal * (r - br.rest_length), sigma, tau);
+      const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
+      if (normal || tangential) {
+        br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
+        br.break_time = time_;
+        Vec3 mid = x_[j] + 0.5 * d;
+        br.break_position = mid;
+        br.break_sigma = sigma;
+        br.break_tau = tau;
+        continue;
+      }
+    }
+    br_force_[b] = br.normal_force + br.shear_force;
+    const Vec3 moment = br.twist_moment + br.bend_moment;
+    br_torque_i_[b] = moment + (-li * n).cross(br.shear_force);
+    br_torque_j_[b] = -moment - (lj * n).cross(br.shear_force);
+  }
+}
+
+void Engine::wall_forces() {
+  const double dt = scene_.dt;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double R = contact_radius_[i];
+    wall_fn_lo_[i] = wall_fn_hi_[i] = 0;
+    Vec3 force, torque;
+    const double dlo = R - (x_[i].z() - wall_lo_);
+    if (dlo > 0) {
+      const Vec3 nrm = Vec3::UnitZ();
+      const Vec3 vc = v_[i] + w_[i].cross(-R * nrm);
+      wall_fn_lo_[i] = wall_contact(scene_.wall, R, mass_[i], dlo, nrm, vc, w_[i], dt, wall_hist_lo_[i], force, torque);
+      f_[i] += force;
+      t_[i] += torque;
+    } else {
+      wall_hist_lo_[i] = {};
+    }
+    const double dhi = R - (wall_hi_ - x_[i].z());
+    if (dhi > 0) {
+      const Vec3 nrm = -Vec3::UnitZ();
+      const Vec3 vc = v_[i] + w_[i].cross(-R * nrm) - Vec3(0, 0, wall_velocity_);
+      wall_fn_hi_[i] = wall_contact(scene_.wall, R, mass_[i], dhi, nrm, vc, w_[i], dt, wall_hist_hi_[i], force, torque);
+      f_[i] += force;
+      t_[i] += torque;
+    } else {
+      wall_hist_hi_[i] = {};
+    }
+  }
+}
+
+void Engine::compute_forces() {
+  dispatch_pair_forces();
+  if (scene_.effects & effect::bridges) bridge_forces();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n_; ++i) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
+      f += pair_force_[k];
+      t += pair_torque_i_[k];
+    }
+    for (std::uint32_t q = tr_start_[i]; q < tr_start_[i + 1]; ++q) {
+      const std::uint32_t k = tr_[q];
+      f -= pair_force_[k];
+      t += pair_torque_j_[k];
+    }
+    if (!bridges_.empty() && (scene_.effects & effect::bridges)) {
+      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
+        f += br_force_[br_[q]];
+        t += br_torque_i_[br_[q]];
+      }
+      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) {
+        f -= br_force_[brt_[q]];
+        t += br_torque_j_[brt_[q]];
+      }
+    }
+    if (drag_ > 0) {
+      f -= drag_ * v_[i];
+      t -= drag_ * contact_radius_[i] * contact_radius_[i] * w_[i];
+    }
+    f_[i] = f;
+    t_[i] = t;
+  }
+  if (scene_.effects & effect::walls) wall_forces();
+  for (const auto& [i, fe] : external_) f_[i] += fe;
+}
+
+void Engine::set_external_force(std::size_t i, const Vec3& f) {
+  for (auto& e : external_)
+    if (e.first == i) {
+      e.second = f;
+      return;
+    }
+  external_.push_back({i, f});
+}
+
+double Engine::bridge_energy() const {
+  double e = 0;
+  for (std::size_t b = 0; b < bridges_.size() && b < bridge_k_.size(); ++b) {
+    const auto& br = bridges_[b];
+    if (br.status != BridgeStatus::intact) continue;
+    const auto& k = bridge_k_[b];
+    e += 0.5 * (br.normal_force.squaredNorm() / k.normal + br.shear_force.squaredNorm() / k.shear +
+                br.twist_moment.squaredNorm() / k.twist + br.bend_moment.squaredNorm() / k.bend);
+  }
+  return e;
+}
+
+void Engine::check_state() const {
+  for (std::size_t i = 0; i < n_; ++i)
+    if (!x_[i].allFinite() || !v_[i].allFinite() || !w_[i].allFinite())
+      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(i) +
+                      " has a non-finite position or velocity (unstable: reduce dt?)");
+  for (std::size_t i = 0; i < n_; ++i)
+    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
+      if (!in_contact_[k]) continue;
+      const std::uint32_t j = nl_[k];
+      Vec3 d = x_[i] - x_[j];
+      minimum_image(d, film_.box);
+      const double overlap = contact_radius_[i] + contact_radius_[j] - d.norm();
+      const double limit = scene_.max_overlap * std::min(contact_radius_[i], contact_radius_[j]);
+      if (overlap > limit)
+        throw DataError("step " + std::to_string(step_) + ": particles " + std::to_string(i) + " and " +
+                        std::to_string(j) + " overlap by " + std::to_string(overlap * 1e9) +
+                        " nm, beyond max-overlap " + std::to_string(limit * 1e9) + " nm (unstable?)");
+    }
+}
+
+void Engine::step() {
+  const double dt = scene_.dt;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!frozen_[i]) {
+      v_[i] += 0.5 * dt / mass_[i] * f_[i];
+      w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+    }
+    x_[i] += dt * v_[i];
+  }
+  wall_hi_ += dt * wall_velocity_;
+  time_ += dt;
+  ++step_;
+  double moved = 0;
+#pragma omp parallel for reduction(max : moved) schedule(static)
+  for (std::size_t i = 0; i < n_; ++i) moved = std::max(moved, (x_[i] - x_at_build_[i]).squaredNorm());
+  if (4 * moved > scene_.skin * scene_.skin) build_neighbours();
+  compute_forces();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (frozen_[i]) continue;
+    v_[i] += 0.5 * dt / mass_[i] * f_[i];
+    w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+  }
+  if (step_ % 1000 == 0) check_state();
+}
+
+void Engine::run(long steps) {
+  for (long s = 0; s < steps; ++s) step();
+  check_state();
+}
+
+Observables Engine::observe() const {
+  Observables o;
+  o.step = step_;
+  o.time = time_;
+  double ke = 0, top = -1e300, vp = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    ke += 0.5 * mass_[i] * v_[i].squaredNorm() + 0.5 * inertia_[i] * w_[i].squaredNorm();
+    top = std::max(top, x_[i].z() + radius_[i]);
+    vp += 4.0 / 3.0 * M_PI * std::pow(radius_[i], 3);
+  }
+  o.kinetic_energy = ke;
+  o.film_height = top;
+  long contacts = 0;
+  for (std::uint8_t c : in_contact_) contacts += c;
+  o.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(n_);
+  for (const auto& b : bridges_) {
+    if (b.status == BridgeStatus::intact) ++o.bridges_intact;
+    if (b.status == BridgeStatus::broken_normal) ++o.bridges_broken_normal;
+    if (b.status == BridgeStatus::broken_tangential) ++o.bridges_broken_tangential;
+  }
+  const double area = film_.box.edges.x() * film_.box.edges.y();
+  if (scene_.effects & effect::walls) {
+    o.wall_lower = wall_lo_;
+    o.wall_upper = wall_hi_;
+    for (std::size_t i = 0; i < n_; ++i) {  // sequential: the same sum whatever the threads
+      o.force_lower += wall_fn_lo_[i];
+      o.force_upper += wall_fn_hi_[i];
+    }
+    if (area > 0) {
+      o.pressure_lower = o.force_lower / area;
+      o.pressure_upper = o.force_upper / area;
+      o.porosity_walls = 1 - vp / (area * (wall_hi_ - wall_lo_));
+    }
+  }
+  return o;
+}
+
+Film Engine::state() const {
+  Film f = film_;
+  f.position = x_;
+  f.velocity = v_;
+  f.angular_velocity = w_;
+  f.bridges = bridges_;
+  f.step = step_;
+  f.time = time_;
+  // Contact history: (i, j, slip) for pairs with a non-zero slip.
+  Film::Extra h;
+  h.unit = "1";
+  long rows = 0;
+  for (std::size_t i = 0; i < n_; ++i)
+    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
+      if (slip_[k].squaredNorm() > 0) {
+        h.values.insert(h.values.end(), {static_cast<double>(i), static_cast<double>(nl_[k]), slip_[k].x(),
+                                         slip_[k].y(), slip_[k].z()});
+        ++rows;
+      }
+  h.dims = {rows, 5};
+  f.extras.erase("contact_history");
+  if (rows > 0) f.extras["contact_history"] = h;
+  return f;
+}
+
+double Engine::rayleigh_step() const {
+  // Rayleigh step with the bridge material's shear modulus (model notes sec. 5).
+  const double G = scene_.bridge.shear_modulus(), nu = scene_.bridge.poisson_ratio;
+  double rmin = 1e300;
+  for (double r : contact_radius_) rmin = std::min(rmin, r);
+  return M_PI * rmin * std::sqrt(scene_.sizes.density / G) / (0.1631 * nu + 0.8766);
+}
+
+double Engine::stability_limit() const {
+  double limit = 1e300;
+  // Bridges: axial spring on the reduced mass, and the rotational springs on the moment of inertia.
+  for (std::size_t b = 0; b < bridges_.size(); ++b) {
+    const auto i = static_cast<std::size_t>(bridges_[b].i), j = static_cast<std::size_t>(bridges_[b].j);
+    const double m = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
+    const double I = std::min(inertia_[i], inertia_[j]);
+    const auto& k = bridge_k_.empty() ? bridge_stiffness(scene_.bridge, bridges_[b].bridge_radius, bridges_[b].rest_length)
+                                      : bridge_k_[b];
+    const double l = 0.5 * bridges_[b].rest_length;
+    limit = std::min({limit, 2 * std::sqrt(m / k.normal), 2 * std::sqrt(I / (k.bend + k.shear * l * l)),
+                      2 * std::sqrt(I / k.twist)});
+  }
+  // Contacts: the Hertz tangent stiffness at the nominal overlap of the stiffest class pair.
+  double mmin = 1e300;
+  for (double m : mass_) mmin = std::min(mmin, m);
+  const double d0 = scene_.sizes.contact_offset;
+  for (double c : hertz_coef_) limit = std::min(limit, 2 * std::sqrt(0.5 * mmin / (1.5 * std::fabs(c) * std::sqrt(d0))));
+  return limit;
+}
+
+}  // namespace filmdem::dem

@@ -1,0 +1,207 @@
+// The physics terms one by one: model check values, tables, derivative of energy, sawtooth,
+// rolling torque, bridge law and breakage.
+#include <cmath>
+
+#include "check.hpp"
+#include "filmdem/dem/adhesion_table.hpp"
+#include "filmdem/dem/hertz_repulsion.hpp"
+#include "filmdem/dem/rolling_resistance.hpp"
+#include "filmdem/dem/sinter_bridge.hpp"
+#include "filmdem/dem/sliding_friction.hpp"
+#include "filmdem/dem/wall_contact.hpp"
+
+using namespace filmdem;
+using namespace filmdem::dem;
+
+namespace {
+const ParticleSizes sizes;
+const CapillaryParams cap;
+const SolvationParams solv;
+double F_cap(double d1, double d2, double r) { return AdhesionTable::direct(sizes, cap, solv, d1, d2, r, true, false); }
+double F_solv(double d1, double d2, double r) { return AdhesionTable::direct(sizes, cap, solv, d1, d2, r, false, true); }
+double F_nb(double d1, double d2, double r) { return AdhesionTable::direct(sizes, cap, solv, d1, d2, r, true, true); }
+double k_n(double d1, double d2) {
+  const double R1 = 0.5 * sizes.contact_diameter(d1), R2 = 0.5 * sizes.contact_diameter(d2);
+  return hertz_stiffness(F_nb(d1, d2, 0.5 * (d1 + d2)), R1 * R2 / (R1 + R2), sizes.contact_offset);
+}
+// Distance beyond nominal contact where the meniscus ruptures (F_cap drops to zero).
+double rupture(double d) {
+  double lo = 0, hi = 2e-9;
+  for (int it = 0; it < 50; ++it) {
+    const double m = 0.5 * (lo + hi);
+    (F_cap(d, d, d + m) < 0 ? lo : hi) = m;
+  }
+  return lo;
+}
+}  // namespace
+
+TEST(non_bonded_forces_match_the_model_check_values) {
+  // Model notes sec. 2 (RH 0.5), in nN; the notes give three or four digits.
+  CHECK_NEAR(F_cap(5e-9, 5e-9, 5e-9) * 1e9, -1.972, 2e-3);
+  CHECK_NEAR(F_solv(5e-9, 5e-9, 5e-9) * 1e9, 0.241, 1e-3);
+  CHECK_NEAR(F_nb(5e-9, 5e-9, 5e-9) * 1e9, -1.732, 2e-3);
+  CHECK_NEAR(F_nb(10e-9, 10e-9, 10e-9) * 1e9, -2.556, 3e-3);
+  CHECK_NEAR(F_nb(20e-9, 20e-9, 20e-9) * 1e9, -5.352, 3e-3);
+  CHECK_NEAR(F_nb(5e-9, 10e-9, 7.5e-9) * 1e9, -2.344, 3e-3);
+  CHECK_REL(k_n(5e-9, 5e-9), 2.627e10, 2e-3);
+  CHECK_REL(k_n(10e-9, 10e-9), 2.762e10, 2e-3);
+  CHECK_REL(k_n(20e-9, 20e-9), 4.105e10, 2e-3);
+  CHECK_REL(k_n(5e-9, 10e-9), 3.088e10, 2e-3);
+  CHECK_NEAR(rupture(5e-9) * 1e9, 0.80, 0.01);
+  CHECK_NEAR(rupture(10e-9) * 1e9, 0.90, 0.01);
+  CHECK_NEAR(rupture(20e-9) * 1e9, 1.09, 0.01);
+  // Largest net attraction (pull-off force) of adhesion plus the fitted Hertz repulsion.
+  for (auto [d, expect] : {std::pair{5e-9, -1.96}, std::pair{20e-9, -5.58}}) {
+    const double R = 0.25 * sizes.contact_diameter(d);  // R* of two equal contact spheres
+    double lowest = 0;
+    for (double s = -0.3e-9; s < 1.5e-9; s += 0.002e-9) {
+      const double overlap = sizes.contact_offset - s;
+      const double f = F_nb(d, d, d + s) + (overlap > 0 ? hertz_force(k_n(d, d), R, overlap) : 0.0);
+      lowest = std::min(lowest, f);
+    }
+    CHECK_NEAR(lowest * 1e9, expect, 0.01);
+  }
+}
+
+TEST(net_force_vanishes_at_nominal_contact_for_several_pairs) {
+  for (auto [d1, d2] : {std::pair{5e-9, 5e-9}, std::pair{7e-9, 13e-9}, std::pair{5e-9, 20e-9}, std::pair{20e-9, 20e-9}}) {
+    const double R1 = 0.5 * sizes.contact_diameter(d1), R2 = 0.5 * sizes.contact_diameter(d2);
+    const double reff = R1 * R2 / (R1 + R2), r = 0.5 * (d1 + d2);
+    const double overlap = R1 + R2 - r;
+    CHECK_NEAR(overlap, sizes.contact_offset, 1e-20);
+    const double net = F_nb(d1, d2, r) + hertz_force(k_n(d1, d2), reff, overlap);
+    CHECK_NEAR(net, 0.0, 1e-15);
+  }
+}
+
+TEST(adhesion_table_interpolates_the_direct_model) {
+  AdhesionTableParams tp;
+  tp.class_width = 0.01e-9;  // classes this narrow: only the interpolation error remains
+  const AdhesionTable t(sizes, cap, solv, tp, 10e-9, 10.005e-9, true, true);
+  const int pair = t.pair_index(t.classify(10e-9), t.classify(10e-9));
+  const double d = t.class_diameter(0);
+  double worst = 0;
+  for (double s = -0.2e-9; s < 1.4e-9; s += 0.0137e-9)
+    worst = std::max(worst, std::fabs(t.force(pair, s) - F_nb(d, d, d + s)));
+  CHECK(worst < 0.06e-9);  // 450 points over 2.5 nm; the force changes by up to ~15 nN/nm
+  CHECK_NEAR(t.force(pair, 0.0), F_nb(d, d, d), 1e-15);  // s = 0 lies on a table point
+  CHECK(std::fabs(t.force(pair, 1.49e-9)) < 1e-11);  // only the solvation tail is left
+  CHECK(t.force(pair, 5e-9) == 0.0);  // beyond the table: no force
+  CHECK(std::isfinite(t.force(pair, -3e-9)));  // below: the first value, finite
+}
+
+TEST(hertz_force_is_minus_the_energy_derivative) {
+  const double k = 2.7e10, R = 2.5e-9;
+  for (double delta : {1e-12, 1e-11, 1e-10, 5e-10}) {
+    const double h = delta * 1e-4;
+    const double dE = (hertz_energy(k, R, delta + h) - hertz_energy(k, R, delta - h)) / (2 * h);
+    CHECK_REL(hertz_force(k, R, delta), dE, 1e-6);
+  }
+}
+
+TEST(stick_slip_sawtooth_has_period_half_a_nanometre_and_peak_tau_s_area) {
+  const SlidingParams p;
+  const double area = contact_area(5e-9, 5e-9, 9.8e-9);
+  CHECK_NEAR(area, M_PI * (25e-18 - 4.9e-9 * 4.9e-9), 1e-30);
+  const Eigen::Vector3d n(0, 0, 1), v(1.0, 0, 0);
+  const double dt = 1e-13;  // slides 0.1 pm per step
+  Eigen::Vector3d slip = Eigen::Vector3d::Zero();
+  double peak = 0, last_reset = -1;
+  std::vector<double> resets;
+  for (int s = 1; s <= 30000; ++s) {
+    const Eigen::Vector3d f = sliding_force(p, area, n, v, dt, slip);
+    peak = std::max(peak, f.norm());
+    CHECK(f.x() <= 0);  // opposes the sliding
+    if (slip.norm() == 0) {
+      resets.push_back(s * dt * v.x());
+      last_reset = s;
+    }
+  }
+  CHECK(last_reset > 0 && resets.size() >= 4);
+  for (std::size_t k = 1; k < resets.size(); ++k) CHECK_NEAR(resets[k] - resets[k - 1], 0.5e-9, 2e-13);
+  CHECK_REL(peak, p.shear_strength * area, 1e-9);
+}
+
+TEST(rolling_torque_has_magnitude_tau_r_area_effective_radius) {
+  const RollingParams p;
+  const double area = 3e-18, reff = 2.5e-9;
+  const Eigen::Vector3d n(0, 0, 1), w(3e9, 4e9, 0);  // |w| >> w_0: the regularisation is negligible
+  const Eigen::Vector3d m = rolling_torque(p, area, reff, n, w);
+  CHECK_REL(m.norm(), p.rolling_strength * area * reff, 1e-8);
+  CHECK(m.dot(w) < 0);
+  // A spin about the normal gives no rolling torque.
+  CHECK(rolling_torque(p, area, reff, n, Eigen::Vector3d(0, 0, 5e9)).norm() < 1e-30);
+}
+
+TEST(bridge_breaks_in_normal_mode_at_sigma_area_when_pulled) {
+  SinterBridgeParams p;
+  p.tensile_strength = p.shear_strength = 4.2e9;
+  SinterBridge b;
+  b.rest_length = 10e-9;
+  b.bridge_radius = 0.48 * 5e-9;
+  const auto k = bridge_stiffness(p, b.bridge_radius, b.rest_length);
+  const double A = M_PI * b.bridge_radius * b.bridge_radius;
+  const Eigen::Vector3d n(1, 0, 0), zero = Eigen::Vector3d::Zero();
+  double r = b.rest_length, broke_at = 0;
+  for (int s = 0; s < 100000 && broke_at == 0; ++s) {
+    r += 1e-14;
+    sinter_bridge_step(k, b, n, r, zero, zero, 1e-13);
+    double sigma, tau;
+    bridge_stresses(p, b, k.normal * (r - b.rest_length), sigma, tau);
+    if (sigma >= p.tensile_strength) broke_at = b.normal_force.norm();
+    CHECK(tau == 0 || tau < p.shear_strength);
+  }
+  CHECK_REL(broke_at, p.tensile_strength * A, 1e-3);
+  CHECK_REL(k.normal, p.youngs_modulus * A / b.rest_length, 1e-12);
+}
+
+TEST(bridge_breaks_in_tangential_mode_at_tau_area_when_sheared) {
+  SinterBridgeParams p;
+  p.tensile_strength = p.shear_strength = 4.2e9;
+  SinterBridge b;
+  b.rest_length = 10e-9;
+  b.bridge_radius = 2.4e-9;
+  const auto k = bridge_stiffness(p, b.bridge_radius, b.rest_length);
+  const double A = M_PI * b.bridge_radius * b.bridge_radius;
+  const Eigen::Vector3d n(1, 0, 0), vt(0, 0.1, 0), zero = Eigen::Vector3d::Zero();
+  double broke_at = 0;
+  for (int s = 0; s < 1000000 && broke_at == 0; ++s) {
+    sinter_bridge_step(k, b, n, b.rest_length, vt, zero, 1e-13);
+    double sigma, tau;
+    bridge_stresses(p, b, 0, sigma, tau);
+    CHECK(sigma < p.tensile_strength);
+    if (tau >= p.shear_strength) broke_at = b.shear_force.norm();
+  }
+  CHECK_REL(broke_at, p.shear_strength * A, 1e-3);
+  CHECK_REL(k.shear, p.shear_modulus() * A / b.rest_length, 1e-12);
+}
+
+TEST(break_modes_treat_compression_differently) {
+  SinterBridgeParams p;
+  SinterBridge b;
+  b.bridge_radius = 2e-9;
+  b.normal_force = Eigen::Vector3d(5e-8, 0, 0);  // compressive (pushes i away)
+  double s1, s2, s3, tau;
+  p.break_mode = BreakMode::magnitude;
+  bridge_stresses(p, b, -5e-8, s1, tau);
+  p.break_mode = BreakMode::tension;
+  bridge_stresses(p, b, -5e-8, s2, tau);
+  p.break_mode = BreakMode::signed_tension;
+  bridge_stresses(p, b, -5e-8, s3, tau);
+  CHECK(s1 > 0 && s2 == 0 && s3 < 0);
+  CHECK_NEAR(s1, -s3, 1e-3);
+}
+
+TEST(wall_contact_follows_hertz_and_coulomb) {
+  WallParams p;
+  WallHistory h;
+  Eigen::Vector3d f, t;
+  const double R = 5e-9, delta = 0.1e-9, m = 1e-21;
+  const double fn = wall_contact(p, R, m, delta, {0, 0, 1}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 1e-13, h, f, t);
+  CHECK_REL(fn, 4.0 / 3.0 * p.effective_modulus() * std::sqrt(R * delta) * delta, 1e-12);
+  CHECK_REL(p.effective_modulus(), 56e9 / 1.5, 1e-12);
+  // Sliding fast along the wall: the friction saturates at mu F_n.
+  for (int s = 0; s < 2000; ++s)
+    wall_contact(p, R, m, delta, {0, 0, 1}, Eigen::Vector3d(1, 0, 0), Eigen::Vector3d::Zero(), 1e-13, h, f, t);
+  CHECK_REL(-f.x(), p.friction * f.z(), 1e-9);
+}
