@@ -29,7 +29,7 @@ double AdhesionTable::direct(const ParticleSizes& sz, const CapillaryParams& cap
 AdhesionTable::AdhesionTable(const ParticleSizes& sz, const CapillaryParams& cap,
                              const SolvationParams& solv, const AdhesionTableParams& p,
                              double d_min, double d_max, bool capillary, bool solvation)
-    : points_(p.points), d_min_(d_min), width_(p.class_width), s_min_(p.s_min), s_max_(p.s_max) {
+    : points_(p.points), d_min_(d_min), d_max_(d_max), width_(p.class_width), s_min_(p.s_min), s_max_(p.s_max) {
   classes_ = std::max(1, static_cast<int>(std::ceil((d_max - d_min) / width_ + 1e-9)));
   if (d_max - d_min < 1e-15) classes_ = 1;
   // Put s = 0 (nominal contact) exactly on a table point, so that the net force there is exact.

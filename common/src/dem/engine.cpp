@@ -310,7 +310,7 @@ void Engine::pair_forces() {
   const AdhesionTable& table = *table_;
   const int nclass = table.classes();
   (void)nclass;
-#pragma omp parallel for schedule(dynamic, 64)
+#pragma omp parallel for schedule(dynamic, 64) if (n_ >= 512)
   for (std::size_t i = 0; i < n_; ++i) {
     const Vec3 xi = x_[i];
     const double ri = radius_[i], rci = contact_radius_[i];
@@ -394,7 +394,7 @@ void Engine::bridge_forces() {
   const Box& box = film_.box;
   const double dt = scene_.dt;
   const SinterBridgeParams& bp = scene_.bridge;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (bridges_.size() >= 512)
   for (std::size_t b = 0; b < bridges_.size(); ++b) {
     SinterBridge& br = bridges_[b];
     br_force_[b].setZero();
@@ -436,7 +436,7 @@ void Engine::bridge_forces() {
 
 void Engine::wall_forces() {
   const double dt = scene_.dt;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n_ >= 512)
   for (std::size_t i = 0; i < n_; ++i) {
     const double R = contact_radius_[i];
     wall_fn_lo_[i] = wall_fn_hi_[i] = 0;
@@ -467,7 +467,7 @@ void Engine::wall_forces() {
 void Engine::compute_forces() {
   dispatch_pair_forces();
   if (scene_.effects & effect::bridges) bridge_forces();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n_ >= 512)
   for (std::size_t i = 0; i < n_; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
@@ -543,7 +543,7 @@ void Engine::check_state() const {
 
 void Engine::step() {
   const double dt = scene_.dt;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n_ >= 512)
   for (std::size_t i = 0; i < n_; ++i) {
     if (!frozen_[i]) {
       v_[i] += 0.5 * dt / mass_[i] * f_[i];
@@ -555,11 +555,11 @@ void Engine::step() {
   time_ += dt;
   ++step_;
   double moved = 0;
-#pragma omp parallel for reduction(max : moved) schedule(static)
+#pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
   for (std::size_t i = 0; i < n_; ++i) moved = std::max(moved, (x_[i] - x_at_build_[i]).squaredNorm());
   if (4 * moved > scene_.skin * scene_.skin) build_neighbours();
   compute_forces();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n_ >= 512)
   for (std::size_t i = 0; i < n_; ++i) {
     if (frozen_[i]) continue;
     v_[i] += 0.5 * dt / mass_[i] * f_[i];

@@ -2,6 +2,7 @@
 // F_cap + F_solv tabulated against the separation from nominal contact, s = r - (d_i + d_j)/2, per
 // pair of radius classes, linearly interpolated (the authors used 450 points). Class width and
 // table resolution are accuracy knobs (docs/accuracy.md).
+#include <algorithm>
 #include <vector>
 
 #include "filmdem/dem/capillary_force.hpp"
@@ -42,7 +43,11 @@ class AdhesionTable {
   double contact_force(int pair) const { return contact_[pair]; }
   double reach() const { return s_max_; }  // largest separation with a force
   int classes() const { return classes_; }
-  double class_diameter(int c) const { return d_min_ + (c + 0.5) * width_; }
+  // The diameter a class's table is computed for: the class centre, kept within [d_min, d_max]
+  // (so a film of one size gets exactly its own table).
+  double class_diameter(int c) const {
+    return std::clamp(d_min_ + (c + 0.5) * width_, d_min_, std::max(d_min_, d_max_));
+  }
   // Direct evaluation (no table) for the pair of diameters, for tests and table checks.
   static double direct(const ParticleSizes& sizes, const CapillaryParams& cap,
                        const SolvationParams& solv, double d1, double d2, double r,
@@ -50,7 +55,7 @@ class AdhesionTable {
 
  private:
   int classes_ = 1, points_ = 2;
-  double d_min_ = 0, width_ = 1, s_min_ = 0, s_max_ = 0, inv_ds_ = 1;
+  double d_min_ = 0, d_max_ = 0, width_ = 1, s_min_ = 0, s_max_ = 0, inv_ds_ = 1;
   std::vector<double> values_, contact_;
 };
 

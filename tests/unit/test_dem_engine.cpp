@@ -1,0 +1,186 @@
+// The engine against analytic dynamics: Hertz impact, bridge oscillations, a cantilever,
+// periodic images, thread-count independence.
+#include <omp.h>
+
+#include <cmath>
+
+#include "check.hpp"
+#include "dem_fixtures.hpp"
+#include "filmdem/dem/adhesion_table.hpp"
+#include "filmdem/error.hpp"
+
+using namespace filmdem;
+using namespace filmdem::dem;
+using fixtures::make_film;
+using fixtures::scene_with;
+using fixtures::Sphere;
+
+namespace {
+const double d = 10e-9;
+double hertz_constant(const Scene& s, double dia) {
+  const double fnb = AdhesionTable::direct(s.sizes, s.capillary, s.solvation, dia, dia, dia, true, true);
+  return -fnb / std::pow(s.sizes.contact_offset, 1.5);
+}
+}  // namespace
+
+TEST(two_sphere_hertz_impact_matches_the_analytic_solution) {
+  const double v = 1.0;  // closing speed
+  Scene s = scene_with(effect::hertz, 2e-15);
+  const double dc = s.sizes.contact_diameter(d);
+  Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0, Vec3(0.5 * v, 0, 0)},
+                      {Vec3(100e-9 + dc + 0.002e-9, 100e-9, 100e-9), d, 1, Vec3(-0.5 * v, 0, 0)}});
+  Engine e(f, s);
+  const double m = e.mass(0), K = hertz_constant(s, d);
+  double peak = 0, t_in = -1, t_out = -1;
+  for (int step = 0; step < 200000 && t_out < 0; ++step) {
+    e.step();
+    const double overlap = dc - (e.positions()[1] - e.positions()[0]).norm();
+    if (overlap > 0 && t_in < 0) t_in = e.time();
+    if (overlap <= 0 && t_in >= 0) t_out = e.time();
+    peak = std::max(peak, overlap);
+  }
+  // F = K delta^1.5, reduced mass m/2: delta_max = (5 m* v^2 / (4 K))^(2/5), t_c = 2.9432 delta_max/v.
+  const double dmax = std::pow(5 * 0.5 * m * v * v / (4 * K), 0.4);
+  CHECK_REL(peak, dmax, 2e-3);
+  CHECK_REL(t_out - t_in, 2.9432 * dmax / v, 5e-3);
+  // No damping: the spheres leave with the speed they came with.
+  CHECK_REL((e.velocities()[0] - e.velocities()[1]).norm(), v, 1e-4);
+}
+
+TEST(normal_damping_dissipates_in_proportion_to_g_n) {
+  auto loss = [](double g_n) {
+    Scene s = scene_with(effect::hertz | effect::damping, 2e-15);
+    s.damping.coefficient = g_n;
+    const double dc = s.sizes.contact_diameter(d);
+    Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0, Vec3(0.5, 0, 0)},
+                        {Vec3(100e-9 + dc + 0.002e-9, 100e-9, 100e-9), d, 1, Vec3(-0.5, 0, 0)}});
+    Engine e(f, s);
+    const double ke0 = e.observe().kinetic_energy;
+    for (int step = 0; step < 60000; ++step) e.step();
+    return 1 - e.observe().kinetic_energy / ke0;
+  };
+  const double a = loss(2e4), b = loss(4e4);
+  CHECK(a > 0 && b > a);
+  CHECK_NEAR(b / a, 2.0, 0.05);  // weak damping: loss linear in g_n
+}
+
+TEST(bridge_axial_oscillation_has_frequency_sqrt_k_over_m_eff) {
+  Scene s = scene_with(effect::bridges, 1e-14);
+  const double v = 0.5;
+  Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0, Vec3(-v, 0, 0)},
+                      {Vec3(100e-9 + d, 100e-9, 100e-9), d, 0, Vec3(v, 0, 0)}});
+  Engine e(f, s);
+  CHECK(e.bridge_state().size() == 1);
+  const auto& b = e.bridge_state()[0];
+  const double k = s.bridge.youngs_modulus * M_PI * b.bridge_radius * b.bridge_radius / b.rest_length;
+  const double omega = std::sqrt(k / (0.5 * e.mass(0)));
+  std::vector<double> crossings;
+  double prev = 0;
+  for (int step = 0; step < 200000 && crossings.size() < 7; ++step) {
+    e.step();
+    const double ext = (e.positions()[1] - e.positions()[0]).norm() - b.rest_length;
+    if (step > 0 && (ext > 0) != (prev > 0)) crossings.push_back(e.time() - 1e-14 * ext / (ext - prev));
+    prev = ext;
+  }
+  CHECK(crossings.size() == 7);
+  const double period = (crossings[6] - crossings[0]) / 3;
+  CHECK_REL(period, 2 * M_PI / omega, 2e-3);
+}
+
+TEST(bridge_twist_oscillation_for_both_rotation_measures) {
+  for (auto mode : {BridgeRotation::potyondy_cundall, BridgeRotation::authors}) {
+    Scene s = scene_with(effect::bridges, 1e-14);
+    s.bridge.rotation = mode;
+    const double w = 1e8;
+    Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0, Vec3::Zero(), Vec3(w, 0, 0)},
+                        {Vec3(100e-9 + d, 100e-9, 100e-9), d, 0, Vec3::Zero(), Vec3(-w, 0, 0)}});
+    Engine e(f, s);
+    const auto& b = e.bridge_state()[0];
+    const double G = s.bridge.shear_modulus(), J = 0.5 * M_PI * std::pow(b.bridge_radius, 4);
+    const double kt = G * J / b.rest_length;
+    // Relative twist phi = theta_i - theta_j: I phi'' = -2 kt phi (pc) or -2 kt (R / L) phi (authors).
+    const double factor = mode == BridgeRotation::authors ? 0.5 * d / b.rest_length : 1.0;
+    const double omega = std::sqrt(2 * kt * factor / e.inertia(0));
+    std::vector<double> crossings;
+    double prev = w;
+    for (int step = 0; step < 400000 && crossings.size() < 5; ++step) {
+      e.step();
+      const double wx = e.angular_velocities()[0].x();
+      if ((wx > 0) != (prev > 0)) crossings.push_back(e.time());
+      prev = wx;
+    }
+    CHECK(crossings.size() == 5);
+    CHECK_REL((crossings[4] - crossings[0]) / 2, 2 * M_PI / omega, 3e-3);
+  }
+}
+
+TEST(bridged_chain_bends_like_a_cantilever) {
+  // Eight bridged primaries in a row, the first clamped, a small load at the tip (pc rotation
+  // measure: bending stiffness E I / L0 per bridge, shear G A / L0).
+  Scene s = scene_with(effect::bridges | effect::drag);
+  s.bridge.rotation = BridgeRotation::potyondy_cundall;
+  s.drag_coefficient = 5e-12;
+  const int N = 8;
+  std::vector<Sphere> chain;
+  for (int k = 0; k < N; ++k) chain.push_back({Vec3(50e-9 + k * d, 100e-9, 100e-9), d, 0});
+  Engine e(make_film(chain), s);
+  CHECK(e.bridge_state().size() == N - 1);
+  e.freeze(0);
+  const double F = 1e-11;
+  e.set_external_force(N - 1, Vec3(0, 0, F));
+  for (int step = 0; step < 400000; ++step) e.step();
+  const double deflection = e.positions()[N - 1].z() - 100e-9;
+  const auto& b = e.bridge_state()[0];
+  const double Rb = b.bridge_radius, A = M_PI * Rb * Rb, I = 0.25 * M_PI * std::pow(Rb, 4);
+  const double L = (N - 1) * d;
+  // Euler-Bernoulli plus the shear (Timoshenko) term; the discrete joints add (1 - 1/(4 M^2)).
+  const double M = N - 1;
+  const double expected = F * L * L * L / (3 * s.bridge.youngs_modulus * I) * (1 - 1 / (4 * M * M)) +
+                          F * L / (s.bridge.shear_modulus() * A);
+  CHECK_REL(deflection, expected, 0.02);
+  CHECK(e.velocities()[N - 1].norm() < 1e-4);  // settled
+}
+
+TEST(bridged_pair_across_the_periodic_seam_matches_the_pair_inside) {
+  auto run = [](double x0) {
+    Scene s = scene_with(effect::bridges | effect::hertz | effect::sliding | effect::rolling | effect::damping);
+    Film f = make_film({{Vec3(x0, 100e-9, 100e-9), d, 0, Vec3(-0.3, 0.2, 0.1), Vec3(1e8, 0, 2e8)},
+                        {Vec3(x0 + d, 100e-9, 100e-9), d, 0, Vec3(0.3, -0.1, 0), Vec3(0, -1e8, 0)}},
+                       200e-9, true);
+    Engine e(f, s);
+    for (int step = 0; step < 3000; ++step) e.step();
+    Vec3 rel = e.positions()[1] - e.positions()[0];
+    rel.x() -= 200e-9 * std::round(rel.x() / 200e-9);
+    return std::make_pair(rel, e.velocities()[0]);
+  };
+  const auto inside = run(100e-9), seam = run(200e-9 - 0.5 * d);
+  CHECK((inside.first - seam.first).norm() < 1e-9 * d);
+  CHECK((inside.second - seam.second).norm() < 1e-9);
+}
+
+TEST(forces_do_not_depend_on_the_thread_count) {
+  std::vector<Sphere> sp;
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b)
+      for (int c = 0; c < 3; ++c)
+        sp.push_back({Vec3(10e-9 + a * 9.9e-9, 10e-9 + b * 9.9e-9, 10e-9 + c * 10.05e-9), d + 0.3e-9 * ((a + b + c) % 3),
+                      (a + b) % 3, Vec3(0.1 * (a - 1.5), 0.05 * b, -0.02 * c)});
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    Engine e(make_film(sp, 80e-9, true), scene_with(effect::all_effects & ~effect::walls & ~effect::drag));
+    for (int step = 0; step < 400; ++step) e.step();
+    return e.positions();
+  };
+  const auto a = run(1), b = run(2);
+  bool identical = true;
+  for (std::size_t i = 0; i < a.size(); ++i) identical = identical && a[i] == b[i];
+  CHECK(identical);
+  omp_set_num_threads(2);
+}
+
+TEST(coincident_particles_are_a_clear_error_not_nan) {
+  Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0}, {Vec3(100e-9, 100e-9, 100e-9 + 1e-13), d, 0}});
+  CHECK_THROWS(Engine(f, scene_with(effect::bridges | effect::hertz)), DataError);
+  Film g = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0}, {Vec3(100e-9, 100e-9, 100e-9 + 1e-13), d, 1}});
+  CHECK_THROWS(Engine(g, scene_with(effect::hertz)), DataError);
+}
