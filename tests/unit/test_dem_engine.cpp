@@ -184,3 +184,38 @@ TEST(coincident_particles_are_a_clear_error_not_nan) {
   Film g = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0}, {Vec3(100e-9, 100e-9, 100e-9 + 1e-13), d, 1}});
   CHECK_THROWS(Engine(g, scene_with(effect::hertz)), DataError);
 }
+
+TEST(sphere_bounces_off_a_wall_as_the_hertz_mindlin_law_predicts) {
+  // The rebound speed from an independent RK4 integration of m x'' = F_n(x, x') with the same law
+  // (the LIGGGHTS damping gives the set e = 0.1 only for a linear spring; for Hertz it is higher).
+  Scene s = scene_with(effect::walls, 1e-14);
+  const double R = 0.5 * s.sizes.contact_diameter(d), v0 = 1.0;
+  Film f = make_film({{Vec3(50e-9, 50e-9, R + 0.01e-9), d, 0, Vec3(0, 0, -v0)}});
+  f.box.periodic = {true, true, false};
+  f.box.edges = Vec3(100e-9, 100e-9, 100e-9);
+  s.wall_lower = 1e-30;  // explicit walls (both zero would mean "around the film")
+  s.wall_upper = 100e-9;
+  Engine e(f, s);
+  for (int step = 0; step < 20000; ++step) e.step();
+  const double vz = e.velocities()[0].z();
+  const double m = e.mass(0), Y = s.wall.effective_modulus(), beta = s.wall.beta();
+  auto accel = [&](double delta, double rate) {  // rate = d(delta)/dt = -v_n
+    if (delta <= 0) return 0.0;
+    const double sn = 2 * Y * std::sqrt(R * delta);
+    const double fn = 4.0 / 3.0 * Y * std::sqrt(R * delta) * delta - 2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(sn * m) * rate;
+    return -std::max(fn, 0.0) / m;  // d2(delta)/dt2
+  };
+  double delta = 0, rate = v0;
+  const double h = 1e-16;
+  while (delta >= 0) {
+    const double k1x = rate, k1v = accel(delta, rate);
+    const double k2x = rate + 0.5 * h * k1v, k2v = accel(delta + 0.5 * h * k1x, rate + 0.5 * h * k1v);
+    const double k3x = rate + 0.5 * h * k2v, k3v = accel(delta + 0.5 * h * k2x, rate + 0.5 * h * k2v);
+    const double k4x = rate + h * k3v, k4v = accel(delta + h * k3x, rate + h * k3v);
+    delta += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    rate += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+  }
+  CHECK(vz > 0 && vz < v0);
+  CHECK_REL(vz, -rate, 0.01);
+  CHECK(e.observe().pressure_lower == 0);  // it has left the wall
+}

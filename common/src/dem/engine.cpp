@@ -44,8 +44,11 @@ void for_pairs_within(const std::vector<Vec3>& x, const Box& box, double cut, Vi
       h[k] = box.edges[k] / nc[k];
     } else {
       origin[k] = lo[k];
-      nc[k] = std::max(1, static_cast<int>((hi[k] - lo[k]) / cut) + 1);
-      h[k] = std::max(cut, (hi[k] - lo[k]) / nc[k] + 1e-30);
+      // At most about 64 cells per particle along an open axis: a stray particle must not
+      // make the grid explode.
+      const double span = hi[k] - lo[k];
+      nc[k] = std::max(1, std::min(static_cast<int>(span / cut) + 1, static_cast<int>(64 * n + 1)));
+      h[k] = std::max(cut, span / nc[k] + 1e-30);
     }
   }
   auto cell_of = [&](const Vec3& p, int k) {

@@ -2,7 +2,8 @@
 // Hertz-Mindlin contact of a sphere with a flat wall, no adhesion (model notes sec. 4; the
 // authors' example): Y* from 1/Y* = (1 - nu^2)/Y + (1 - nu^2)/Y, G* from
 // 1/G* = 2 (2 - nu)(1 + nu)/Y (both sides alike); normal F = 4/3 Y* sqrt(R delta) delta plus the
-// LIGGGHTS viscoelastic damping -2 sqrt(5/6) beta sqrt(S_n m) v_n, beta = ln e / sqrt(ln^2 e + pi^2),
+// LIGGGHTS viscoelastic damping -gamma_n v_n, gamma_n = -2 sqrt(5/6) beta sqrt(S_n m) >= 0 with
+// beta = ln e / sqrt(ln^2 e + pi^2) and v_n the velocity along n (negative while approaching),
 // S_n = 2 Y* sqrt(R delta); tangential Mindlin spring 8 G* sqrt(R delta) on the accumulated slip,
 // capped by Coulomb mu F_n; rolling spring k_r = 2.25 k_n mu_r^2 R^2 (LIGGGHTS epsd2) on the
 // accumulated rolling angle, capped at mu_r R F_n.
@@ -50,7 +51,8 @@ inline double wall_contact(const WallParams& p, double R, double m, double delta
   const double Y = p.effective_modulus();
   const double vn = v.dot(n);
   const double kn = 2 * Y * sqrt_rd;  // S_n
-  double fn = 4.0 / 3.0 * Y * sqrt_rd * delta - 2 * std::sqrt(5.0 / 6.0) * p.beta() * std::sqrt(kn * m) * vn;
+  const double gamma_n = -2 * std::sqrt(5.0 / 6.0) * p.beta() * std::sqrt(kn * m);
+  double fn = 4.0 / 3.0 * Y * sqrt_rd * delta - gamma_n * vn;
   fn = std::max(fn, 0.0);  // no adhesion to the wall
   const Eigen::Vector3d vt = v - vn * n;
   h.slip += vt * dt;

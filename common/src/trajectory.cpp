@@ -1,0 +1,55 @@
+#include "filmdem/trajectory.hpp"
+
+#include "filmdem/h5.hpp"
+#include "filmdem/version.hpp"
+
+namespace filmdem {
+
+TrajectoryWriter::TrajectoryWriter(const std::string& path, const Film& f)
+    : w_(std::make_unique<h5::Writer>(path)) {
+  h5::Writer& w = *w_;
+  w.group("/h5md");
+  w.attr("/h5md", "version", std::vector<std::int64_t>{1, 1});
+  w.group("/h5md/creator");
+  w.attr("/h5md/creator", "name", std::string("filmdem"));
+  w.attr("/h5md/creator", "version", std::string(version_string));
+  const std::string g = "/particles/all";
+  const hsize_t n = f.size();
+  w.group(g + "/box");
+  w.attr(g + "/box", "dimension", std::vector<std::int64_t>{3});
+  std::vector<std::string> boundary;
+  for (bool p : f.box.periodic) boundary.push_back(p ? "periodic" : "none");
+  w.attr(g + "/box", "boundary", boundary);
+  w.write(g + "/box/edges", f.box.edges.data(), {3}, "m");
+  w.write(g + "/box/offset", f.box.offset.data(), {3}, "m");
+  w.write(g + "/radius", f.radius.data(), {n}, "m");
+  w.write(g + "/aggregate", f.aggregate.data(), {n});
+  w.write(g + "/id", f.id.data(), {n});
+  for (const char* e : {"position", "velocity"}) {
+    const std::string eg = g + "/" + e;
+    w.create_extendible(eg + "/step", H5T_STD_I64LE, {});
+    w.create_extendible(eg + "/time", H5T_IEEE_F64LE, {}, "s");
+    w.create_extendible(eg + "/value", H5T_IEEE_F64LE, {n, 3}, e[0] == 'p' ? "m" : "m s-1");
+  }
+}
+
+TrajectoryWriter::~TrajectoryWriter() = default;
+
+void TrajectoryWriter::append(std::int64_t step, double time, const std::vector<Vec3>& x,
+                              const std::vector<Vec3>& v) {
+  const std::string g = "/particles/all";
+  for (const char* e : {"position", "velocity"}) {
+    const std::string eg = g + "/" + e;
+    w_->append(eg + "/step", H5T_NATIVE_INT64, &step);
+    w_->append(eg + "/time", H5T_NATIVE_DOUBLE, &time);
+    w_->append(eg + "/value", H5T_NATIVE_DOUBLE, (e[0] == 'p' ? x : v).data()->data());
+  }
+  ++frames_;
+}
+
+void TrajectoryWriter::finish(const std::vector<ProvenanceEntry>& chain) {
+  write_provenance(*w_, chain);
+  w_->commit();
+}
+
+}  // namespace filmdem
