@@ -621,6 +621,17 @@ Film Engine::state() const {
   f.bridges = bridges_;
   f.step = step_;
   f.time = time_;
+  // Along open axes the box is only an extent: widen it to hold the particles where they went.
+  for (int k = 0; k < 3; ++k) {
+    if (f.box.periodic[k]) continue;
+    double lo = f.box.offset[k], hi = f.box.offset[k] + f.box.edges[k];
+    for (const Vec3& p : x_) {
+      lo = std::min(lo, p[k]);
+      hi = std::max(hi, p[k]);
+    }
+    f.box.offset[k] = lo;
+    f.box.edges[k] = hi - lo;
+  }
   // Contact history: (i, j, slip) for pairs with a non-zero slip.
   Film::Extra h;
   h.unit = "1";

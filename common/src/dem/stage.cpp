@@ -26,6 +26,8 @@ const Column columns[] = {
     {"wall_lower_position", "m", [](const Observables& o) { return o.wall_lower; }},
     {"wall_upper_position", "m", [](const Observables& o) { return o.wall_upper; }},
     {"wall_gap", "m", [](const Observables& o) { return o.wall_upper - o.wall_lower; }},
+    {"force_lower", "N", [](const Observables& o) { return o.force_lower; }},
+    {"force_upper", "N", [](const Observables& o) { return o.force_upper; }},
     {"pressure_lower", "Pa", [](const Observables& o) { return o.pressure_lower; }},
     {"pressure_upper", "Pa", [](const Observables& o) { return o.pressure_upper; }},
     {"porosity_walls", "1", [](const Observables& o) { return o.porosity_walls; }},
