@@ -530,6 +530,10 @@ void Engine::check_state() const {
       throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(i) +
                       " has a non-finite position or velocity (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
+    if (v_[i].norm() > scene_.max_speed)
+      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(i) + " moves at " +
+                      std::to_string(v_[i].norm()) + " m/s, beyond max-speed (unstable: reduce dt?)");
+  for (std::size_t i = 0; i < n_; ++i)
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
       if (!in_contact_[k]) continue;
       const std::uint32_t j = nl_[k];

@@ -43,6 +43,7 @@ void Scene::add_options(po::options_description& d) {
       ("dt", po::value(&dt)->default_value(dt), "time step (s)")
       ("skin", po::value(&skin)->default_value(skin), "neighbour-list skin (m)")
       ("max-overlap", po::value(&max_overlap)->default_value(max_overlap), "stop beyond this overlap / smaller radius")
+      ("max-speed", po::value(&max_speed)->default_value(max_speed), "stop when a particle is faster (m/s)")
       ("particles.contact_offset", po::value(&sizes.contact_offset)->default_value(sizes.contact_offset), "d' - d (m)")
       ("particles.core_offset", po::value(&sizes.core_offset)->default_value(sizes.core_offset), "d - d_c (m)")
       ("particles.density", po::value(&sizes.density)->default_value(sizes.density), "density (kg/m3)")
@@ -101,6 +102,7 @@ void Scene::validate() const {
     if (!(dt > 0)) throw std::invalid_argument("dt must be > 0");
     if (!(skin > 0)) throw std::invalid_argument("skin must be > 0");
     if (!(max_overlap > 0 && max_overlap < 1)) throw std::invalid_argument("max-overlap must lie in (0, 1)");
+    if (!(max_speed > 0)) throw std::invalid_argument("max-speed must be > 0");
     sizes.validate();
     if (effects & effect::capillary) capillary.validate(sizes.relative_humidity);
     solvation.validate();

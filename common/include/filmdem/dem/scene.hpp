@@ -22,6 +22,7 @@ struct Scene {
   double skin = 1.0e-9;       // neighbour-list skin, m (assumed)
   double dt_safety = 0.5;     // warn when dt exceeds this fraction of the stability limit
   double max_overlap = 0.25;  // stop when an overlap exceeds this fraction of the smaller radius
+  double max_speed = 1000.0;  // stop when a particle moves faster than this, m/s (assumed)
   ParticleSizes sizes;
   CapillaryParams capillary;
   SolvationParams solvation;
