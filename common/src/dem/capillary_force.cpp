@@ -17,7 +17,7 @@ double capillary_force(const CapillaryParams& p, double r1, double r2, double r,
     return valid ? 1 / rm - 1 / lm - kappa : 0.0;
   };
   // Scan down from b = pi/2 (where f < 0) for the first sign change: the larger, stable root.
-  const int steps = 4000;
+  const int steps = 600;
   const double top = 0.5 * M_PI - 1e-6, bottom = 1e-6;
   bool valid_hi;
   double b_hi = top, f_hi = f(b_hi, valid_hi);

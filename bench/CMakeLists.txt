@@ -1,0 +1,2 @@
+add_executable(bench_dem bench_dem.cpp)
+target_link_libraries(bench_dem PRIVATE filmdem_common filmdem_warnings)

@@ -1,0 +1,91 @@
+// Engine throughput: particle-steps per second for effect sets and thread counts, memory per
+// particle. Usage: bench_dem FILM.h5 [steps] [repeats]. Prints a Markdown table (medians).
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "filmdem/dem/engine.hpp"
+
+using namespace filmdem;
+using namespace filmdem::dem;
+
+namespace {
+long rss_kb() {
+  std::ifstream in("/proc/self/statm");
+  long pages = 0, resident = 0;
+  in >> pages >> resident;
+  return resident * 4;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: bench_dem FILM.h5 [steps] [repeats]\n");
+    return 2;
+  }
+  const Film film = read_film(argv[1]);
+  const long steps = argc > 2 ? std::stol(argv[2]) : 500;
+  const int repeats = argc > 3 ? std::stoi(argv[3]) : 3;
+  const unsigned all = effect::all_effects & ~effect::drag;
+  const unsigned comparable = effect::hertz | effect::damping | effect::sliding | effect::rolling |
+                              effect::bridges | effect::walls;
+  struct Case {
+    std::string name;
+    unsigned effects;
+  };
+  std::vector<Case> cases{{"full model", all}, {"comparable set (no adhesion)", comparable}};
+  for (const auto& e : effect_registry())
+    if (all & e.bit) cases.push_back({std::string("full model without ") + e.name, all & ~e.bit});
+  std::printf("film: %zu primaries, %ld steps per run, median of %d runs\n\n", film.size(), steps, repeats);
+  std::printf("| effects | threads | particle-steps/s | per core | s/step |\n|---|---|---|---|---|\n");
+  for (const auto& c : cases)
+    for (int threads : {1, 2}) {
+      if (threads == 2 && c.name.find("without") != std::string::npos) continue;
+      omp_set_num_threads(threads);
+      Scene s;
+      s.effects = c.effects;
+      // Without Hertz nothing stops adhesive particles from interpenetrating: allow it here, since
+      // only the cost is measured.
+      s.max_overlap = 0.99;
+      std::vector<double> rates;
+      try {
+        for (int r = 0; r < repeats; ++r) {
+          Engine e(film, s);
+          e.run(20);  // warm up: lists built, caches warm
+          const auto t0 = std::chrono::steady_clock::now();
+          e.run(steps);
+          const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          rates.push_back(static_cast<double>(film.size()) * static_cast<double>(steps) / sec);
+        }
+      } catch (const std::exception& ex) {
+        std::printf("| %s | %d | unstable: %s | | |\n", c.name.c_str(), threads, ex.what());
+        continue;
+      }
+      const double rate = median(rates);
+      std::printf("| %s | %d | %.3g | %.3g | %.3g |\n", c.name.c_str(), threads, rate, rate / threads,
+                  static_cast<double>(film.size()) / rate);
+      std::fflush(stdout);
+    }
+  omp_set_num_threads(1);
+  const long before = rss_kb();
+  Scene s;
+  s.effects = all;
+  {
+    Engine e(film, s);
+    e.run(5);
+    const long after = rss_kb();
+    std::printf("\nmemory: %.0f bytes per particle (resident set growth with the full model)\n",
+                1024.0 * static_cast<double>(after - before) / static_cast<double>(film.size()));
+  }
+  return 0;
+}
