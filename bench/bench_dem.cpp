@@ -46,8 +46,10 @@ int main(int argc, char** argv) {
   std::vector<Case> cases{{"full model", all}, {"comparable set (no adhesion)", comparable}};
   for (const auto& e : effect_registry())
     if (all & e.bit) cases.push_back({std::string("full model without ") + e.name, all & ~e.bit});
-  std::printf("film: %zu primaries, %ld steps per run, median of %d runs\n\n", film.size(), steps, repeats);
-  std::printf("| effects | threads | particle-steps/s | per core | s/step |\n|---|---|---|---|---|\n");
+  std::printf("film: %zu primaries, %ld steps per run, median of %d runs\n\n", film.size(), steps,
+              repeats);
+  std::printf(
+      "| effects | threads | particle-steps/s | per core | s/step |\n|---|---|---|---|---|\n");
   for (const auto& c : cases)
     for (int threads : {1, 2}) {
       if (threads == 2 && c.name.find("without") != std::string::npos) continue;
@@ -64,7 +66,8 @@ int main(int argc, char** argv) {
           e.run(20);  // warm up: lists built, caches warm
           const auto t0 = std::chrono::steady_clock::now();
           e.run(steps);
-          const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          const double sec =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           rates.push_back(static_cast<double>(film.size()) * static_cast<double>(steps) / sec);
         }
       } catch (const std::exception& ex) {
@@ -72,8 +75,8 @@ int main(int argc, char** argv) {
         continue;
       }
       const double rate = median(rates);
-      std::printf("| %s | %d | %.3g | %.3g | %.3g |\n", c.name.c_str(), threads, rate, rate / threads,
-                  static_cast<double>(film.size()) / rate);
+      std::printf("| %s | %d | %.3g | %.3g | %.3g |\n", c.name.c_str(), threads, rate,
+                  rate / threads, static_cast<double>(film.size()) / rate);
       std::fflush(stdout);
     }
   omp_set_num_threads(1);

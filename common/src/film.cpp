@@ -431,7 +431,6 @@ void write_provenance(h5::Writer& w, const std::vector<ProvenanceEntry>& chain) 
     w.group(tg);
     for (const auto& [key, value] : e.settings) w.attr(tg, key, value);
   }
-
 }
 
 void write_film(const std::string& path, const Film& f) {

@@ -17,7 +17,8 @@ std::vector<std::int64_t> bridge_components(std::size_t n, const std::vector<Sin
   };
   for (const auto& b : bridges) {
     if (intact_only && b.status != BridgeStatus::intact) continue;
-    const std::size_t a = find(static_cast<std::size_t>(b.i)), c = find(static_cast<std::size_t>(b.j));
+    const std::size_t a = find(static_cast<std::size_t>(b.i)),
+                      c = find(static_cast<std::size_t>(b.j));
     if (a != c) parent[std::max(a, c)] = std::min(a, c);
   }
   std::vector<std::int64_t> label(n, -1), root_label(n, -1);
@@ -51,8 +52,9 @@ double singles(const std::vector<std::int64_t>& sizes) {
 
 FragmentStats fragment_statistics(const Film& f, const std::string& where) {
   if (f.bridges.empty())
-    throw DataError(where + ": /connectivity/sinter_bridges: the film has no sinter bridges (they "
-                            "are created by dem-run; run a dem-run stage first)");
+    throw DataError(where +
+                    ": /connectivity/sinter_bridges: the film has no sinter bridges (they "
+                    "are created by dem-run; run a dem-run stage first)");
   FragmentStats s;
   std::size_t nb = 0, na = 0;
   const auto before = bridge_components(f.size(), f.bridges, false, nb);

@@ -3,7 +3,6 @@
 #include <omp.h>
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -38,7 +37,8 @@ struct Neighbourhood {
   void sort_by_bound() {
     std::vector<std::size_t> order(x.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lb[a] < lb[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return lb[a] < lb[b]; });
     for (auto* v : {&x, &y, &z, &r, &lb, &num}) {
       std::vector<double> t(v->size());
       for (std::size_t i = 0; i < order.size(); ++i) t[i] = (*v)[order[i]];
@@ -455,10 +455,12 @@ PsdResult pore_size_distribution(const SphereGrid& grid, const Region& region, c
     if (!previous.empty()) {
       const auto q2_prev = weighted_cdf(previous, 1, pp.d_min, g);
       double change = 0;
-      for (std::size_t i = 0; i < g.size(); ++i) change = std::max(change, std::fabs(q2[i] - q2_prev[i]));
+      for (std::size_t i = 0; i < g.size(); ++i)
+        change = std::max(change, std::fabs(q2[i] - q2_prev[i]));
       res.last_change = change;
       ++res.checks;
-      bar.update(static_cast<std::uint64_t>(std::min(100.0, 100 * pp.tolerance / std::max(change, 1e-12))));
+      bar.update(static_cast<std::uint64_t>(
+          std::min(100.0, 100 * pp.tolerance / std::max(change, 1e-12))));
       if (change < pp.tolerance && res.points >= pp.min_points) break;
     }
     previous = res.diameters;

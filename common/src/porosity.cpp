@@ -61,18 +61,21 @@ Region bulk_region(const SolidProfile& p, double tol, int smooth) {
   while (lo < nb && s[lo] < threshold) ++lo;
   while (hi >= 0 && s[hi] < threshold) --hi;
   if (!(plateau > 0) || hi - lo + 1 < 3)
-    throw DataError("the bulk region (flat solid-fraction profile) is thinner than three bins; "
-                    "give --zmin/--zmax or a smaller --bin-width");
+    throw DataError(
+        "the bulk region (flat solid-fraction profile) is thinner than three bins; "
+        "give --zmin/--zmax or a smaller --bin-width");
   const double w = p.bin_width, z0 = p.z.front() - 0.5 * w;
   return {z0 + lo * w, z0 + (hi + 1) * w};
 }
 
 Region wall_region(const Film& f, const std::string& where) {
-  auto lo = f.observables.find("wall_lower_position"), hi = f.observables.find("wall_upper_position");
+  auto lo = f.observables.find("wall_lower_position"),
+       hi = f.observables.find("wall_upper_position");
   if (lo == f.observables.end() || hi == f.observables.end() || lo->second.value.empty() ||
       hi->second.value.empty())
-    throw DataError(where + ": /observables/wall_lower_position, wall_upper_position: missing "
-                            "(--region walls needs a film written by dem-run)");
+    throw DataError(where +
+                    ": /observables/wall_lower_position, wall_upper_position: missing "
+                    "(--region walls needs a film written by dem-run)");
   return {lo->second.value.back(), hi->second.value.back()};
 }
 
@@ -80,13 +83,16 @@ namespace po = boost::program_options;
 
 void RegionOptions::add_to(po::options_description& d) {
   po::options_description r("Region");
-  r.add_options()
-      ("region", po::value(&region)->default_value(region), "bulk, walls (between the walls) or all")
-      ("zmin", po::value(&zmin), "lower end of the region (m); with --zmax overrides --region")
-      ("zmax", po::value(&zmax), "upper end of the region (m)")
-      ("bin-width", po::value(&bin_width)->default_value(bin_width), "bin width of the solid-fraction profile (m)")
-      ("smooth", po::value(&smooth)->default_value(smooth), "running-mean width of the profile (bins)")
-      ("flat-tolerance", po::value(&tolerance)->default_value(tolerance), "relative deviation still counted as flat");
+  r.add_options()("region", po::value(&region)->default_value(region),
+                  "bulk, walls (between the walls) or all")(
+      "zmin", po::value(&zmin), "lower end of the region (m); with --zmax overrides --region")(
+      "zmax", po::value(&zmax), "upper end of the region (m)")(
+      "bin-width", po::value(&bin_width)->default_value(bin_width),
+      "bin width of the solid-fraction profile (m)")("smooth",
+                                                     po::value(&smooth)->default_value(smooth),
+                                                     "running-mean width of the profile (bins)")(
+      "flat-tolerance", po::value(&tolerance)->default_value(tolerance),
+      "relative deviation still counted as flat");
   d.add(r);
 }
 

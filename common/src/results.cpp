@@ -69,7 +69,8 @@ void write_results(const std::string& path, const Results& r,
   w.group("/results");
   for (const auto& [k, v] : r.labels) w.attr("/results", k, v);
   for (const auto& s : r.scalars) w.write("/results/" + s.key, &s.value, {}, s.unit);
-  for (const auto& a : r.arrays) w.write("/results/" + a.key, a.values.data(), {a.values.size()}, a.unit);
+  for (const auto& a : r.arrays)
+    w.write("/results/" + a.key, a.values.data(), {a.values.size()}, a.unit);
   write_provenance(w, chain);
   w.commit();
 }

@@ -8,7 +8,9 @@
 namespace filmdem {
 
 namespace {
-int wrap(int i, int n) { return ((i % n) + n) % n; }
+int wrap(int i, int n) {
+  return ((i % n) + n) % n;
+}
 }  // namespace
 
 SphereGrid::SphereGrid(const Film& f, double cell) : box_(f.box) {

@@ -15,7 +15,8 @@ struct Sphere {
 };
 
 // A film of the given spheres in a box of edge `box` (periodic in x, y when periodic is true).
-inline filmdem::Film make_film(const std::vector<Sphere>& spheres, double box = 200e-9, bool periodic = false) {
+inline filmdem::Film make_film(const std::vector<Sphere>& spheres, double box = 200e-9,
+                               bool periodic = false) {
   filmdem::Film f;
   f.box.edges = filmdem::Vec3(box, box, box);
   f.box.periodic = {periodic, periodic, false};

@@ -18,7 +18,8 @@ using fixtures::Sphere;
 namespace {
 const double d = 10e-9;
 double hertz_constant(const Scene& s, double dia) {
-  const double fnb = AdhesionTable::direct(s.sizes, s.capillary, s.solvation, dia, dia, dia, true, true);
+  const double fnb =
+      AdhesionTable::direct(s.sizes, s.capillary, s.solvation, dia, dia, dia, true, true);
   return -fnb / std::pow(s.sizes.contact_offset, 1.5);
 }
 }  // namespace
@@ -39,7 +40,8 @@ TEST(two_sphere_hertz_impact_matches_the_analytic_solution) {
     if (overlap <= 0 && t_in >= 0) t_out = e.time();
     peak = std::max(peak, overlap);
   }
-  // F = K delta^1.5, reduced mass m/2: delta_max = (5 m* v^2 / (4 K))^(2/5), t_c = 2.9432 delta_max/v.
+  // F = K delta^1.5, reduced mass m/2: delta_max = (5 m* v^2 / (4 K))^(2/5), t_c = 2.9432
+  // delta_max/v.
   const double dmax = std::pow(5 * 0.5 * m * v * v / (4 * K), 0.4);
   CHECK_REL(peak, dmax, 2e-3);
   CHECK_REL(t_out - t_in, 2.9432 * dmax / v, 5e-3);
@@ -72,14 +74,16 @@ TEST(bridge_axial_oscillation_has_frequency_sqrt_k_over_m_eff) {
   Engine e(f, s);
   CHECK(e.bridge_state().size() == 1);
   const auto& b = e.bridge_state()[0];
-  const double k = s.bridge.youngs_modulus * M_PI * b.bridge_radius * b.bridge_radius / b.rest_length;
+  const double k =
+      s.bridge.youngs_modulus * M_PI * b.bridge_radius * b.bridge_radius / b.rest_length;
   const double omega = std::sqrt(k / (0.5 * e.mass(0)));
   std::vector<double> crossings;
   double prev = 0;
   for (int step = 0; step < 200000 && crossings.size() < 7; ++step) {
     e.step();
     const double ext = (e.positions()[1] - e.positions()[0]).norm() - b.rest_length;
-    if (step > 0 && (ext > 0) != (prev > 0)) crossings.push_back(e.time() - 1e-14 * ext / (ext - prev));
+    if (step > 0 && (ext > 0) != (prev > 0))
+      crossings.push_back(e.time() - 1e-14 * ext / (ext - prev));
     prev = ext;
   }
   CHECK(crossings.size() == 7);
@@ -98,7 +102,8 @@ TEST(bridge_twist_oscillation_for_both_rotation_measures) {
     const auto& b = e.bridge_state()[0];
     const double G = s.bridge.shear_modulus(), J = 0.5 * M_PI * std::pow(b.bridge_radius, 4);
     const double kt = G * J / b.rest_length;
-    // Relative twist phi = theta_i - theta_j: I phi'' = -2 kt phi (pc) or -2 kt (R / L) phi (authors).
+    // Relative twist phi = theta_i - theta_j: I phi'' = -2 kt phi (pc) or -2 kt (R / L) phi
+    // (authors).
     const double factor = mode == BridgeRotation::authors ? 0.5 * d / b.rest_length : 1.0;
     const double omega = std::sqrt(2 * kt * factor / e.inertia(0));
     std::vector<double> crossings;
@@ -135,15 +140,17 @@ TEST(bridged_chain_bends_like_a_cantilever) {
   const double L = (N - 1) * d;
   // Euler-Bernoulli plus the shear (Timoshenko) term; the discrete joints add (1 - 1/(4 M^2)).
   const double M = N - 1;
-  const double expected = F * L * L * L / (3 * s.bridge.youngs_modulus * I) * (1 - 1 / (4 * M * M)) +
-                          F * L / (s.bridge.shear_modulus() * A);
+  const double expected =
+      F * L * L * L / (3 * s.bridge.youngs_modulus * I) * (1 - 1 / (4 * M * M)) +
+      F * L / (s.bridge.shear_modulus() * A);
   CHECK_REL(deflection, expected, 0.02);
   CHECK(e.velocities()[N - 1].norm() < 1e-4);  // settled
 }
 
 TEST(bridged_pair_across_the_periodic_seam_matches_the_pair_inside) {
   auto run = [](double x0) {
-    Scene s = scene_with(effect::bridges | effect::hertz | effect::sliding | effect::rolling | effect::damping);
+    Scene s = scene_with(effect::bridges | effect::hertz | effect::sliding | effect::rolling |
+                         effect::damping);
     Film f = make_film({{Vec3(x0, 100e-9, 100e-9), d, 0, Vec3(-0.3, 0.2, 0.1), Vec3(1e8, 0, 2e8)},
                         {Vec3(x0 + d, 100e-9, 100e-9), d, 0, Vec3(0.3, -0.1, 0), Vec3(0, -1e8, 0)}},
                        200e-9, true);
@@ -163,11 +170,13 @@ TEST(forces_do_not_depend_on_the_thread_count) {
   for (int a = 0; a < 4; ++a)
     for (int b = 0; b < 4; ++b)
       for (int c = 0; c < 3; ++c)
-        sp.push_back({Vec3(10e-9 + a * 9.9e-9, 10e-9 + b * 9.9e-9, 10e-9 + c * 10.05e-9), d + 0.3e-9 * ((a + b + c) % 3),
-                      (a + b) % 3, Vec3(0.1 * (a - 1.5), 0.05 * b, -0.02 * c)});
+        sp.push_back({Vec3(10e-9 + a * 9.9e-9, 10e-9 + b * 9.9e-9, 10e-9 + c * 10.05e-9),
+                      d + 0.3e-9 * ((a + b + c) % 3), (a + b) % 3,
+                      Vec3(0.1 * (a - 1.5), 0.05 * b, -0.02 * c)});
   auto run = [&](int threads) {
     omp_set_num_threads(threads);
-    Engine e(make_film(sp, 80e-9, true), scene_with(effect::all_effects & ~effect::walls & ~effect::drag));
+    Engine e(make_film(sp, 80e-9, true),
+             scene_with(effect::all_effects & ~effect::walls & ~effect::drag));
     for (int step = 0; step < 400; ++step) e.step();
     return e.positions();
   };
@@ -179,9 +188,11 @@ TEST(forces_do_not_depend_on_the_thread_count) {
 }
 
 TEST(coincident_particles_are_a_clear_error_not_nan) {
-  Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0}, {Vec3(100e-9, 100e-9, 100e-9 + 1e-13), d, 0}});
+  Film f = make_film(
+      {{Vec3(100e-9, 100e-9, 100e-9), d, 0}, {Vec3(100e-9, 100e-9, 100e-9 + 1e-13), d, 0}});
   CHECK_THROWS(Engine(f, scene_with(effect::bridges | effect::hertz)), DataError);
-  Film g = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0}, {Vec3(100e-9, 100e-9, 100e-9 + 1e-13), d, 1}});
+  Film g = make_film(
+      {{Vec3(100e-9, 100e-9, 100e-9), d, 0}, {Vec3(100e-9, 100e-9, 100e-9 + 1e-13), d, 1}});
   CHECK_THROWS(Engine(g, scene_with(effect::hertz)), DataError);
 }
 
@@ -202,15 +213,18 @@ TEST(sphere_bounces_off_a_wall_as_the_hertz_mindlin_law_predicts) {
   auto accel = [&](double delta, double rate) {  // rate = d(delta)/dt = -v_n
     if (delta <= 0) return 0.0;
     const double sn = 2 * Y * std::sqrt(R * delta);
-    const double fn = 4.0 / 3.0 * Y * std::sqrt(R * delta) * delta - 2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(sn * m) * rate;
+    const double fn = 4.0 / 3.0 * Y * std::sqrt(R * delta) * delta -
+                      2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(sn * m) * rate;
     return -std::max(fn, 0.0) / m;  // d2(delta)/dt2
   };
   double delta = 0, rate = v0;
   const double h = 1e-16;
   while (delta >= 0) {
     const double k1x = rate, k1v = accel(delta, rate);
-    const double k2x = rate + 0.5 * h * k1v, k2v = accel(delta + 0.5 * h * k1x, rate + 0.5 * h * k1v);
-    const double k3x = rate + 0.5 * h * k2v, k3v = accel(delta + 0.5 * h * k2x, rate + 0.5 * h * k2v);
+    const double k2x = rate + 0.5 * h * k1v,
+                 k2v = accel(delta + 0.5 * h * k1x, rate + 0.5 * h * k1v);
+    const double k3x = rate + 0.5 * h * k2v,
+                 k3v = accel(delta + 0.5 * h * k2x, rate + 0.5 * h * k2v);
     const double k4x = rate + h * k3v, k4v = accel(delta + h * k3x, rate + h * k3v);
     delta += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
     rate += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);

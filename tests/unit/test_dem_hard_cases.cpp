@@ -58,7 +58,8 @@ TEST(undamped_bridged_aggregates_conserve_energy_over_1e5_steps) {
       Engine e(aggregate_film(dia, 3), s);
       CHECK(e.bridge_state().size() >= 12);
       const double drift = relative_energy_drift(e, 100000);
-      std::printf("  d = %g nm, E_B = %g GPa: largest relative energy drift %.2e\n", dia * 1e9, E * 1e-9, drift);
+      std::printf("  d = %g nm, E_B = %g GPa: largest relative energy drift %.2e\n", dia * 1e9,
+                  E * 1e-9, drift);
       CHECK(drift < 0.02);
       CHECK(e.observe().bridges_broken_normal + e.observe().bridges_broken_tangential == 0);
     }
@@ -67,8 +68,9 @@ TEST(undamped_bridged_aggregates_conserve_energy_over_1e5_steps) {
 TEST(mixed_5_and_20_nm_bridge_stays_stable) {
   Scene s = scene_with(effect::bridges);
   s.bridge.rotation = BridgeRotation::potyondy_cundall;
-  Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), 5e-9, 0, Vec3(0.3, 0.5, 0), Vec3(2e8, 0, -1e8)},
-                      {Vec3(100e-9 + 12.5e-9, 100e-9, 100e-9), 20e-9, 0, Vec3(0, -0.1, 0.2), Vec3(0, 1e7, 0)}});
+  Film f = make_film(
+      {{Vec3(100e-9, 100e-9, 100e-9), 5e-9, 0, Vec3(0.3, 0.5, 0), Vec3(2e8, 0, -1e8)},
+       {Vec3(100e-9 + 12.5e-9, 100e-9, 100e-9), 20e-9, 0, Vec3(0, -0.1, 0.2), Vec3(0, 1e7, 0)}});
   Engine e(f, s);
   CHECK(e.bridge_state().size() == 1);
   const double drift = relative_energy_drift(e, 100000);
@@ -81,7 +83,8 @@ TEST(mixed_5_and_20_nm_bridge_stays_stable) {
 TEST(initial_overlaps_of_several_tenths_of_a_nanometre_resolve) {
   Scene s = scene_with(effect::all_effects & ~effect::walls & ~effect::bridges);
   const double dc = s.sizes.contact_diameter(10e-9);
-  Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), 10e-9, 0}, {Vec3(100e-9 + dc - 0.5e-9, 100e-9, 100e-9), 10e-9, 1}});
+  Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), 10e-9, 0},
+                      {Vec3(100e-9 + dc - 0.5e-9, 100e-9, 100e-9), 10e-9, 1}});
   Engine e(f, s);
   for (int step = 0; step < 40000; ++step) e.step();
   const double r = (e.positions()[1] - e.positions()[0]).norm();
@@ -91,15 +94,18 @@ TEST(initial_overlaps_of_several_tenths_of_a_nanometre_resolve) {
 
 TEST(forces_stay_finite_at_the_table_edges) {
   Scene s = scene_with(effect::capillary | effect::solvation | effect::hertz);
-  for (double sep : {s.table.s_max - 1e-15, s.table.s_max + 1e-15, s.table.s_min - 0.2e-9, -1.5e-9}) {
-    Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), 10e-9, 0}, {Vec3(110e-9 + sep, 100e-9, 100e-9), 10e-9, 1}});
+  for (double sep :
+       {s.table.s_max - 1e-15, s.table.s_max + 1e-15, s.table.s_min - 0.2e-9, -1.5e-9}) {
+    Film f = make_film(
+        {{Vec3(100e-9, 100e-9, 100e-9), 10e-9, 0}, {Vec3(110e-9 + sep, 100e-9, 100e-9), 10e-9, 1}});
     Engine e(f, s);
     CHECK(e.forces()[0].allFinite());
     CHECK(std::fabs(e.forces()[0].x()) < 1e-6);
   }
   // Just inside and just outside the table end the force differs by the tiny solvation tail only.
   auto fx = [&](double sep) {
-    Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), 10e-9, 0}, {Vec3(110e-9 + sep, 100e-9, 100e-9), 10e-9, 1}});
+    Film f = make_film(
+        {{Vec3(100e-9, 100e-9, 100e-9), 10e-9, 0}, {Vec3(110e-9 + sep, 100e-9, 100e-9), 10e-9, 1}});
     return Engine(f, s).forces()[0].x();
   };
   CHECK(std::fabs(fx(s.table.s_max - 1e-13) - fx(s.table.s_max + 1e-13)) < 1e-11);
@@ -140,7 +146,8 @@ TEST(stack_squeezed_between_walls_to_10_MPa_stays_sane) {
   std::vector<Sphere> sp;
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b)
-      for (int c = 0; c < 4; ++c) sp.push_back({Vec3(5e-9 + a * 10e-9, 5e-9 + b * 10e-9, 6e-9 + c * 10e-9), 10e-9, 0});
+      for (int c = 0; c < 4; ++c)
+        sp.push_back({Vec3(5e-9 + a * 10e-9, 5e-9 + b * 10e-9, 6e-9 + c * 10e-9), 10e-9, 0});
   Film f = make_film(sp, 30e-9, true);
   Engine e(f, s);
   Observables o = e.observe();
@@ -162,7 +169,8 @@ TEST(stack_squeezed_between_walls_to_10_MPa_stays_sane) {
 
 TEST(an_unstable_run_stops_with_a_clear_error) {
   Scene s = scene_with(effect::bridges | effect::hertz, 2e-11);  // far beyond the stability limit
-  Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), 10e-9, 0, Vec3(-20, 0, 0)}, {Vec3(110e-9, 100e-9, 100e-9), 10e-9, 0, Vec3(20, 0, 0)}});
+  Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), 10e-9, 0, Vec3(-20, 0, 0)},
+                      {Vec3(110e-9, 100e-9, 100e-9), 10e-9, 0, Vec3(20, 0, 0)}});
   Engine e(f, s);
   CHECK(e.stability_limit() < 2e-11);
   CHECK_THROWS(e.run(5000), DataError);

@@ -17,9 +17,15 @@ namespace {
 const ParticleSizes sizes;
 const CapillaryParams cap;
 const SolvationParams solv;
-double F_cap(double d1, double d2, double r) { return AdhesionTable::direct(sizes, cap, solv, d1, d2, r, true, false); }
-double F_solv(double d1, double d2, double r) { return AdhesionTable::direct(sizes, cap, solv, d1, d2, r, false, true); }
-double F_nb(double d1, double d2, double r) { return AdhesionTable::direct(sizes, cap, solv, d1, d2, r, true, true); }
+double F_cap(double d1, double d2, double r) {
+  return AdhesionTable::direct(sizes, cap, solv, d1, d2, r, true, false);
+}
+double F_solv(double d1, double d2, double r) {
+  return AdhesionTable::direct(sizes, cap, solv, d1, d2, r, false, true);
+}
+double F_nb(double d1, double d2, double r) {
+  return AdhesionTable::direct(sizes, cap, solv, d1, d2, r, true, true);
+}
 double k_n(double d1, double d2) {
   const double R1 = 0.5 * sizes.contact_diameter(d1), R2 = 0.5 * sizes.contact_diameter(d2);
   return hertz_stiffness(F_nb(d1, d2, 0.5 * (d1 + d2)), R1 * R2 / (R1 + R2), sizes.contact_offset);
@@ -64,7 +70,8 @@ TEST(non_bonded_forces_match_the_model_check_values) {
 }
 
 TEST(net_force_vanishes_at_nominal_contact_for_several_pairs) {
-  for (auto [d1, d2] : {std::pair{5e-9, 5e-9}, std::pair{7e-9, 13e-9}, std::pair{5e-9, 20e-9}, std::pair{20e-9, 20e-9}}) {
+  for (auto [d1, d2] : {std::pair{5e-9, 5e-9}, std::pair{7e-9, 13e-9}, std::pair{5e-9, 20e-9},
+                        std::pair{20e-9, 20e-9}}) {
     const double R1 = 0.5 * sizes.contact_diameter(d1), R2 = 0.5 * sizes.contact_diameter(d2);
     const double reff = R1 * R2 / (R1 + R2), r = 0.5 * (d1 + d2);
     const double overlap = R1 + R2 - r;
@@ -85,9 +92,9 @@ TEST(adhesion_table_interpolates_the_direct_model) {
     worst = std::max(worst, std::fabs(t.force(pair, s) - F_nb(d, d, d + s)));
   CHECK(worst < 0.06e-9);  // 450 points over 2.5 nm; the force changes by up to ~15 nN/nm
   CHECK_NEAR(t.force(pair, 0.0), F_nb(d, d, d), 1e-15);  // s = 0 lies on a table point
-  CHECK(std::fabs(t.force(pair, 1.49e-9)) < 1e-11);  // only the solvation tail is left
-  CHECK(t.force(pair, 5e-9) == 0.0);  // beyond the table: no force
-  CHECK(std::isfinite(t.force(pair, -3e-9)));  // below: the first value, finite
+  CHECK(std::fabs(t.force(pair, 1.49e-9)) < 1e-11);      // only the solvation tail is left
+  CHECK(t.force(pair, 5e-9) == 0.0);                     // beyond the table: no force
+  CHECK(std::isfinite(t.force(pair, -3e-9)));            // below: the first value, finite
 }
 
 TEST(hertz_force_is_minus_the_energy_derivative) {
@@ -118,7 +125,8 @@ TEST(stick_slip_sawtooth_has_period_half_a_nanometre_and_peak_tau_s_area) {
     }
   }
   CHECK(last_reset > 0 && resets.size() >= 4);
-  for (std::size_t k = 1; k < resets.size(); ++k) CHECK_NEAR(resets[k] - resets[k - 1], 0.5e-9, 2e-13);
+  for (std::size_t k = 1; k < resets.size(); ++k)
+    CHECK_NEAR(resets[k] - resets[k - 1], 0.5e-9, 2e-13);
   CHECK_REL(peak, p.shear_strength * area, 1e-9);
 }
 
@@ -197,11 +205,13 @@ TEST(wall_contact_follows_hertz_and_coulomb) {
   WallHistory h;
   Eigen::Vector3d f, t;
   const double R = 5e-9, delta = 0.1e-9, m = 1e-21;
-  const double fn = wall_contact(p, R, m, delta, {0, 0, 1}, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), 1e-13, h, f, t);
+  const double fn = wall_contact(p, R, m, delta, {0, 0, 1}, Eigen::Vector3d::Zero(),
+                                 Eigen::Vector3d::Zero(), 1e-13, h, f, t);
   CHECK_REL(fn, 4.0 / 3.0 * p.effective_modulus() * std::sqrt(R * delta) * delta, 1e-12);
   CHECK_REL(p.effective_modulus(), 56e9 / 1.5, 1e-12);
   // Sliding fast along the wall: the friction saturates at mu F_n.
   for (int s = 0; s < 2000; ++s)
-    wall_contact(p, R, m, delta, {0, 0, 1}, Eigen::Vector3d(1, 0, 0), Eigen::Vector3d::Zero(), 1e-13, h, f, t);
+    wall_contact(p, R, m, delta, {0, 0, 1}, Eigen::Vector3d(1, 0, 0), Eigen::Vector3d::Zero(),
+                 1e-13, h, f, t);
   CHECK_REL(-f.x(), p.friction * f.z(), 1e-9);
 }

@@ -32,7 +32,9 @@ SinterBridge bridge(int i, int j, BridgeStatus s = BridgeStatus::intact, double 
 
 TEST(chain_cut_in_the_middle_splits_in_two) {
   Film f = chain_film(10);
-  for (int i = 0; i < 9; ++i) f.bridges.push_back(bridge(i, i + 1, i == 4 ? BridgeStatus::broken_normal : BridgeStatus::intact, 7e-9));
+  for (int i = 0; i < 9; ++i)
+    f.bridges.push_back(
+        bridge(i, i + 1, i == 4 ? BridgeStatus::broken_normal : BridgeStatus::intact, 7e-9));
   const auto s = fragment_statistics(f, "chain");
   CHECK(s.sizes_before.size() == 1 && s.sizes_before[0] == 10);
   CHECK(s.sizes_after.size() == 2 && s.sizes_after[0] == 5 && s.sizes_after[1] == 5);
@@ -43,7 +45,9 @@ TEST(chain_cut_in_the_middle_splits_in_two) {
 
 TEST(ring_cut_once_stays_whole) {
   Film f = chain_film(8);
-  for (int i = 0; i < 8; ++i) f.bridges.push_back(bridge(i, (i + 1) % 8, i == 3 ? BridgeStatus::broken_tangential : BridgeStatus::intact));
+  for (int i = 0; i < 8; ++i)
+    f.bridges.push_back(
+        bridge(i, (i + 1) % 8, i == 3 ? BridgeStatus::broken_tangential : BridgeStatus::intact));
   const auto s = fragment_statistics(f, "ring");
   CHECK(s.sizes_after.size() == 1 && s.sizes_after[0] == 8);
   CHECK(s.broken_tangential == 1);
@@ -51,7 +55,8 @@ TEST(ring_cut_once_stays_whole) {
 
 TEST(star_losing_a_leaf_leaves_a_single) {
   Film f = chain_film(6);
-  for (int i = 1; i < 6; ++i) f.bridges.push_back(bridge(0, i, i == 5 ? BridgeStatus::broken_normal : BridgeStatus::intact));
+  for (int i = 1; i < 6; ++i)
+    f.bridges.push_back(bridge(0, i, i == 5 ? BridgeStatus::broken_normal : BridgeStatus::intact));
   // A second, untouched pair of particles.
   f.position.emplace_back(5e-7, 0, 1e-8);
   f.position.emplace_back(5.1e-7, 0, 1e-8);

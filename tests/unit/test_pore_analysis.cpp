@@ -131,7 +131,8 @@ double brute_force_diameter(const Film& f, const Box& box, double zlo, double zh
   Vec3 anchored_c = p;
   const int nd = 20000;
   for (int k = 0; k < nd; ++k) {
-    const double z = 1 - (2 * k + 1.0) / nd, s = std::sqrt(1 - z * z), phi = k * M_PI * (3 - std::sqrt(5.0));
+    const double z = 1 - (2 * k + 1.0) / nd, s = std::sqrt(1 - z * z),
+                 phi = k * M_PI * (3 - std::sqrt(5.0));
     const Vec3 u(s * std::cos(phi), s * std::sin(phi), z);
     // Bisection on t for the largest sphere B(p + t u, t) that is empty.
     double lo = 0, hi = 60e-9;
@@ -198,7 +199,8 @@ TEST(psd_agrees_with_a_brute_force_search_on_a_random_packing) {
   int checked = 0, close = 0;
   for (std::uint64_t k = 0; checked < 12; ++k) {
     CounterRng pr(21, 0, k);
-    const Vec3 p(pr.uniform() * L, pr.uniform() * L, g.z_min() + pr.uniform() * (g.z_max() - g.z_min()));
+    const Vec3 p(pr.uniform() * L, pr.uniform() * L,
+                 g.z_min() + pr.uniform() * (g.z_max() - g.z_min()));
     if (g.inside(p)) continue;
     ++checked;
     const PoreSphere s = largest_pore_sphere(g, p);
@@ -230,7 +232,7 @@ TEST(bulk_region_excludes_the_thin_surface_layers) {
   }
   const auto prof = solid_fraction_profile(f, 2e-9);
   const Region r = bulk_region(prof, 0.1, 5);
-  CHECK(r.zmin < 1.5 * d);   // the lattice starts at z = 0.5 d
+  CHECK(r.zmin < 1.5 * d);  // the lattice starts at z = 0.5 d
   CHECK(r.zmax > 19 * d);
   CHECK(r.zmax < 21 * d);
 }

@@ -20,13 +20,15 @@ int main(int argc, char** argv) {
     FilmReadOptions in;
     StageOptions so;
     bool list = false;
-    cli.options().add_options()
-        ("list-effects", po::bool_switch(&list), "print the effects a scene can name and exit")
-        ("steps", po::value(&so.steps)->default_value(0), "steps to run")
-        ("observe-every", po::value(&so.observe_every)->default_value(so.observe_every), "observables interval (steps)")
-        ("trajectory", po::value(&so.trajectory_path), "write frames to this film file")
-        ("trajectory-every", po::value(&so.trajectory_every)->default_value(0), "frame interval (steps)")
-        ("table", po::value(&so.table_path), "write the observables as TSV here ('-': stderr)");
+    cli.options().add_options()("list-effects", po::bool_switch(&list),
+                                "print the effects a scene can name and exit")(
+        "steps", po::value(&so.steps)->default_value(0), "steps to run")(
+        "observe-every", po::value(&so.observe_every)->default_value(so.observe_every),
+        "observables interval (steps)")("trajectory", po::value(&so.trajectory_path),
+                                        "write frames to this film file")(
+        "trajectory-every", po::value(&so.trajectory_every)->default_value(0),
+        "frame interval (steps)")("table", po::value(&so.table_path),
+                                  "write the observables as TSV here ('-': stderr)");
     scene.add_options(cli.options());
     in.add_to(cli.options());
     cli.inputs(0, 2);

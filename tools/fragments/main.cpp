@@ -19,9 +19,9 @@ int main(int argc, char** argv) {
     FilmReadOptions in;
     double bin = 100e-9;
     bool json = false;
-    cli.options().add_options()
-        ("z-bin", po::value(&bin)->default_value(bin), "bin width of the broken-bridge z histogram (m)")
-        ("json", po::bool_switch(&json), "print one JSON object instead of TSV");
+    cli.options().add_options()("z-bin", po::value(&bin)->default_value(bin),
+                                "bin width of the broken-bridge z histogram (m)")(
+        "json", po::bool_switch(&json), "print one JSON object instead of TSV");
     in.add_to(cli.options());
     cli.inputs(1, 1);
     auto vm = cli.parse(argc, argv);
@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
     res.add_array("sizes", after);
     // Histogram of broken-bridge heights over the film's z range.
     double top = 0;
-    for (std::size_t i = 0; i < film.size(); ++i) top = std::max(top, film.position[i].z() + film.radius[i]);
+    for (std::size_t i = 0; i < film.size(); ++i)
+      top = std::max(top, film.position[i].z() + film.radius[i]);
     const int nbins = std::max(1, static_cast<int>(std::ceil(top / bin)));
     std::vector<double> hist(nbins, 0.0), edges;
     for (int k = 0; k <= nbins; ++k) edges.push_back(k * bin);

@@ -11,21 +11,25 @@ using namespace filmdem;
 
 int main(int argc, char** argv) {
   return run_tool("porosity", [&] {
-    Cli cli("porosity", "FILM.h5 [options]",
-            "Porosity by Monte Carlo points (a point is solid inside any primary) in the bulk region,\n"
-            "where the z profile of solid fraction is flat, with its standard error.",
-            "porosity film.h5 --target-error 1e-4 --json");
+    Cli cli(
+        "porosity", "FILM.h5 [options]",
+        "Porosity by Monte Carlo points (a point is solid inside any primary) in the bulk region,\n"
+        "where the z profile of solid fraction is flat, with its standard error.",
+        "porosity film.h5 --target-error 1e-4 --json");
     FilmReadOptions in;
     RegionOptions ro;
     double per10 = 1e6, target = 0;
     long samples = 0, max_samples = 2000000000;
     bool json = false;
-    cli.options().add_options()
-        ("points-per-10nm", po::value(&per10)->default_value(per10), "sample density (paper: 1e6 per 10 nm)")
-        ("samples", po::value(&samples)->default_value(0), "number of points (overrides the density)")
-        ("target-error", po::value(&target)->default_value(0), "sample until the standard error is below this")
-        ("max-samples", po::value(&max_samples)->default_value(max_samples), "cap for --target-error")
-        ("json", po::bool_switch(&json), "print one JSON object instead of TSV");
+    cli.options().add_options()("points-per-10nm", po::value(&per10)->default_value(per10),
+                                "sample density (paper: 1e6 per 10 nm)")(
+        "samples", po::value(&samples)->default_value(0),
+        "number of points (overrides the density)")(
+        "target-error", po::value(&target)->default_value(0),
+        "sample until the standard error is below this")(
+        "max-samples", po::value(&max_samples)->default_value(max_samples),
+        "cap for --target-error")("json", po::bool_switch(&json),
+                                  "print one JSON object instead of TSV");
     ro.add_to(cli.options());
     in.add_to(cli.options());
     cli.inputs(1, 1);
@@ -36,8 +40,10 @@ int main(int argc, char** argv) {
     const SphereGrid grid(film);
     const SolidProfile profile = solid_fraction_profile(film, ro.bin_width);
     const Region reg = ro.select(film, grid, profile, path);
-    if (samples <= 0) samples = std::max(1000l, static_cast<long>(per10 * (reg.zmax - reg.zmin) / 10e-9));
-    const auto est = monte_carlo_porosity(grid, reg, samples, target, max_samples, cli.common().seed);
+    if (samples <= 0)
+      samples = std::max(1000l, static_cast<long>(per10 * (reg.zmax - reg.zmin) / 10e-9));
+    const auto est =
+        monte_carlo_porosity(grid, reg, samples, target, max_samples, cli.common().seed);
     const double vp = sphere_volume(film), area = film.box.edges.x() * film.box.edges.y();
     const double veq = est.porosity < 1 ? vp / (1 - est.porosity) : 0.0;
     Results res;

@@ -11,21 +11,25 @@ using namespace filmdem;
 
 int main(int argc, char** argv) {
   return run_tool("psd", [&] {
-    Cli cli("psd", "FILM.h5 [options]",
-            "Pore size distribution by the Bhattacharya-Gubbins geometric method in the bulk region:\n"
-            "Q2 (area-weighted, as the paper's Fig. 4), volume- and number-weighted forms.",
-            "psd film.h5 --tolerance 1e-3 --json");
+    Cli cli(
+        "psd", "FILM.h5 [options]",
+        "Pore size distribution by the Bhattacharya-Gubbins geometric method in the bulk region:\n"
+        "Q2 (area-weighted, as the paper's Fig. 4), volume- and number-weighted forms.",
+        "psd film.h5 --tolerance 1e-3 --json");
     FilmReadOptions in;
     RegionOptions ro;
     PsdParams pp;
     bool json = false;
-    cli.options().add_options()
-        ("tolerance", po::value(&pp.tolerance)->default_value(pp.tolerance), "stop when Q2 changes less than this")
-        ("batch", po::value(&pp.batch)->default_value(pp.batch), "pore points between convergence checks")
-        ("min-points", po::value(&pp.min_points)->default_value(pp.min_points), "at least this many pore points")
-        ("max-points", po::value(&pp.max_points)->default_value(pp.max_points), "at most this many pore points")
-        ("d-min", po::value(&pp.d_min)->default_value(pp.d_min), "diameters below this (m) are left out of Q2")
-        ("json", po::bool_switch(&json), "print one JSON object instead of TSV");
+    cli.options().add_options()("tolerance", po::value(&pp.tolerance)->default_value(pp.tolerance),
+                                "stop when Q2 changes less than this")(
+        "batch", po::value(&pp.batch)->default_value(pp.batch),
+        "pore points between convergence checks")(
+        "min-points", po::value(&pp.min_points)->default_value(pp.min_points),
+        "at least this many pore points")(
+        "max-points", po::value(&pp.max_points)->default_value(pp.max_points),
+        "at most this many pore points")("d-min", po::value(&pp.d_min)->default_value(pp.d_min),
+                                         "diameters below this (m) are left out of Q2")(
+        "json", po::bool_switch(&json), "print one JSON object instead of TSV");
     ro.add_to(cli.options());
     in.add_to(cli.options());
     cli.inputs(1, 1);
@@ -35,12 +39,14 @@ int main(int argc, char** argv) {
     const Film film = read_film(path, in.resolve());
     const SphereGrid grid(film);
     const Region reg = ro.select(film, grid, solid_fraction_profile(film, ro.bin_width), path);
-    const PsdResult r = pore_size_distribution(grid, reg, pp, cli.common().seed, cli.common().quiet);
+    const PsdResult r =
+        pore_size_distribution(grid, reg, pp, cli.common().seed, cli.common().quiet);
     Results res;
     res.labels.push_back({"region", ro.region});
     const char* names[] = {"d2.5", "d25", "d50", "d75", "d97.5"};
     const double qs[] = {0.025, 0.25, 0.5, 0.75, 0.975};
-    for (int k = 0; k < 5; ++k) res.add(names[k], weighted_quantile(r.diameters, 1, pp.d_min, qs[k]), "m");
+    for (int k = 0; k < 5; ++k)
+      res.add(names[k], weighted_quantile(r.diameters, 1, pp.d_min, qs[k]), "m");
     res.add("d_max", *std::max_element(r.diameters.begin(), r.diameters.end()), "m");
     res.add("d50_volume", weighted_quantile(r.diameters, 0, pp.d_min, 0.5), "m");
     res.add("d50_number", weighted_quantile(r.diameters, 3, pp.d_min, 0.5), "m");

@@ -1,7 +1,7 @@
 #pragma once
-// Geometric pore size distribution (Bhattacharya & Gubbins, Langmuir 22 (2006) 7726; Gelb & Gubbins,
-// Langmuir 15 (1999) 305): for a point p of the pore space, the diameter of the largest sphere that
-// contains p and overlaps no primary.
+// Geometric pore size distribution (Bhattacharya & Gubbins, Langmuir 22 (2006) 7726; Gelb &
+// Gubbins, Langmuir 15 (1999) 305): for a point p of the pore space, the diameter of the largest
+// sphere that contains p and overlaps no primary.
 #include <cstdint>
 #include <vector>
 
@@ -28,7 +28,7 @@ struct PsdParams {
   double tolerance = 1e-3;  // stop when Q2 changes by less than this between checks (paper: 0.1%)
   long batch = 2000;        // pore points between checks
   long min_points = 10000, max_points = 2000000;
-  double d_min = 1e-9;      // diameters below this are dropped from Q2 (the 1/D weight; see docs)
+  double d_min = 1e-9;  // diameters below this are dropped from Q2 (the 1/D weight; see docs)
 };
 
 struct PsdResult {

@@ -19,9 +19,9 @@ struct Results {
     std::vector<double> values;
     std::string unit;
   };
-  std::vector<Scalar> scalars;      // printed and written
+  std::vector<Scalar> scalars;                              // printed and written
   std::vector<std::pair<std::string, std::string>> labels;  // printed and written (text)
-  std::vector<Array> arrays;        // written only (and in --json)
+  std::vector<Array> arrays;                                // written only (and in --json)
   void add(const std::string& key, double value, const std::string& unit = "1") {
     scalars.push_back({key, value, unit});
   }

@@ -11,7 +11,8 @@ namespace filmdem::dem {
 void AdhesionTableParams::validate() const {
   if (!(class_width > 0)) throw std::invalid_argument("table: class_width must be > 0");
   if (points < 2) throw std::invalid_argument("table: points must be >= 2");
-  if (!(s_max > s_min) || !(s_max > 0)) throw std::invalid_argument("table: need s_min < 0 < s_max");
+  if (!(s_max > s_min) || !(s_max > 0))
+    throw std::invalid_argument("table: need s_min < 0 < s_max");
 }
 
 double AdhesionTable::direct(const ParticleSizes& sz, const CapillaryParams& cap,
@@ -29,7 +30,12 @@ double AdhesionTable::direct(const ParticleSizes& sz, const CapillaryParams& cap
 AdhesionTable::AdhesionTable(const ParticleSizes& sz, const CapillaryParams& cap,
                              const SolvationParams& solv, const AdhesionTableParams& p,
                              double d_min, double d_max, bool capillary, bool solvation)
-    : points_(p.points), d_min_(d_min), d_max_(d_max), width_(p.class_width), s_min_(p.s_min), s_max_(p.s_max) {
+    : points_(p.points),
+      d_min_(d_min),
+      d_max_(d_max),
+      width_(p.class_width),
+      s_min_(p.s_min),
+      s_max_(p.s_max) {
   classes_ = std::max(1, static_cast<int>(std::ceil((d_max - d_min) / width_ + 1e-9)));
   if (d_max - d_min < 1e-15) classes_ = 1;
   // Put s = 0 (nominal contact) exactly on a table point, so that the net force there is exact.

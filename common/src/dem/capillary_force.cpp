@@ -41,7 +41,8 @@ double capillary_force(const CapillaryParams& p, double r1, double r2, double r,
       const double b = 0.5 * (lo + hi);
       const double rm = (2 * R * (1 - std::cos(b)) + D) / (2 * std::cos(b));
       const double lm = R * std::sin(b) - rm * (1 - std::sin(b));
-      return -M_PI * gamma * R * std::sin(b) * (2 * std::sin(b) + R * std::sin(b) * (1 / rm - 1 / lm));
+      return -M_PI * gamma * R * std::sin(b) *
+             (2 * std::sin(b) + R * std::sin(b) * (1 / rm - 1 / lm));
     }
     b_hi = b_lo;
     f_hi = f_lo;

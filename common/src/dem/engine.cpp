@@ -59,8 +59,9 @@ void for_pairs_within(const std::vector<Vec3>& x, const Box& box, double cut, Vi
   const std::size_t ncell = static_cast<std::size_t>(nc[0]) * nc[1] * nc[2];
   std::vector<std::uint32_t> start(ncell + 1, 0), items(n), cell(n);
   for (std::size_t i = 0; i < n; ++i) {
-    cell[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cell_of(x[i], 2)) * nc[1] + cell_of(x[i], 1)) * nc[0] +
-                                         cell_of(x[i], 0));
+    cell[i] = static_cast<std::uint32_t>(
+        (static_cast<std::size_t>(cell_of(x[i], 2)) * nc[1] + cell_of(x[i], 1)) * nc[0] +
+        cell_of(x[i], 0));
     ++start[cell[i] + 1];
   }
   for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
@@ -131,16 +132,17 @@ Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene
     dmax = std::max(dmax, d);
   }
   const bool adhesion = scene_.effects & (effect::capillary | effect::solvation);
-  table_ = std::make_unique<AdhesionTable>(scene_.sizes, scene_.capillary, scene_.solvation,
-                                           scene_.table, dmin, dmax, scene_.effects & effect::capillary,
-                                           scene_.effects & effect::solvation);
+  table_ = std::make_unique<AdhesionTable>(
+      scene_.sizes, scene_.capillary, scene_.solvation, scene_.table, dmin, dmax,
+      scene_.effects & effect::capillary, scene_.effects & effect::solvation);
   class_.resize(n_);
   for (std::size_t i = 0; i < n_; ++i) class_[i] = table_->classify(2 * radius_[i]);
   const int pairs = table_->classes() * (table_->classes() + 1) / 2;
   hertz_coef_.resize(pairs);
   const double d0 = scene_.sizes.contact_offset;
   for (int k = 0; k < pairs; ++k)
-    hertz_coef_[k] = -scene_.hertz.stiffness_scale * table_->contact_force(k) / (d0 * std::sqrt(d0));
+    hertz_coef_[k] =
+        -scene_.hertz.stiffness_scale * table_->contact_force(k) / (d0 * std::sqrt(d0));
   list_cut_extra_ = adhesion ? table_->reach() : scene_.sizes.contact_offset;
   drag_ = (scene_.effects & effect::drag) ? scene_.drag_coefficient : 0.0;
   wall_velocity_ = scene_.wall_upper_velocity;
@@ -158,7 +160,8 @@ Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene
       wall_hi_ = scene_.wall_upper;
     }
     // Walls carried in the film by an earlier stage win over the defaults.
-    auto lo = film.observables.find("wall_lower_position"), hi = film.observables.find("wall_upper_position");
+    auto lo = film.observables.find("wall_lower_position"),
+         hi = film.observables.find("wall_upper_position");
     if (scene_.wall_lower == 0 && scene_.wall_upper == 0 && lo != film.observables.end() &&
         hi != film.observables.end() && !lo->second.value.empty() && !hi->second.value.empty()) {
       wall_lo_ = lo->second.value.back();
@@ -176,7 +179,8 @@ Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene
     if (bridges_.empty()) create_bridges();
     bridge_k_.resize(bridges_.size());
     for (std::size_t b = 0; b < bridges_.size(); ++b)
-      bridge_k_[b] = bridge_stiffness(scene_.bridge, bridges_[b].bridge_radius, bridges_[b].rest_length);
+      bridge_k_[b] =
+          bridge_stiffness(scene_.bridge, bridges_[b].bridge_radius, bridges_[b].rest_length);
     // Incidence lists: bridges where a particle is first (own) or second (transposed).
     br_start_.assign(n_ + 1, 0);
     brt_start_.assign(n_ + 1, 0);
@@ -190,7 +194,8 @@ Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene
     }
     br_.resize(bridges_.size());
     brt_.resize(bridges_.size());
-    std::vector<std::uint32_t> fa(br_start_.begin(), br_start_.end() - 1), fb(brt_start_.begin(), brt_start_.end() - 1);
+    std::vector<std::uint32_t> fa(br_start_.begin(), br_start_.end() - 1),
+        fb(brt_start_.begin(), brt_start_.end() - 1);
     for (std::size_t b = 0; b < bridges_.size(); ++b) {
       br_[fa[bridges_[b].i]++] = static_cast<std::uint32_t>(b);
       brt_[fb[bridges_[b].j]++] = static_cast<std::uint32_t>(b);
@@ -244,7 +249,8 @@ void Engine::create_bridges() {
     throw DataError("particles " + std::to_string(coincident >> 32) + " and " +
                     std::to_string(coincident & 0xffffffff) + " sit at nearly the same centre");
   for (auto& list : found) {
-    std::sort(list.begin(), list.end(), [](const SinterBridge& a, const SinterBridge& b) { return a.j < b.j; });
+    std::sort(list.begin(), list.end(),
+              [](const SinterBridge& a, const SinterBridge& b) { return a.j < b.j; });
     bridges_.insert(bridges_.end(), list.begin(), list.end());
   }
 }
@@ -263,7 +269,8 @@ void Engine::build_neighbours() {
   for (int k = 0; k < 2; ++k)
     if (box.periodic[k] && box.edges[k] < 2 * cut)
       throw DataError("the periodic box (" + std::to_string(box.edges[k]) +
-                      " m) is narrower than twice the interaction range (" + std::to_string(cut) + " m)");
+                      " m) is narrower than twice the interaction range (" + std::to_string(cut) +
+                      " m)");
   std::vector<std::vector<std::uint32_t>> lists(n_);
   for_pairs_within(x_, box, cut, [&](std::size_t i, std::size_t j, const Vec3& d) {
     const double range = contact_radius_[i] + contact_radius_[j] + list_cut_extra_ + scene_.skin;
@@ -282,9 +289,12 @@ void Engine::build_neighbours() {
     // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
     std::uint32_t a = nl_start_[i], b = start[i];
     while (a < nl_start_[i + 1] && b < start[i + 1]) {
-      if (nl_[a] < nl[b]) ++a;
-      else if (nl_[a] > nl[b]) ++b;
-      else slip[b++] = slip_[a++];
+      if (nl_[a] < nl[b])
+        ++a;
+      else if (nl_[a] > nl[b])
+        ++b;
+      else
+        slip[b++] = slip_[a++];
     }
   }
   nl_start_ = std::move(start);
@@ -337,16 +347,19 @@ void Engine::pair_forces() {
         const Vec3 n = d / r;
         const int pair = table.pair_index(class_[i], class_[j]);
         double fn = 0;
-        if constexpr ((E & (effect::capillary | effect::solvation)) != 0) fn += table.force(pair, r - ri - radius_[j]);
+        if constexpr ((E & (effect::capillary | effect::solvation)) != 0)
+          fn += table.force(pair, r - ri - radius_[j]);
         const double overlap = contact - r;
         if (overlap > 0) {
           touching = 1;
           const double reff = rci * rcj / contact;
-          if constexpr ((E & effect::hertz) != 0) fn += hertz_coef_[pair] * overlap * std::sqrt(overlap);
+          if constexpr ((E & effect::hertz) != 0)
+            fn += hertz_coef_[pair] * overlap * std::sqrt(overlap);
           if constexpr ((E & (effect::damping | effect::sliding)) != 0) {
             const Vec3 vrel = v_[i] - v_[j] - (rci * w_[i] + rcj * w_[j]).cross(n);
             const double vn = vrel.dot(n);
-            if constexpr ((E & effect::damping) != 0) fn += normal_damping_force(scene_.damping, reff, vn);
+            if constexpr ((E & effect::damping) != 0)
+              fn += normal_damping_force(scene_.damping, reff, vn);
             if constexpr ((E & effect::sliding) != 0) {
               const double area = contact_area(rci, rcj, r);
               const Vec3 ft = sliding_force(scene_.sliding, area, n, vrel - vn * n, dt, slip_[k]);
@@ -389,8 +402,8 @@ void Engine::dispatch_pair_forces() {
   (this->*table[scene_.effects & effect::pair_effects])();
   if (bad_pair_ >= 0)
     throw DataError("step " + std::to_string(step_) + ": particles " +
-                    std::to_string(bad_pair_ >> 32) + " and " + std::to_string(bad_pair_ & 0xffffffff) +
-                    " sit at nearly the same centre");
+                    std::to_string(bad_pair_ >> 32) + " and " +
+                    std::to_string(bad_pair_ & 0xffffffff) + " sit at nearly the same centre");
 }
 
 void Engine::bridge_forces() {
@@ -448,7 +461,8 @@ void Engine::wall_forces() {
     if (dlo > 0) {
       const Vec3 nrm = Vec3::UnitZ();
       const Vec3 vc = v_[i] + w_[i].cross(-R * nrm);
-      wall_fn_lo_[i] = wall_contact(scene_.wall, R, mass_[i], dlo, nrm, vc, w_[i], dt, wall_hist_lo_[i], force, torque);
+      wall_fn_lo_[i] = wall_contact(scene_.wall, R, mass_[i], dlo, nrm, vc, w_[i], dt,
+                                    wall_hist_lo_[i], force, torque);
       f_[i] += force;
       t_[i] += torque;
     } else {
@@ -458,7 +472,8 @@ void Engine::wall_forces() {
     if (dhi > 0) {
       const Vec3 nrm = -Vec3::UnitZ();
       const Vec3 vc = v_[i] + w_[i].cross(-R * nrm) - Vec3(0, 0, wall_velocity_);
-      wall_fn_hi_[i] = wall_contact(scene_.wall, R, mass_[i], dhi, nrm, vc, w_[i], dt, wall_hist_hi_[i], force, torque);
+      wall_fn_hi_[i] = wall_contact(scene_.wall, R, mass_[i], dhi, nrm, vc, w_[i], dt,
+                                    wall_hist_hi_[i], force, torque);
       f_[i] += force;
       t_[i] += torque;
     } else {
@@ -531,8 +546,9 @@ void Engine::check_state() const {
                       " has a non-finite position or velocity (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
     if (v_[i].norm() > scene_.max_speed)
-      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(i) + " moves at " +
-                      std::to_string(v_[i].norm()) + " m/s, beyond max-speed (unstable: reduce dt?)");
+      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(i) +
+                      " moves at " + std::to_string(v_[i].norm()) +
+                      " m/s, beyond max-speed (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
       if (!in_contact_[k]) continue;
@@ -542,9 +558,10 @@ void Engine::check_state() const {
       const double overlap = contact_radius_[i] + contact_radius_[j] - d.norm();
       const double limit = scene_.max_overlap * std::min(contact_radius_[i], contact_radius_[j]);
       if (overlap > limit)
-        throw DataError("step " + std::to_string(step_) + ": particles " + std::to_string(i) + " and " +
-                        std::to_string(j) + " overlap by " + std::to_string(overlap * 1e9) +
-                        " nm, beyond max-overlap " + std::to_string(limit * 1e9) + " nm (unstable?)");
+        throw DataError("step " + std::to_string(step_) + ": particles " + std::to_string(i) +
+                        " and " + std::to_string(j) + " overlap by " +
+                        std::to_string(overlap * 1e9) + " nm, beyond max-overlap " +
+                        std::to_string(limit * 1e9) + " nm (unstable?)");
     }
 }
 
@@ -563,7 +580,8 @@ void Engine::step() {
   ++step_;
   double moved = 0;
 #pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) moved = std::max(moved, (x_[i] - x_at_build_[i]).squaredNorm());
+  for (std::size_t i = 0; i < n_; ++i)
+    moved = std::max(moved, (x_[i] - x_at_build_[i]).squaredNorm());
   if (4 * moved > scene_.skin * scene_.skin) build_neighbours();
   compute_forces();
 #pragma omp parallel for schedule(static) if (n_ >= 512)
@@ -643,8 +661,8 @@ Film Engine::state() const {
   for (std::size_t i = 0; i < n_; ++i)
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
       if (slip_[k].squaredNorm() > 0) {
-        h.values.insert(h.values.end(), {static_cast<double>(i), static_cast<double>(nl_[k]), slip_[k].x(),
-                                         slip_[k].y(), slip_[k].z()});
+        h.values.insert(h.values.end(), {static_cast<double>(i), static_cast<double>(nl_[k]),
+                                         slip_[k].x(), slip_[k].y(), slip_[k].z()});
         ++rows;
       }
   h.dims = {rows, 5};
@@ -665,20 +683,23 @@ double Engine::stability_limit() const {
   double limit = 1e300;
   // Bridges: axial spring on the reduced mass, and the rotational springs on the moment of inertia.
   for (std::size_t b = 0; b < bridges_.size(); ++b) {
-    const auto i = static_cast<std::size_t>(bridges_[b].i), j = static_cast<std::size_t>(bridges_[b].j);
+    const auto i = static_cast<std::size_t>(bridges_[b].i),
+               j = static_cast<std::size_t>(bridges_[b].j);
     const double m = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
     const double I = std::min(inertia_[i], inertia_[j]);
-    const auto& k = bridge_k_.empty() ? bridge_stiffness(scene_.bridge, bridges_[b].bridge_radius, bridges_[b].rest_length)
+    const auto& k = bridge_k_.empty() ? bridge_stiffness(scene_.bridge, bridges_[b].bridge_radius,
+                                                         bridges_[b].rest_length)
                                       : bridge_k_[b];
     const double l = 0.5 * bridges_[b].rest_length;
-    limit = std::min({limit, 2 * std::sqrt(m / k.normal), 2 * std::sqrt(I / (k.bend + k.shear * l * l)),
-                      2 * std::sqrt(I / k.twist)});
+    limit = std::min({limit, 2 * std::sqrt(m / k.normal),
+                      2 * std::sqrt(I / (k.bend + k.shear * l * l)), 2 * std::sqrt(I / k.twist)});
   }
   // Contacts: the Hertz tangent stiffness at the nominal overlap of the stiffest class pair.
   double mmin = 1e300;
   for (double m : mass_) mmin = std::min(mmin, m);
   const double d0 = scene_.sizes.contact_offset;
-  for (double c : hertz_coef_) limit = std::min(limit, 2 * std::sqrt(0.5 * mmin / (1.5 * std::fabs(c) * std::sqrt(d0))));
+  for (double c : hertz_coef_)
+    limit = std::min(limit, 2 * std::sqrt(0.5 * mmin / (1.5 * std::fabs(c) * std::sqrt(d0))));
   return limit;
 }
 

@@ -38,46 +38,70 @@ std::string effects_to_string(unsigned set) {
 
 void Scene::add_options(po::options_description& d) {
   po::options_description s("Scene (INI sections [particles], [capillary], ...; SI units)");
-  s.add_options()
-      ("effects", po::value(&effects_text_)->default_value(effects_text_), "comma-separated effects (see --list-effects), all, none")
-      ("dt", po::value(&dt)->default_value(dt), "time step (s)")
-      ("skin", po::value(&skin)->default_value(skin), "neighbour-list skin (m)")
-      ("max-overlap", po::value(&max_overlap)->default_value(max_overlap), "stop beyond this overlap / smaller radius")
-      ("max-speed", po::value(&max_speed)->default_value(max_speed), "stop when a particle is faster (m/s)")
-      ("particles.contact_offset", po::value(&sizes.contact_offset)->default_value(sizes.contact_offset), "d' - d (m)")
-      ("particles.core_offset", po::value(&sizes.core_offset)->default_value(sizes.core_offset), "d - d_c (m)")
-      ("particles.density", po::value(&sizes.density)->default_value(sizes.density), "density (kg/m3)")
-      ("particles.relative_humidity", po::value(&sizes.relative_humidity)->default_value(sizes.relative_humidity), "RH")
-      ("capillary.gamma", po::value(&capillary.gamma_override)->default_value(0), "surface tension (N/m); 0: by size class (RH 0.5)")
-      ("solvation.period", po::value(&solvation.period)->default_value(solvation.period), "s (m)")
-      ("table.class_width", po::value(&table.class_width)->default_value(table.class_width), "diameter class width (m)")
-      ("table.points", po::value(&table.points)->default_value(table.points), "table points")
-      ("table.s_min", po::value(&table.s_min)->default_value(table.s_min), "table start, separation from nominal contact (m)")
-      ("table.s_max", po::value(&table.s_max)->default_value(table.s_max), "table end (m)")
-      ("hertz.stiffness_scale", po::value(&hertz.stiffness_scale)->default_value(1.0), "multiplies k_n")
-      ("damping.g_n", po::value(&damping.coefficient)->default_value(damping.coefficient), "g_n (N s/m3)")
-      ("sliding.tau_s", po::value(&sliding.shear_strength)->default_value(sliding.shear_strength), "tau_s (Pa)")
-      ("sliding.slip_length", po::value(&sliding.slip_length)->default_value(sliding.slip_length), "slip at F_max (m)")
-      ("rolling.tau_r", po::value(&rolling.rolling_strength)->default_value(rolling.rolling_strength), "tau_r (Pa)")
-      ("rolling.w0", po::value(&rolling.regularisation)->default_value(rolling.regularisation), "regularisation (rad/s)")
-      ("bridges.E", po::value(&bridge.youngs_modulus)->default_value(bridge.youngs_modulus), "E_B (Pa)")
-      ("bridges.nu", po::value(&bridge.poisson_ratio)->default_value(bridge.poisson_ratio), "nu_B")
-      ("bridges.sigma", po::value(&bridge.tensile_strength)->default_value(bridge.tensile_strength), "sigma_B (Pa)")
-      ("bridges.tau", po::value(&bridge.shear_strength)->default_value(bridge.shear_strength), "tau_B (Pa)")
-      ("bridges.lambda", po::value(&bridge.radius_factor)->default_value(bridge.radius_factor), "R_B / min(R_i, R_j)")
-      ("bridges.f_create", po::value(&bridge.create_factor)->default_value(bridge.create_factor), "creation distance factor")
-      ("bridges.breakable", po::value(&bridge.breakable)->default_value(true), "bridges can break")
-      ("bridges.break_mode", po::value(&break_mode_)->default_value(break_mode_), "magnitude, tension or signed")
-      ("bridges.rotation", po::value(&rotation_)->default_value(rotation_), "authors or pc")
-      ("walls.Y", po::value(&wall.youngs_modulus)->default_value(wall.youngs_modulus), "Y (Pa)")
-      ("walls.nu", po::value(&wall.poisson_ratio)->default_value(wall.poisson_ratio), "nu")
-      ("walls.restitution", po::value(&wall.restitution)->default_value(wall.restitution), "e")
-      ("walls.friction", po::value(&wall.friction)->default_value(wall.friction), "mu")
-      ("walls.rolling_friction", po::value(&wall.rolling_friction)->default_value(wall.rolling_friction), "mu_r")
-      ("walls.lower", po::value(&wall_lower)->default_value(0), "lower wall height (m); 0 and upper 0: around the film")
-      ("walls.upper", po::value(&wall_upper)->default_value(0), "upper wall height (m)")
-      ("walls.upper_velocity", po::value(&wall_upper_velocity)->default_value(0), "upper wall velocity (m/s)")
-      ("drag.c", po::value(&drag_coefficient)->default_value(drag_coefficient), "drag coefficient (N s/m)");
+  s.add_options()("effects", po::value(&effects_text_)->default_value(effects_text_),
+                  "comma-separated effects (see --list-effects), all, none")(
+      "dt", po::value(&dt)->default_value(dt), "time step (s)")(
+      "skin", po::value(&skin)->default_value(skin), "neighbour-list skin (m)")(
+      "max-overlap", po::value(&max_overlap)->default_value(max_overlap),
+      "stop beyond this overlap / smaller radius")("max-speed",
+                                                   po::value(&max_speed)->default_value(max_speed),
+                                                   "stop when a particle is faster (m/s)")(
+      "particles.contact_offset",
+      po::value(&sizes.contact_offset)->default_value(sizes.contact_offset), "d' - d (m)")(
+      "particles.core_offset", po::value(&sizes.core_offset)->default_value(sizes.core_offset),
+      "d - d_c (m)")("particles.density", po::value(&sizes.density)->default_value(sizes.density),
+                     "density (kg/m3)")(
+      "particles.relative_humidity",
+      po::value(&sizes.relative_humidity)->default_value(sizes.relative_humidity),
+      "RH")("capillary.gamma", po::value(&capillary.gamma_override)->default_value(0),
+            "surface tension (N/m); 0: by size class (RH 0.5)")(
+      "solvation.period", po::value(&solvation.period)->default_value(solvation.period), "s (m)")(
+      "table.class_width", po::value(&table.class_width)->default_value(table.class_width),
+      "diameter class width (m)")(
+      "table.points", po::value(&table.points)->default_value(table.points), "table points")(
+      "table.s_min", po::value(&table.s_min)->default_value(table.s_min),
+      "table start, separation from nominal contact (m)")(
+      "table.s_max", po::value(&table.s_max)->default_value(table.s_max), "table end (m)")(
+      "hertz.stiffness_scale", po::value(&hertz.stiffness_scale)->default_value(1.0),
+      "multiplies k_n")("damping.g_n",
+                        po::value(&damping.coefficient)->default_value(damping.coefficient),
+                        "g_n (N s/m3)")(
+      "sliding.tau_s", po::value(&sliding.shear_strength)->default_value(sliding.shear_strength),
+      "tau_s (Pa)")("sliding.slip_length",
+                    po::value(&sliding.slip_length)->default_value(sliding.slip_length),
+                    "slip at F_max (m)")(
+      "rolling.tau_r",
+      po::value(&rolling.rolling_strength)->default_value(rolling.rolling_strength), "tau_r (Pa)")(
+      "rolling.w0", po::value(&rolling.regularisation)->default_value(rolling.regularisation),
+      "regularisation (rad/s)")(
+      "bridges.E", po::value(&bridge.youngs_modulus)->default_value(bridge.youngs_modulus),
+      "E_B (Pa)")("bridges.nu",
+                  po::value(&bridge.poisson_ratio)->default_value(bridge.poisson_ratio), "nu_B")(
+      "bridges.sigma", po::value(&bridge.tensile_strength)->default_value(bridge.tensile_strength),
+      "sigma_B (Pa)")("bridges.tau",
+                      po::value(&bridge.shear_strength)->default_value(bridge.shear_strength),
+                      "tau_B (Pa)")(
+      "bridges.lambda", po::value(&bridge.radius_factor)->default_value(bridge.radius_factor),
+      "R_B / min(R_i, R_j)")("bridges.f_create",
+                             po::value(&bridge.create_factor)->default_value(bridge.create_factor),
+                             "creation distance factor")(
+      "bridges.breakable", po::value(&bridge.breakable)->default_value(true), "bridges can break")(
+      "bridges.break_mode", po::value(&break_mode_)->default_value(break_mode_),
+      "magnitude, tension or signed")(
+      "bridges.rotation", po::value(&rotation_)->default_value(rotation_), "authors or pc")(
+      "walls.Y", po::value(&wall.youngs_modulus)->default_value(wall.youngs_modulus), "Y (Pa)")(
+      "walls.nu", po::value(&wall.poisson_ratio)->default_value(wall.poisson_ratio), "nu")(
+      "walls.restitution", po::value(&wall.restitution)->default_value(wall.restitution), "e")(
+      "walls.friction", po::value(&wall.friction)->default_value(wall.friction), "mu")(
+      "walls.rolling_friction",
+      po::value(&wall.rolling_friction)->default_value(wall.rolling_friction),
+      "mu_r")("walls.lower", po::value(&wall_lower)->default_value(0),
+              "lower wall height (m); 0 and upper 0: around the film")(
+      "walls.upper", po::value(&wall_upper)->default_value(0), "upper wall height (m)")(
+      "walls.upper_velocity", po::value(&wall_upper_velocity)->default_value(0),
+      "upper wall velocity (m/s)")("drag.c",
+                                   po::value(&drag_coefficient)->default_value(drag_coefficient),
+                                   "drag coefficient (N s/m)");
   d.add(s);
 }
 
@@ -87,13 +111,20 @@ void Scene::resolve(const po::variables_map&) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--effects: ") + e.what());
   }
-  if (break_mode_ == "magnitude") bridge.break_mode = BreakMode::magnitude;
-  else if (break_mode_ == "tension") bridge.break_mode = BreakMode::tension;
-  else if (break_mode_ == "signed") bridge.break_mode = BreakMode::signed_tension;
-  else throw UsageError("bridges.break_mode must be magnitude, tension or signed");
-  if (rotation_ == "authors") bridge.rotation = BridgeRotation::authors;
-  else if (rotation_ == "pc") bridge.rotation = BridgeRotation::potyondy_cundall;
-  else throw UsageError("bridges.rotation must be authors or pc");
+  if (break_mode_ == "magnitude")
+    bridge.break_mode = BreakMode::magnitude;
+  else if (break_mode_ == "tension")
+    bridge.break_mode = BreakMode::tension;
+  else if (break_mode_ == "signed")
+    bridge.break_mode = BreakMode::signed_tension;
+  else
+    throw UsageError("bridges.break_mode must be magnitude, tension or signed");
+  if (rotation_ == "authors")
+    bridge.rotation = BridgeRotation::authors;
+  else if (rotation_ == "pc")
+    bridge.rotation = BridgeRotation::potyondy_cundall;
+  else
+    throw UsageError("bridges.rotation must be authors or pc");
   validate();
 }
 
@@ -101,7 +132,8 @@ void Scene::validate() const {
   try {
     if (!(dt > 0)) throw std::invalid_argument("dt must be > 0");
     if (!(skin > 0)) throw std::invalid_argument("skin must be > 0");
-    if (!(max_overlap > 0 && max_overlap < 1)) throw std::invalid_argument("max-overlap must lie in (0, 1)");
+    if (!(max_overlap > 0 && max_overlap < 1))
+      throw std::invalid_argument("max-overlap must lie in (0, 1)");
     if (!(max_speed > 0)) throw std::invalid_argument("max-speed must be > 0");
     sizes.validate();
     if (effects & effect::capillary) capillary.validate(sizes.relative_humidity);

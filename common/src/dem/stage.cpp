@@ -31,8 +31,10 @@ const Column columns[] = {
     {"pressure_lower", "Pa", [](const Observables& o) { return o.pressure_lower; }},
     {"pressure_upper", "Pa", [](const Observables& o) { return o.pressure_upper; }},
     {"porosity_walls", "1", [](const Observables& o) { return o.porosity_walls; }},
-    {"bridges_intact", "1", [](const Observables& o) { return static_cast<double>(o.bridges_intact); }},
-    {"bridges_broken_normal", "1", [](const Observables& o) { return static_cast<double>(o.bridges_broken_normal); }},
+    {"bridges_intact", "1",
+     [](const Observables& o) { return static_cast<double>(o.bridges_intact); }},
+    {"bridges_broken_normal", "1",
+     [](const Observables& o) { return static_cast<double>(o.bridges_broken_normal); }},
     {"bridges_broken_tangential", "1",
      [](const Observables& o) { return static_cast<double>(o.bridges_broken_tangential); }},
 };
@@ -46,7 +48,8 @@ void record_observables(const Observables& o, Film& film) {
   }
 }
 
-long run_stage(Engine& e, const StageOptions& opt, Film& film, const std::vector<ProvenanceEntry>& chain,
+long run_stage(Engine& e, const StageOptions& opt, Film& film,
+               const std::vector<ProvenanceEntry>& chain,
                const std::function<bool(const Observables&)>& stop) {
   std::unique_ptr<TrajectoryWriter> traj;
   if (opt.trajectory_every > 0 && !opt.trajectory_path.empty()) {

@@ -50,8 +50,8 @@ class AdhesionTable {
   }
   // Direct evaluation (no table) for the pair of diameters, for tests and table checks.
   static double direct(const ParticleSizes& sizes, const CapillaryParams& cap,
-                       const SolvationParams& solv, double d1, double d2, double r,
-                       bool capillary, bool solvation);
+                       const SolvationParams& solv, double d1, double d2, double r, bool capillary,
+                       bool solvation);
 
  private:
   int classes_ = 1, points_ = 2;

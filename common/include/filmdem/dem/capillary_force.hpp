@@ -21,7 +21,8 @@ struct CapillaryParams {
     if (gamma_override < 0) throw std::invalid_argument("capillary: gamma must be >= 0");
     if (std::abs(relative_humidity - 0.5) > 1e-12 && gamma_override <= 0)
       throw std::invalid_argument(
-          "capillary: surface tensions are known for RH 0.5 only; give capillary.gamma for other RH");
+          "capillary: surface tensions are known for RH 0.5 only; give capillary.gamma for other "
+          "RH");
   }
   // Surface tension (N/m) by the smaller core diameter (authors' code, MD values scaled to water).
   double surface_tension(double smaller_core_diameter) const {

@@ -30,15 +30,24 @@ struct EffectInfo {
 
 inline const std::array<EffectInfo, 9>& effect_registry() {
   static const std::array<EffectInfo, 9> r{{
-      {effect::capillary, "capillary", "Kelvin-meniscus capillary attraction of the adsorbed water (tabulated)"},
-      {effect::solvation, "solvation", "damped oscillatory solvation force between the particle cores (tabulated)"},
-      {effect::hertz, "hertz", "Hertz repulsion of overlapping contact spheres, stiffness fitted to zero net force at contact"},
-      {effect::damping, "damping", "viscous normal damping by the water in the contact, -g_n (2R*)^2 v_n"},
-      {effect::sliding, "sliding", "stick-slip sliding friction, limit tau_s A_c, spring reaching it over 0.5 nm"},
+      {effect::capillary, "capillary",
+       "Kelvin-meniscus capillary attraction of the adsorbed water (tabulated)"},
+      {effect::solvation, "solvation",
+       "damped oscillatory solvation force between the particle cores (tabulated)"},
+      {effect::hertz, "hertz",
+       "Hertz repulsion of overlapping contact spheres, stiffness fitted to zero net force at "
+       "contact"},
+      {effect::damping, "damping",
+       "viscous normal damping by the water in the contact, -g_n (2R*)^2 v_n"},
+      {effect::sliding, "sliding",
+       "stick-slip sliding friction, limit tau_s A_c, spring reaching it over 0.5 nm"},
       {effect::rolling, "rolling", "constant-torque rolling resistance tau_r A_c R*"},
-      {effect::bridges, "bridges", "elastic breakable sinter bridges within aggregates (Potyondy-Cundall)"},
-      {effect::walls, "walls", "two Hertz-Mindlin walls below and above the film (lower fixed, upper driven)"},
-      {effect::drag, "drag", "viscous drag -c v (and -c R'^2 w) on every primary, for equilibration"},
+      {effect::bridges, "bridges",
+       "elastic breakable sinter bridges within aggregates (Potyondy-Cundall)"},
+      {effect::walls, "walls",
+       "two Hertz-Mindlin walls below and above the film (lower fixed, upper driven)"},
+      {effect::drag, "drag",
+       "viscous drag -c v (and -c R'^2 w) on every primary, for equilibration"},
   }};
   return r;
 }

@@ -6,9 +6,9 @@
 // slots in a fixed order.
 #include <array>
 #include <cstdint>
-#include <utility>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "filmdem/dem/scene.hpp"
@@ -19,13 +19,13 @@ namespace filmdem::dem {
 struct Observables {
   long step = 0;
   double time = 0;
-  double kinetic_energy = 0;     // translational + rotational, J
-  double coordination = 0;       // mean number of overlapping contacts per particle
-  double wall_lower = 0, wall_upper = 0;          // wall heights, m
-  double force_lower = 0, force_upper = 0;        // sum of normal wall forces, N
+  double kinetic_energy = 0;                // translational + rotational, J
+  double coordination = 0;                  // mean number of overlapping contacts per particle
+  double wall_lower = 0, wall_upper = 0;    // wall heights, m
+  double force_lower = 0, force_upper = 0;  // sum of normal wall forces, N
   double pressure_lower = 0, pressure_upper = 0;  // force / (L_x L_y), Pa
-  double film_height = 0;        // highest primary top (nominal radius), m
-  double porosity_walls = 0;     // 1 - V_p / (A gap)
+  double film_height = 0;                         // highest primary top (nominal radius), m
+  double porosity_walls = 0;                      // 1 - V_p / (A gap)
   long bridges_intact = 0, bridges_broken_normal = 0, bridges_broken_tangential = 0;
 };
 

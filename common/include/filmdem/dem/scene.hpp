@@ -37,7 +37,7 @@ struct Scene {
   double wall_upper_velocity = 0;         // m/s (negative: down)
   double wall_gap_margin = 0.5e-9;        // free space between film and walls when auto-placed, m
   double drag_coefficient = 1e-10;        // c, N s/m (paper sec. 2.2.3: 100 pN/(m/s))
-  void validate() const;  // throws UsageError naming the option
+  void validate() const;                  // throws UsageError naming the option
   void add_options(boost::program_options::options_description& d);
   void resolve(const boost::program_options::variables_map& vm);  // strings -> enums, validate
 

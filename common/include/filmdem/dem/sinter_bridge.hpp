@@ -25,12 +25,12 @@ enum class BreakMode { magnitude, tension, signed_tension };
 enum class BridgeRotation { authors, potyondy_cundall };
 
 struct SinterBridgeParams {
-  double youngs_modulus = 56e9;     // E_B, Pa (paper Table 1)
-  double poisson_ratio = 0.28;      // nu_B (paper Table 1)
-  double tensile_strength = 15e9;   // sigma_B, Pa (paper's best match; 4.2e9 bulk literature)
-  double shear_strength = 15e9;     // tau_B, Pa
-  double radius_factor = 0.48;      // lambda (paper Table 1)
-  double create_factor = 1.1;       // bridges where r < f (R_i + R_j), nominal radii (paper 2.2.2)
+  double youngs_modulus = 56e9;    // E_B, Pa (paper Table 1)
+  double poisson_ratio = 0.28;     // nu_B (paper Table 1)
+  double tensile_strength = 15e9;  // sigma_B, Pa (paper's best match; 4.2e9 bulk literature)
+  double shear_strength = 15e9;    // tau_B, Pa
+  double radius_factor = 0.48;     // lambda (paper Table 1)
+  double create_factor = 1.1;      // bridges where r < f (R_i + R_j), nominal radii (paper 2.2.2)
   bool breakable = true;
   BreakMode break_mode = BreakMode::magnitude;
   BridgeRotation rotation = BridgeRotation::authors;
@@ -64,7 +64,7 @@ inline void bridge_stresses(const SinterBridgeParams& p, const SinterBridge& b, 
   const double fn = b.normal_force.norm();
   const double N = p.break_mode == BreakMode::magnitude ? fn
                    : p.break_mode == BreakMode::tension ? std::max(0.0, tension)
-                                                         : tension;
+                                                        : tension;
   sigma = N / A + b.bend_moment.norm() * R / I;
   tau = b.shear_force.norm() / A + b.twist_moment.norm() * R / J;
 }

@@ -9,9 +9,9 @@
 namespace filmdem::dem {
 
 struct SolvationParams {
-  double period = 0.21e-9;        // s, m
-  double amplitude_base = -11.0e-9;   // N
-  double amplitude_slope = -2.4;      // N per m of R_c (i.e. -2.4 nN per nm)
+  double period = 0.21e-9;           // s, m
+  double amplitude_base = -11.0e-9;  // N
+  double amplitude_slope = -2.4;     // N per m of R_c (i.e. -2.4 nN per nm)
   void validate() const {
     if (!(period > 0)) throw std::invalid_argument("solvation: period must be > 0");
   }

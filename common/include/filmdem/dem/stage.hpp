@@ -10,12 +10,12 @@ namespace filmdem::dem {
 
 struct StageOptions {
   std::string label = "run";
-  long steps = 0;                 // maximum number of steps
-  long observe_every = 1000;      // observables interval (steps)
-  long trajectory_every = 0;      // 0: no trajectory
-  std::string trajectory_path;    // multi-frame film file
-  std::string table_path;         // TSV of the observables ("" none, "-" stderr)
-  std::string diagnostic_path;    // where the state goes when the run fails
+  long steps = 0;               // maximum number of steps
+  long observe_every = 1000;    // observables interval (steps)
+  long trajectory_every = 0;    // 0: no trajectory
+  std::string trajectory_path;  // multi-frame film file
+  std::string table_path;       // TSV of the observables ("" none, "-" stderr)
+  std::string diagnostic_path;  // where the state goes when the run fails
   bool quiet = false;
 };
 

@@ -26,13 +26,17 @@ struct ParticleSizes {
   // Adsorbed water film thickness h_w(RH): MD table, linear interpolation (model notes sec. 1).
   double water_film(double rh) const {
     static const std::array<double, 9> RH{0, .124, .248, .423, .630, .793, .897, .952, 1};
-    static const std::array<double, 9> H{.2625, .2625, .3305, .4097, .4863, .5741, .6975, .8091, .8091};
+    static const std::array<double, 9> H{.2625, .2625, .3305, .4097, .4863,
+                                         .5741, .6975, .8091, .8091};
     if (std::fabs(rh - 0.5) < 1e-12) return 0.438e-9;  // the value the model quotes for RH 0.5
     for (std::size_t k = 1; k < RH.size(); ++k)
-      if (rh <= RH[k]) return 1e-9 * (H[k - 1] + (H[k] - H[k - 1]) * (rh - RH[k - 1]) / (RH[k] - RH[k - 1]));
+      if (rh <= RH[k])
+        return 1e-9 * (H[k - 1] + (H[k] - H[k - 1]) * (rh - RH[k - 1]) / (RH[k] - RH[k - 1]));
     return 1e-9 * H.back();
   }
-  double water_radius(double d) const { return 0.5 * core_diameter(d) + water_film(relative_humidity); }
+  double water_radius(double d) const {
+    return 0.5 * core_diameter(d) + water_film(relative_humidity);
+  }
 };
 
 }  // namespace filmdem::dem

@@ -15,18 +15,21 @@
 namespace filmdem::dem {
 
 struct WallParams {
-  double youngs_modulus = 56e9;  // Y, Pa (paper sec. 2.2.3)
-  double poisson_ratio = 0.5;    // nu (authors' example)
-  double restitution = 0.1;      // e (authors' example)
-  double friction = 0.2;         // mu (authors' example)
+  double youngs_modulus = 56e9;    // Y, Pa (paper sec. 2.2.3)
+  double poisson_ratio = 0.5;      // nu (authors' example)
+  double restitution = 0.1;        // e (authors' example)
+  double friction = 0.2;           // mu (authors' example)
   double rolling_friction = 0.95;  // mu_r (authors' example)
   void validate() const {
     if (!(youngs_modulus > 0)) throw std::invalid_argument("walls: Y must be > 0");
-    if (!(poisson_ratio > -1 && poisson_ratio <= 0.5)) throw std::invalid_argument("walls: nu in (-1, 0.5]");
+    if (!(poisson_ratio > -1 && poisson_ratio <= 0.5))
+      throw std::invalid_argument("walls: nu in (-1, 0.5]");
     if (!(restitution > 0 && restitution <= 1)) throw std::invalid_argument("walls: e in (0, 1]");
     if (friction < 0 || rolling_friction < 0) throw std::invalid_argument("walls: mu, mu_r >= 0");
   }
-  double effective_modulus() const { return youngs_modulus / (2 * (1 - poisson_ratio * poisson_ratio)); }
+  double effective_modulus() const {
+    return youngs_modulus / (2 * (1 - poisson_ratio * poisson_ratio));
+  }
   double effective_shear() const {
     return youngs_modulus / (2 * (2 - poisson_ratio) * (1 + poisson_ratio));
   }
@@ -45,8 +48,9 @@ struct WallHistory {
 // wall into the space) at overlap delta; v: velocity of the contact point relative to the wall;
 // w: the sphere's angular velocity relative to the wall. Returns the normal force magnitude.
 inline double wall_contact(const WallParams& p, double R, double m, double delta,
-                           const Eigen::Vector3d& n, const Eigen::Vector3d& v, const Eigen::Vector3d& w,
-                           double dt, WallHistory& h, Eigen::Vector3d& force, Eigen::Vector3d& torque) {
+                           const Eigen::Vector3d& n, const Eigen::Vector3d& v,
+                           const Eigen::Vector3d& w, double dt, WallHistory& h,
+                           Eigen::Vector3d& force, Eigen::Vector3d& torque) {
   const double sqrt_rd = std::sqrt(R * delta);
   const double Y = p.effective_modulus();
   const double vn = v.dot(n);
