@@ -1,2 +1,4 @@
 add_executable(bench_dem bench_dem.cpp)
 target_link_libraries(bench_dem PRIVATE filmdem_common filmdem_warnings)
+add_executable(bench_accuracy bench_accuracy.cpp)
+target_link_libraries(bench_accuracy PRIVATE filmdem_common filmdem_warnings)

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "filmdem/error.hpp"
+#include "filmdem/progress.hpp"
 #include "filmdem/rng.hpp"
 
 namespace filmdem {
@@ -126,22 +127,29 @@ Region RegionOptions::select(const Film& film, const SphereGrid& grid, const Sol
 }
 
 PorosityEstimate monte_carlo_porosity(const SphereGrid& grid, const Region& region, long samples,
-                                      double target_error, long max_samples, std::uint64_t seed) {
+                                      double target_error, long max_samples, std::uint64_t seed,
+                                      bool quiet) {
   if (!(region.zmax > region.zmin)) throw DataError("the analysed region is empty (zmax <= zmin)");
   const Box& box = grid.box();
   const long batch = 1l << 18;
   long n = 0, solid = 0;
   PorosityEstimate est;
+  ProgressBar bar("porosity", target_error > 0 ? 0 : static_cast<std::uint64_t>(samples), quiet);
   for (;;) {
     const long count = target_error > 0 ? batch : samples;
     long hits = 0;
+    // In chunks, so that the progress bar moves; integer counts make the sum order-free.
+    for (long c0 = n; c0 < n + count; c0 += batch) {
+      const long c1 = std::min(n + count, c0 + batch);
 #pragma omp parallel for reduction(+ : hits) schedule(static)
-    for (long k = n; k < n + count; ++k) {
-      CounterRng rng(seed, 30, static_cast<std::uint64_t>(k));
-      const Vec3 p(box.offset.x() + rng.uniform() * box.edges.x(),
-                   box.offset.y() + rng.uniform() * box.edges.y(),
-                   region.zmin + rng.uniform() * (region.zmax - region.zmin));
-      hits += grid.inside(p) ? 1 : 0;
+      for (long k = c0; k < c1; ++k) {
+        CounterRng rng(seed, 30, static_cast<std::uint64_t>(k));
+        const Vec3 p(box.offset.x() + rng.uniform() * box.edges.x(),
+                     box.offset.y() + rng.uniform() * box.edges.y(),
+                     region.zmin + rng.uniform() * (region.zmax - region.zmin));
+        hits += grid.inside(p) ? 1 : 0;
+      }
+      bar.update(static_cast<std::uint64_t>(c1));
     }
     n += count;
     solid += hits;

@@ -99,6 +99,26 @@ def piping_through_stdout_and_stdin_equals_the_file_route():
 
 
 @test
+def config_files_set_options_and_the_command_line_wins():
+    ini = os.path.join(D, "gen.ini")
+    with open(ini, "w") as f:
+        f.write("aggregates = 4\nseed = 5\ndf = 2.0\n")
+    out = os.path.join(D, "cfg.h5")
+    run([tool("gen-aggregates"), "--config", ini, "-q", "-o", out])
+    with h5py.File(out) as f:
+        e = f["parameters/provenance/0000"]
+        assert e.attrs["seed"][0] == 5 and e["settings"].attrs["df"] == "2"
+        assert len(set(f["particles/all/aggregate"][:])) == 4
+    run([tool("gen-aggregates"), "--config", ini, "--seed", "9", "-q", "-o", out])
+    with h5py.File(out) as f:
+        assert f["parameters/provenance/0000"].attrs["seed"][0] == 9
+    with open(ini, "a") as f:
+        f.write("no_such_key = 1\n")
+    _, err = run([tool("gen-aggregates"), "--config", ini, "-o", out], expect=2)
+    assert "gen.ini" in err and "no_such_key" in err, err
+
+
+@test
 def binary_output_to_a_terminal_is_refused():
     master, slave = pty.openpty()
     p = subprocess.run([tool("gen-aggregates"), "--aggregates", "2", "-o", "-"], stdout=slave,

@@ -57,6 +57,7 @@ struct PorosityEstimate {
 // thread count. With target_error > 0, batches of 2^18 points are added until the standard error
 // sqrt(phi (1 - phi) / n) falls below it (or max_samples is reached).
 PorosityEstimate monte_carlo_porosity(const SphereGrid& grid, const Region& region, long samples,
-                                      double target_error, long max_samples, std::uint64_t seed);
+                                      double target_error, long max_samples, std::uint64_t seed,
+                                      bool quiet = true);
 
 }  // namespace filmdem
