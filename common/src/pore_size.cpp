@@ -35,14 +35,17 @@ struct Neighbourhood {
     num.push_back(d2 - rad * rad);
   }
   void sort_by_bound() {
-    std::vector<std::size_t> order(x.size());
+    // Scratch kept per thread: large neighbourhoods would otherwise allocate (and page-fault)
+    // seven arrays per pore point.
+    thread_local std::vector<std::size_t> order;
+    thread_local std::vector<double> scratch;
+    order.resize(x.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return lb[a] < lb[b]; });
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lb[a] < lb[b]; });
+    scratch.resize(x.size());
     for (auto* v : {&x, &y, &z, &r, &lb, &num}) {
-      std::vector<double> t(v->size());
-      for (std::size_t i = 0; i < order.size(); ++i) t[i] = (*v)[order[i]];
-      v->swap(t);
+      for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = (*v)[order[i]];
+      v->swap(scratch);
     }
   }
   // The primaries whose surface lies within `bound` of c0 (the planes are kept; the order too):
@@ -329,7 +332,7 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
     }
     // With too few neighbours the coarse radius overshoots; gather more before refining.
     if (2 * top[0].first > reach) {
-      reach = 2.5 * top[0].first + grid.max_radius();
+      reach = 2.1 * top[0].first + grid.max_radius();
       continue;
     }
     // Each refined direction is climbed from: the best sphere through p need not lead to the
@@ -376,7 +379,7 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
       best.centre += p;
       return best;
     }
-    reach = 2.5 * best.radius + grid.max_radius();
+    reach = 2.1 * best.radius + grid.max_radius();
   }
   throw DataError("pore search did not converge (unbounded pore?)");
 }
