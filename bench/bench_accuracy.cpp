@@ -25,8 +25,9 @@ double step_time(const Film& film, const Scene& s, long steps) {
   return seconds_since(t0) / static_cast<double>(steps);
 }
 
-// Peak overlap of a head-on Hertz impact of two 10 nm spheres at 1 m/s.
-double impact_peak(double dt) {
+// Rebound speed of a head-on Hertz impact of two 10 nm spheres at 1 m/s (exactly 1 without
+// damping).
+double impact_rebound(double dt) {
   Scene s;
   s.effects = effect::hertz;
   s.dt = dt;
@@ -39,12 +40,8 @@ double impact_peak(double dt) {
   f.aggregate = {0, 1};
   f.id = {1, 2};
   Engine e(f, s);
-  double peak = 0;
-  for (long k = 0; k < static_cast<long>(2e-10 / dt); ++k) {
-    e.step();
-    peak = std::max(peak, dc - (e.positions()[1] - e.positions()[0]).norm());
-  }
-  return peak;
+  for (long k = 0; k < static_cast<long>(2e-10 / dt); ++k) e.step();
+  return (e.velocities()[1] - e.velocities()[0]).x();
 }
 }  // namespace
 
@@ -58,11 +55,15 @@ int main(int argc, char** argv) {
   std::printf("film: %zu primaries; timings on 1 thread\n\n", film.size());
 
   // 1. Table: largest force error against the direct model over random pairs and separations.
-  std::printf("| table points | class width (nm) | max force error (nN) | build (s) | step (ms) |\n");
-  std::printf("|---|---|---|---|---|\n");
-  for (auto [points, width] : {std::pair{900, 0.25e-9}, std::pair{450, 0.25e-9}, std::pair{450, 0.5e-9},
-                               std::pair{450, 1e-9}, std::pair{225, 0.5e-9}, std::pair{100, 0.5e-9},
-                               std::pair{450, 2e-9}}) {
+  // Errors over random pairs and separations in [-0.2, 1.2] nm: the RMS, and the largest, which
+  // sits at the meniscus rupture, where the force jumps by ~1 nN and any table smears the jump.
+  std::printf(
+      "| table points | class width (nm) | RMS force error (nN) | max (nN) | build (s) | step (ms) "
+      "|\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (auto [points, width] : {std::pair{900, 0.25e-9}, std::pair{450, 0.25e-9},
+                               std::pair{450, 0.5e-9}, std::pair{450, 1e-9}, std::pair{225, 0.5e-9},
+                               std::pair{100, 0.5e-9}, std::pair{450, 2e-9}}) {
     Scene s;
     s.table.points = points;
     s.table.class_width = width;
@@ -70,33 +71,41 @@ int main(int argc, char** argv) {
     AdhesionTable t(s.sizes, s.capillary, s.solvation, s.table, 5e-9, 20e-9, true, true);
     const double build = seconds_since(t0);
     CounterRng rng(1, 0, 0);
-    double worst = 0;
-    for (int k = 0; k < 3000; ++k) {
-      const double d1 = rng.uniform(5e-9, 20e-9), d2 = rng.uniform(5e-9, 20e-9), sep = rng.uniform(-0.2e-9, 1.2e-9);
-      const double direct = AdhesionTable::direct(s.sizes, s.capillary, s.solvation, d1, d2, 0.5 * (d1 + d2) + sep, true, true);
-      worst = std::max(worst, std::fabs(t.force(t.pair_index(t.classify(d1), t.classify(d2)), sep) - direct));
+    double worst = 0, sum2 = 0;
+    const int samples = 3000;
+    for (int k = 0; k < samples; ++k) {
+      const double d1 = rng.uniform(5e-9, 20e-9), d2 = rng.uniform(5e-9, 20e-9),
+                   sep = rng.uniform(-0.2e-9, 1.2e-9);
+      const double direct = AdhesionTable::direct(s.sizes, s.capillary, s.solvation, d1, d2,
+                                                  0.5 * (d1 + d2) + sep, true, true);
+      const double err =
+          std::fabs(t.force(t.pair_index(t.classify(d1), t.classify(d2)), sep) - direct);
+      worst = std::max(worst, err);
+      sum2 += err * err;
     }
     s.effects = effect::all_effects & ~effect::drag;
-    std::printf("| %d | %.2f | %.3f | %.2f | %.2f |\n", points, width * 1e9, worst * 1e9, build,
-                1e3 * step_time(film, s, 100));
+    std::printf("| %d | %.2f | %.4f | %.3f | %.2f | %.2f |\n", points, width * 1e9,
+                std::sqrt(sum2 / samples) * 1e9, worst * 1e9, build, 1e3 * step_time(film, s, 100));
     std::fflush(stdout);
   }
 
-  // 2. Time step: Hertz impact peak overlap against dt = 1/16 of the default.
-  std::printf("\n| dt (s) | impact peak overlap error | wall time per simulated ns, film (s) |\n|---|---|---|\n");
-  const double ref = impact_peak(5e-13 / 16);
+  // 2. Time step: energy error of a Hertz impact (rebound speed against the impact speed 1 m/s).
+  std::printf(
+      "\n| dt (s) | rebound speed error | wall time per simulated ns, film (s) |\n|---|---|---|\n");
   for (double f : {0.25, 0.5, 1.0, 2.0}) {
     Scene s;
     s.dt = 5e-13 * f;
     s.effects = effect::all_effects & ~effect::drag;
-    const double err = std::fabs(impact_peak(s.dt) - ref) / ref;
+    const double err = std::fabs(impact_rebound(s.dt) - 1.0);
     std::printf("| %.3g | %.2e | %.3g |\n", s.dt, err, step_time(film, s, 100) * 1e-9 / s.dt);
     std::fflush(stdout);
   }
 
-  // 3. Skin: the neighbour list holds every pair in range whatever the skin, so results are
-  // bitwise the same; only the cost changes.
-  std::printf("\n| skin (nm) | step (ms) | positions after 200 steps equal the 1 nm run |\n|---|---|---|\n");
+  // 3. Skin: the list holds every pair in range whatever the skin; results differ only through the
+  // rounding of the periodic wrap at rebuilds (different times for different skins).
+  std::printf(
+      "\n| skin (nm) | step (ms) | largest position difference to the 1 nm run after 200 steps "
+      "(nm) |\n|---|---|---|\n");
   std::vector<Vec3> reference;
   for (double skin : {1e-9, 0.25e-9, 0.5e-9, 2e-9, 4e-9}) {
     Scene s;
@@ -107,9 +116,14 @@ int main(int argc, char** argv) {
     e.run(200);
     const double t = seconds_since(t0) / 200;
     if (reference.empty()) reference = e.positions();
-    bool same = true;
-    for (std::size_t i = 0; i < reference.size(); ++i) same = same && reference[i] == e.positions()[i];
-    std::printf("| %.2f | %.2f | %s |\n", skin * 1e9, 1e3 * t, same ? "yes (bitwise)" : "no");
+    double diff = 0;
+    for (std::size_t i = 0; i < reference.size(); ++i) {
+      Vec3 dd = reference[i] - e.positions()[i];
+      for (int k = 0; k < 2; ++k)
+        dd[k] -= film.box.edges[k] * std::round(dd[k] / film.box.edges[k]);
+      diff = std::max(diff, dd.norm());
+    }
+    std::printf("| %.2f | %.2f | %.2e |\n", skin * 1e9, 1e3 * t, diff * 1e9);
     std::fflush(stdout);
   }
   return 0;

@@ -1,11 +1,10 @@
-// Engine throughput: particle-steps per second for effect sets and thread counts, memory per
-// particle. Usage: bench_dem FILM.h5 [steps] [repeats]. Prints a Markdown table (medians).
+// Engine throughput: particle-steps per second for effect sets and thread counts. Usage: bench_dem
+// FILM.h5 [steps] [repeats]. Prints a Markdown table (medians).
 #include <omp.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -15,13 +14,6 @@ using namespace filmdem;
 using namespace filmdem::dem;
 
 namespace {
-long rss_kb() {
-  std::ifstream in("/proc/self/statm");
-  long pages = 0, resident = 0;
-  in >> pages >> resident;
-  return resident * 4;
-}
-
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -79,16 +71,5 @@ int main(int argc, char** argv) {
                   rate / threads, static_cast<double>(film.size()) / rate);
       std::fflush(stdout);
     }
-  omp_set_num_threads(1);
-  const long before = rss_kb();
-  Scene s;
-  s.effects = all;
-  {
-    Engine e(film, s);
-    e.run(5);
-    const long after = rss_kb();
-    std::printf("\nmemory: %.0f bytes per particle (resident set growth with the full model)\n",
-                1024.0 * static_cast<double>(after - before) / static_cast<double>(film.size()));
-  }
   return 0;
 }

@@ -41,7 +41,8 @@ struct Neighbourhood {
     thread_local std::vector<double> scratch;
     order.resize(x.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return lb[a] < lb[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return lb[a] < lb[b]; });
     scratch.resize(x.size());
     for (auto* v : {&x, &y, &z, &r, &lb, &num}) {
       for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = (*v)[order[i]];

@@ -42,9 +42,8 @@ int main(int argc, char** argv) {
     const Region reg = ro.select(film, grid, profile, path);
     if (samples <= 0)
       samples = std::max(1000l, static_cast<long>(per10 * (reg.zmax - reg.zmin) / 10e-9));
-    const auto est =
-        monte_carlo_porosity(grid, reg, samples, target, max_samples, cli.common().seed,
-                                          cli.common().quiet);
+    const auto est = monte_carlo_porosity(grid, reg, samples, target, max_samples,
+                                          cli.common().seed, cli.common().quiet);
     const double vp = sphere_volume(film), area = film.box.edges.x() * film.box.edges.y();
     const double veq = est.porosity < 1 ? vp / (1 - est.porosity) : 0.0;
     Results res;
