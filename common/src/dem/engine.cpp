@@ -276,13 +276,16 @@ void Engine::build_neighbours() {
     const double range = contact_radius_[i] + contact_radius_[j] + list_cut_extra_ + scene_.skin;
     if (d.squaredNorm() < range * range) lists[i].push_back(static_cast<std::uint32_t>(j));
   });
+  // Rebuilds are frequent in a fast, unequilibrated film: sort, copy and carry history in parallel
+  // (each particle's row on its own; only the prefix sum is serial).
+#pragma omp parallel for schedule(dynamic, 64) if (n_ >= 512)
+  for (std::size_t i = 0; i < n_; ++i) std::sort(lists[i].begin(), lists[i].end());
   std::vector<std::uint32_t> start(n_ + 1, 0);
-  for (std::size_t i = 0; i < n_; ++i) {
-    std::sort(lists[i].begin(), lists[i].end());
+  for (std::size_t i = 0; i < n_; ++i)
     start[i + 1] = start[i] + static_cast<std::uint32_t>(lists[i].size());
-  }
   std::vector<std::uint32_t> nl(start[n_]);
   std::vector<Vec3> slip(start[n_], Vec3::Zero());
+#pragma omp parallel for schedule(dynamic, 64) if (n_ >= 512)
   for (std::size_t i = 0; i < n_; ++i) {
     std::copy(lists[i].begin(), lists[i].end(), nl.begin() + start[i]);
     if (nl_start_.empty()) continue;
