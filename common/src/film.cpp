@@ -433,9 +433,7 @@ void write_provenance(h5::Writer& w, const std::vector<ProvenanceEntry>& chain) 
   }
 }
 
-void write_film(const std::string& path, const Film& f) {
-  f.validate(path);
-  h5::Writer w(path);
+void write_header_and_box(h5::Writer& w, const Film& f) {
   w.group("/h5md");
   w.attr("/h5md", "version", std::vector<std::int64_t>{1, 1});
   w.group("/h5md/author");
@@ -443,9 +441,7 @@ void write_film(const std::string& path, const Film& f) {
   w.group("/h5md/creator");
   w.attr("/h5md/creator", "name", std::string("filmdem"));
   w.attr("/h5md/creator", "version", std::string(version_string));
-
   const std::string g = "/particles/all";
-  const hsize_t n = f.size();
   w.group(g + "/box");
   w.attr(g + "/box", "dimension", std::vector<std::int64_t>{3});
   std::vector<std::string> boundary;
@@ -453,6 +449,14 @@ void write_film(const std::string& path, const Film& f) {
   w.attr(g + "/box", "boundary", boundary);
   w.write(g + "/box/edges", f.box.edges.data(), {3}, "m");
   w.write(g + "/box/offset", f.box.offset.data(), {3}, "m");
+}
+
+void write_film(const std::string& path, const Film& f) {
+  f.validate(path);
+  h5::Writer w(path);
+  write_header_and_box(w, f);
+  const std::string g = "/particles/all";
+  const hsize_t n = f.size();
 
   write_time_element(w, g + "/position", f.step, f.time, f.position.data()->data(), {n, 3}, "m");
   if (!f.velocity.empty())

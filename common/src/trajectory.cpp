@@ -1,27 +1,15 @@
 #include "filmdem/trajectory.hpp"
 
 #include "filmdem/h5.hpp"
-#include "filmdem/version.hpp"
 
 namespace filmdem {
 
 TrajectoryWriter::TrajectoryWriter(const std::string& path, const Film& f)
     : w_(std::make_unique<h5::Writer>(path)) {
   h5::Writer& w = *w_;
-  w.group("/h5md");
-  w.attr("/h5md", "version", std::vector<std::int64_t>{1, 1});
-  w.group("/h5md/creator");
-  w.attr("/h5md/creator", "name", std::string("filmdem"));
-  w.attr("/h5md/creator", "version", std::string(version_string));
+  write_header_and_box(w, f);
   const std::string g = "/particles/all";
   const hsize_t n = f.size();
-  w.group(g + "/box");
-  w.attr(g + "/box", "dimension", std::vector<std::int64_t>{3});
-  std::vector<std::string> boundary;
-  for (bool p : f.box.periodic) boundary.push_back(p ? "periodic" : "none");
-  w.attr(g + "/box", "boundary", boundary);
-  w.write(g + "/box/edges", f.box.edges.data(), {3}, "m");
-  w.write(g + "/box/offset", f.box.offset.data(), {3}, "m");
   w.write(g + "/radius", f.radius.data(), {n}, "m");
   w.write(g + "/aggregate", f.aggregate.data(), {n});
   w.write(g + "/id", f.id.data(), {n});

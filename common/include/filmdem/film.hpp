@@ -77,6 +77,12 @@ Film read_film(const std::string& path, const ReadOptions& options = {});
 // Writes a film file atomically (temporary name, then rename; `-` writes to stdout).
 void write_film(const std::string& path, const Film& film);
 
+namespace h5 {
+class Writer;
+}
+// The H5MD header and /particles/all/box of a film file (shared by write_film and trajectories).
+void write_header_and_box(h5::Writer& w, const Film& film);
+
 // Total volume of the spheres (no overlap correction), m^3.
 double sphere_volume(const Film& film);
 
