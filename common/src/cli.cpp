@@ -149,6 +149,9 @@ int run_tool(const char* tool, const std::function<int()>& body) {
   } catch (const UsageError& e) {
     std::cerr << tool << ": " << e.what() << "\n(see '" << tool << " --help')\n";
     return 2;
+  } catch (const Interrupted& e) {
+    std::cerr << tool << ": " << e.what() << "\n";
+    return 128 + e.signal;
   } catch (const DataError& e) {
     std::cerr << tool << ": error: " << e.what() << "\n";
     return 1;

@@ -1,9 +1,9 @@
-// dem-run: advance a film under the DEM model (stage `run`: any scene for a number of steps).
-#include <cstring>
+// dem-run: advance a film under the DEM model, one stage per call (run, equilibrate, compact,
+// release); checkpoints on a schedule and on SIGINT/SIGTERM, --resume continues one exactly.
 #include <iostream>
 
 #include "filmdem/cli.hpp"
-#include "filmdem/dem/stage.hpp"
+#include "filmdem/dem/stage_command.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_options.hpp"
 
@@ -12,24 +12,32 @@ using namespace filmdem::dem;
 
 int main(int argc, char** argv) {
   return run_tool("dem-run", [&] {
-    Cli cli("dem-run", "run FILM.h5 --config SCENE.ini --steps N -o OUT.h5 [options]",
+    Cli cli("dem-run", "STAGE FILM.h5 -o OUT.h5 [--config SCENE.ini] [options]",
             "Discrete element simulation of a film: contacts, adhesion, sinter bridges, walls.\n"
-            "Stage `run` advances any scene (the INI file names its effects) for N steps.",
-            "dem-run run film.h5 --config scene.ini --steps 10000 --observe-every 500 -o out.h5");
-    Scene scene;
+            "Stages: run (any scene, --steps N), equilibrate (drag until the kinetic energy is\n"
+            "steady), compact (wall down to --target-pressure), release (wall up, porosity "
+            "steady).",
+            "dem-run compact eq.h5 --target-pressure 1.2e6 --config scene.ini -o c.h5");
+    StageCommand c;
     FilmReadOptions in;
-    StageOptions so;
     bool list = false;
+    auto& so = c.stage;
     cli.options().add_options()("list-effects", po::bool_switch(&list),
                                 "print the effects a scene can name and exit")(
-        "steps", po::value(&so.steps)->default_value(0), "steps to run")(
+        "steps", po::value(&c.run_steps)->default_value(0), "stage run: steps")(
         "observe-every", po::value(&so.observe_every)->default_value(so.observe_every),
         "observables interval (steps)")("trajectory", po::value(&so.trajectory_path),
                                         "write frames to this film file")(
         "trajectory-every", po::value(&so.trajectory_every)->default_value(0),
         "frame interval (steps)")("table", po::value(&so.table_path),
-                                  "write the observables as TSV here ('-': stderr)");
-    scene.add_options(cli.options());
+                                  "write the stage's observables as TSV here ('-': stderr)")(
+        "checkpoint", po::value(&c.checkpoint),
+        "checkpoint file (default OUT.checkpoint.h5; removed when the stage ends)")(
+        "checkpoint-every", po::value(&so.checkpoint_every)->default_value(0),
+        "checkpoint interval (steps); 0: only on SIGINT/SIGTERM")(
+        "resume", po::value(&c.resume), "continue the interrupted stage from this checkpoint");
+    c.scene.add_options(cli.options());
+    c.protocol.add_options(cli.options());
     in.add_to(cli.options());
     cli.inputs(0, 2);
     auto vm = cli.parse(argc, argv);
@@ -38,27 +46,21 @@ int main(int argc, char** argv) {
       return 0;
     }
     const auto& args = cli.common().inputs;
-    if (args.size() != 2 || args[0] != "run")
-      throw UsageError("expected: dem-run run FILM.h5 ... (the stage, then the input film)");
+    if (args.empty()) throw UsageError("expected: dem-run STAGE FILM.h5 -o OUT.h5");
+    c.kind = parse_stage(args[0]);
+    if (args.size() != 2 && c.resume.empty())
+      throw UsageError("expected the input film after the stage (or --resume CHECKPOINT)");
     if (cli.common().output.empty()) throw UsageError("missing -o/--output");
-    if (so.steps < 0 || so.observe_every < 1 || so.trajectory_every < 0)
-      throw UsageError("--steps >= 0, --observe-every >= 1 and --trajectory-every >= 0 required");
-    scene.resolve(vm);
-    Film film = read_film(args[1], in.resolve());
-    Engine engine(film, scene);
-    const double limit = engine.stability_limit();
-    if (scene.dt > scene.dt_safety * limit && !cli.common().quiet)
-      std::cerr << "dem-run: warning: dt " << scene.dt << " s exceeds " << scene.dt_safety
-                << " of the stability limit " << limit << " s\n";
-    auto chain = film.provenance;
-    chain.push_back(cli.provenance(vm, false));
+    if (c.run_steps < 0) throw UsageError("--steps must be >= 0");
+    if (so.observe_every < 1 || so.trajectory_every < 0 || so.checkpoint_every < 0)
+      throw UsageError("--observe-every >= 1, --trajectory-every and --checkpoint-every >= 0");
+    c.scene.resolve(vm);
+    c.protocol.resolve(c.kind);
+    c.input = args.size() == 2 ? args[1] : "";
+    c.output = cli.common().output;
+    c.read = in.resolve();
     so.quiet = cli.common().quiet;
-    so.diagnostic_path = cli.common().output == "-" ? "" : cli.common().output + ".diagnostic.h5";
-    run_stage(engine, so, film, chain);
-    Film out = engine.state();
-    out.observables = film.observables;
-    out.provenance = chain;
-    write_film(cli.common().output, out);
+    run_stage_command(c, cli.provenance(vm, false));
     return 0;
   });
 }

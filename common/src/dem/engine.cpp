@@ -206,20 +206,89 @@ Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene
   } else {
     bridges_ = film.bridges;  // kept in the output unchanged
   }
-  // Contact history carried in the film (a resumed or staged run).
-  build_neighbours();
+  if (!restore(film)) {
+    build_neighbours();
+    load_contact_history(film);
+    compute_forces();
+  }
+  // The continuation data belongs to the input's step; the output writes its own.
+  for (auto it = film_.extras.begin(); it != film_.extras.end();)
+    if (it->first.rfind("engine_", 0) == 0 || it->first == "contact_history")
+      it = film_.extras.erase(it);
+    else
+      ++it;
+}
+
+void Engine::load_contact_history(const Film& film) {
+  // Rows (i, j, slip x, y, z[, in contact]); files from before the contact flag have 5 columns.
   auto hist = film.extras.find("contact_history");
-  if (hist != film.extras.end() && hist->second.dims.size() == 2 && hist->second.dims[1] == 5) {
-    const auto& v = hist->second.values;
-    for (std::size_t r = 0; r + 4 < v.size(); r += 5) {
-      const auto i = static_cast<std::uint32_t>(v[r]), j = static_cast<std::uint32_t>(v[r + 1]);
+  if (hist == film.extras.end() || hist->second.dims.size() != 2) return;
+  const auto cols = static_cast<std::size_t>(hist->second.dims[1]);
+  if (cols != 5 && cols != 6) return;
+  const auto& v = hist->second.values;
+  for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
+    const auto i = static_cast<std::uint32_t>(v[r]), j = static_cast<std::uint32_t>(v[r + 1]);
+    if (i >= n_) continue;
+    auto first = nl_.begin() + nl_start_[i], last = nl_.begin() + nl_start_[i + 1];
+    auto it = std::lower_bound(first, last, j);
+    if (it == last || *it != j) continue;
+    const auto k = static_cast<std::size_t>(it - nl_.begin());
+    slip_[k] = Vec3(v[r + 2], v[r + 3], v[r + 4]);
+    if (cols == 6) in_contact_[k] = v[r + 5] != 0;
+  }
+}
+
+bool Engine::restore(const Film& film) {
+  const auto n = static_cast<std::int64_t>(n_);
+  auto get = [&](const char* name, std::int64_t rows, std::int64_t cols) -> const Film::Extra* {
+    auto it = film.extras.find(name);
+    if (it == film.extras.end()) return nullptr;
+    const auto& x = it->second;
+    if (x.dims.size() != 2 || (rows >= 0 && x.dims[0] != rows) || x.dims[1] != cols ||
+        x.values.size() != static_cast<std::size_t>(x.dims[0] * x.dims[1]))
+      return nullptr;
+    return &x;
+  };
+  auto st = film.extras.find("engine_state");
+  if (st == film.extras.end() || st->second.values.size() != 2) return false;
+  // A film edited after it was written (other step, other size) is started afresh.
+  if (static_cast<std::int64_t>(st->second.values[0]) != film.step) return false;
+  const auto *fx = get("engine_force", n, 3), *tx = get("engine_torque", n, 3),
+             *bx = get("engine_position_at_build", n, 3);
+  const auto* wx = get("engine_wall_history", -1, 9);
+  if (!fx || !tx || !bx) return false;
+  if ((scene_.effects & effect::walls) && !wx) return false;
+  // The neighbour list exactly as it was last built (positions then were already wrapped).
+  std::vector<Vec3> now = std::move(x_);
+  x_.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    x_[i] = Vec3(bx->values[3 * i], bx->values[3 * i + 1], bx->values[3 * i + 2]);
+    f_[i] = Vec3(fx->values[3 * i], fx->values[3 * i + 1], fx->values[3 * i + 2]);
+    t_[i] = Vec3(tx->values[3 * i], tx->values[3 * i + 1], tx->values[3 * i + 2]);
+  }
+  build_neighbours();
+  x_ = std::move(now);
+  load_contact_history(film);
+  if ((scene_.effects & effect::walls) && wx) {
+    const auto& v = wx->values;
+    for (std::size_t r = 0; r + 9 <= v.size(); r += 9) {
+      const auto i = static_cast<std::size_t>(v[r]);
       if (i >= n_) continue;
-      auto first = nl_.begin() + nl_start_[i], last = nl_.begin() + nl_start_[i + 1];
-      auto it = std::lower_bound(first, last, j);
-      if (it != last && *it == j) slip_[it - nl_.begin()] = Vec3(v[r + 2], v[r + 3], v[r + 4]);
+      auto& h = v[r + 1] == 0 ? wall_hist_lo_[i] : wall_hist_hi_[i];
+      (v[r + 1] == 0 ? wall_fn_lo_[i] : wall_fn_hi_[i]) = v[r + 2];
+      h.slip = Vec3(v[r + 3], v[r + 4], v[r + 5]);
+      h.rolling = Vec3(v[r + 6], v[r + 7], v[r + 8]);
     }
   }
-  compute_forces();
+  // A stage that switches drag on or off: the stored forces carry the old drag term.
+  const double old_drag = st->second.values[1];
+  if (old_drag != drag_)
+    for (std::size_t i = 0; i < n_; ++i) {
+      f_[i] += (old_drag - drag_) * v_[i];
+      t_[i] += (old_drag - drag_) * contact_radius_[i] * contact_radius_[i] * w_[i];
+    }
+  restored_ = true;
+  return true;
 }
 
 Engine::~Engine() = default;
@@ -605,10 +674,11 @@ Observables Engine::observe() const {
   Observables o;
   o.step = step_;
   o.time = time_;
-  double ke = 0, top = -1e300, vp = 0;
+  double ke = 0, top = -1e300, bottom = 1e300, vp = 0;
   for (std::size_t i = 0; i < n_; ++i) {
     ke += 0.5 * mass_[i] * v_[i].squaredNorm() + 0.5 * inertia_[i] * w_[i].squaredNorm();
     top = std::max(top, x_[i].z() + radius_[i]);
+    bottom = std::min(bottom, x_[i].z() - radius_[i]);
     vp += 4.0 / 3.0 * M_PI * std::pow(radius_[i], 3);
   }
   o.kinetic_energy = ke;
@@ -622,6 +692,7 @@ Observables Engine::observe() const {
     if (b.status == BridgeStatus::broken_tangential) ++o.bridges_broken_tangential;
   }
   const double area = film_.box.edges.x() * film_.box.edges.y();
+  if (area > 0 && top > bottom) o.porosity_film = 1 - vp / (area * (top - bottom));
   if (scene_.effects & effect::walls) {
     o.wall_lower = wall_lo_;
     o.wall_upper = wall_hi_;
@@ -657,20 +728,59 @@ Film Engine::state() const {
     f.box.offset[k] = lo;
     f.box.edges[k] = hi - lo;
   }
-  // Contact history: (i, j, slip) for pairs with a non-zero slip.
+  // Contact history: (i, j, slip, in contact) for pairs in contact or with a non-zero slip.
   Film::Extra h;
   h.unit = "1";
   long rows = 0;
   for (std::size_t i = 0; i < n_; ++i)
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
-      if (slip_[k].squaredNorm() > 0) {
-        h.values.insert(h.values.end(), {static_cast<double>(i), static_cast<double>(nl_[k]),
-                                         slip_[k].x(), slip_[k].y(), slip_[k].z()});
+      if (in_contact_[k] || slip_[k].squaredNorm() > 0) {
+        h.values.insert(h.values.end(),
+                        {static_cast<double>(i), static_cast<double>(nl_[k]), slip_[k].x(),
+                         slip_[k].y(), slip_[k].z(), static_cast<double>(in_contact_[k])});
         ++rows;
       }
-  h.dims = {rows, 5};
-  f.extras.erase("contact_history");
+  h.dims = {rows, 6};
   if (rows > 0) f.extras["contact_history"] = h;
+  return f;
+}
+
+Film Engine::checkpoint_state() const {
+  Film f = state();
+  auto vec3s = [&](const std::vector<Vec3>& a) {
+    Film::Extra x;
+    x.dims = {static_cast<std::int64_t>(a.size()), 3};
+    x.values.reserve(3 * a.size());
+    for (const Vec3& p : a) x.values.insert(x.values.end(), {p.x(), p.y(), p.z()});
+    return x;
+  };
+  f.extras["engine_force"] = vec3s(f_);
+  f.extras["engine_force"].unit = "N";
+  f.extras["engine_torque"] = vec3s(t_);
+  f.extras["engine_torque"].unit = "N m";
+  f.extras["engine_position_at_build"] = vec3s(x_at_build_);
+  f.extras["engine_position_at_build"].unit = "m";
+  Film::Extra st;
+  st.dims = {2};
+  st.values = {static_cast<double>(step_), drag_};
+  f.extras["engine_state"] = st;
+  if (scene_.effects & effect::walls) {
+    // Rows (i, side 0 lower / 1 upper, normal force, slip xyz, rolling xyz) for touching walls.
+    Film::Extra w;
+    long rows = 0;
+    for (std::size_t i = 0; i < n_; ++i)
+      for (int side = 0; side < 2; ++side) {
+        const WallHistory& h = side == 0 ? wall_hist_lo_[i] : wall_hist_hi_[i];
+        const double fn = side == 0 ? wall_fn_lo_[i] : wall_fn_hi_[i];
+        if (fn == 0 && h.slip.squaredNorm() == 0 && h.rolling.squaredNorm() == 0) continue;
+        w.values.insert(w.values.end(),
+                        {static_cast<double>(i), static_cast<double>(side), fn, h.slip.x(),
+                         h.slip.y(), h.slip.z(), h.rolling.x(), h.rolling.y(), h.rolling.z()});
+        ++rows;
+      }
+    w.dims = {rows, 9};
+    f.extras["engine_wall_history"] = w;
+  }
   return f;
 }
 

@@ -1,5 +1,6 @@
 #include "filmdem/dem/stage.hpp"
 
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -31,6 +32,7 @@ const Column columns[] = {
     {"pressure_lower", "Pa", [](const Observables& o) { return o.pressure_lower; }},
     {"pressure_upper", "Pa", [](const Observables& o) { return o.pressure_upper; }},
     {"porosity_walls", "1", [](const Observables& o) { return o.porosity_walls; }},
+    {"porosity_film", "1", [](const Observables& o) { return o.porosity_film; }},
     {"bridges_intact", "1",
      [](const Observables& o) { return static_cast<double>(o.bridges_intact); }},
     {"bridges_broken_normal", "1",
@@ -38,7 +40,69 @@ const Column columns[] = {
     {"bridges_broken_tangential", "1",
      [](const Observables& o) { return static_cast<double>(o.bridges_broken_tangential); }},
 };
+
+// The signal that asked the run to stop (0: none). Handlers only set it; the step loop checks it.
+volatile std::sig_atomic_t pending_signal = 0;
+extern "C" void on_stop_signal(int sig) { pending_signal = sig; }
+
+// Installs the handlers for the lifetime of a stage and puts the previous ones back after.
+class SignalGuard {
+ public:
+  SignalGuard() {
+    pending_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// The stage's rows of the observables as TSV (rows recorded at or after `first_step`).
+std::string observables_table(const Film& film, long first_step) {
+  std::ostringstream t;
+  t.precision(10);
+  t << "step\ttime";
+  for (const auto& c : columns) t << "\t" << c.name;
+  t << "\n";
+  auto ke = film.observables.find("kinetic_energy");
+  if (ke == film.observables.end()) return t.str();
+  const auto& steps = ke->second.step;
+  std::size_t rows = 0;
+  while (rows < steps.size() && steps[steps.size() - 1 - rows] >= first_step) ++rows;
+  for (std::size_t r = steps.size() - rows; r < steps.size(); ++r) {
+    t << steps[r] << "\t" << ke->second.time[r];
+    const std::size_t back = steps.size() - r;
+    for (const auto& c : columns) {
+      auto it = film.observables.find(c.name);
+      if (it != film.observables.end() && it->second.value.size() >= back)
+        t << "\t" << it->second.value[it->second.value.size() - back];
+      else
+        t << "\tnan";
+    }
+    t << "\n";
+  }
+  return t.str();
+}
 }  // namespace
+
+Film checkpoint_film(const Engine& e, const Film& film, const std::vector<ProvenanceEntry>& chain,
+                     const StageOptions& opt) {
+  Film ck = e.checkpoint_state();
+  ck.observables = film.observables;
+  ck.provenance = chain;
+  if (opt.add_to_checkpoint) opt.add_to_checkpoint(ck);
+  return ck;
+}
 
 void record_observables(const Observables& o, Film& film) {
   for (const auto& c : columns) {
@@ -51,39 +115,56 @@ void record_observables(const Observables& o, Film& film) {
 long run_stage(Engine& e, const StageOptions& opt, Film& film,
                const std::vector<ProvenanceEntry>& chain,
                const std::function<bool(const Observables&)>& stop) {
+  SignalGuard guard;
+  const long first = opt.first_step < 0 ? e.step_count() : opt.first_step;
   std::unique_ptr<TrajectoryWriter> traj;
   if (opt.trajectory_every > 0 && !opt.trajectory_path.empty()) {
     traj = std::make_unique<TrajectoryWriter>(opt.trajectory_path, e.state());
     traj->append(e.step_count(), e.time(), e.positions(), e.velocities());
   }
-  std::ostringstream table;
-  table << "step\ttime";
-  for (const auto& c : columns) table << "\t" << c.name;
-  table << "\n";
-  auto observe = [&]() {
+  auto write_checkpoint = [&] {
+    if (!opt.checkpoint_path.empty())
+      write_film(opt.checkpoint_path, checkpoint_film(e, film, chain, opt));
+  };
+  long done = e.step_count() - first;
+  const long done_at_start = done;  // a resumed stage shows the rate and ETA of this process
+  ProgressBar bar(opt.label, static_cast<std::uint64_t>(std::max(1L, opt.steps - done)),
+                  opt.quiet);
+  if (!opt.resumed) {
     const Observables o = e.observe();
     record_observables(o, film);
-    table << o.step << "\t" << o.time;
-    for (const auto& c : columns) table << "\t" << c.get(o);
-    table << "\n";
-    return o;
-  };
-  ProgressBar bar(opt.label, static_cast<std::uint64_t>(opt.steps), opt.quiet);
-  long done = 0;
-  Observables last = observe();
+    if (stop && stop(o)) done = opt.steps;
+  }
   try {
     while (done < opt.steps) {
       e.step();
       ++done;
       if (traj && done % opt.trajectory_every == 0)
         traj->append(e.step_count(), e.time(), e.positions(), e.velocities());
+      bool finished = false;
       if (done % opt.observe_every == 0 || done == opt.steps) {
-        last = observe();
+        const Observables o = e.observe();
+        record_observables(o, film);
         char status[160];
-        std::snprintf(status, sizeof status, "t %.3g s gap %.4g nm p %.3g MPa", last.time,
-                      (last.wall_upper - last.wall_lower) * 1e9, last.pressure_upper * 1e-6);
-        bar.update(static_cast<std::uint64_t>(done), status);
-        if (stop && stop(last)) break;
+        std::snprintf(status, sizeof status, "t %.4g ns gap %.4g nm p %.3g MPa KE %.3g J",
+                      o.time * 1e9, (o.wall_upper - o.wall_lower) * 1e9, o.pressure_upper * 1e-6,
+                      o.kinetic_energy);
+        bar.update(static_cast<std::uint64_t>(done - done_at_start), status);
+        finished = stop && stop(o);
+      }
+      if (finished) break;
+      if (opt.checkpoint_every > 0 && done % opt.checkpoint_every == 0) write_checkpoint();
+      if (pending_signal != 0) {
+        const int sig = pending_signal;
+        bar.finish();
+        write_checkpoint();
+        throw Interrupted("stopped by signal " + std::to_string(sig) + " at step " +
+                              std::to_string(e.step_count()) +
+                              (opt.checkpoint_path.empty()
+                                   ? std::string("; no checkpoint path, state lost")
+                                   : "; checkpoint " + opt.checkpoint_path +
+                                         " (continue with --resume " + opt.checkpoint_path + ")"),
+                          sig);
       }
     }
   } catch (const DataError& err) {
@@ -104,9 +185,9 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
   if (traj) traj->finish(chain);
   if (!opt.table_path.empty()) {
     if (opt.table_path == "-")
-      std::cerr << table.str();
+      std::cerr << observables_table(film, first);
     else
-      write_text_atomic(opt.table_path, table.str());
+      write_text_atomic(opt.table_path, observables_table(film, first));
   }
   return done;
 }

@@ -26,18 +26,25 @@ struct Observables {
   double pressure_lower = 0, pressure_upper = 0;  // force / (L_x L_y), Pa
   double film_height = 0;                         // highest primary top (nominal radius), m
   double porosity_walls = 0;                      // 1 - V_p / (A gap)
+  double porosity_film = 0;  // 1 - V_p / (A (film top - film bottom)), nominal radii
   long bridges_intact = 0, bridges_broken_normal = 0, bridges_broken_tangential = 0;
 };
 
 class Engine {
  public:
   // Bridges are created from aggregate labels if the scene has them and the film has none.
+  // A film written by checkpoint_state() (same step) is continued exactly: forces, neighbour
+  // list, wall and contact history are restored instead of recomputed, so a run split at any
+  // step gives the bits of an unsplit one.
   Engine(const Film& film, const Scene& scene);
   ~Engine();
   void step();
   void run(long steps);
   Observables observe() const;
   Film state() const;  // the current state as a film (for output)
+  // state() plus what an exact continuation needs (engine_* extras, see docs/file-format.md).
+  Film checkpoint_state() const;
+  bool restored() const { return restored_; }
   long step_count() const { return step_; }
   double time() const { return time_; }
   // The time-step limit from the stiffest bridge and contact (2 sqrt(m/k)) and the Rayleigh step.
@@ -45,6 +52,7 @@ class Engine {
   double rayleigh_step() const;
   // For the protocol and tests.
   void set_wall_velocity(double v) { wall_velocity_ = v; }
+  double wall_velocity() const { return wall_velocity_; }
   void set_drag(double c) { drag_ = c; }
   double upper_wall() const { return wall_hi_; }
   double lower_wall() const { return wall_lo_; }
@@ -79,6 +87,8 @@ class Engine {
   void build_neighbours();
   void create_bridges();
   void check_state() const;
+  bool restore(const Film& film);
+  void load_contact_history(const Film& film);
 
   Film film_;  // static data and provenance; positions are taken from the arrays below
   Scene scene_;
@@ -106,6 +116,7 @@ class Engine {
   double time_ = 0;
   long builds_ = 0;
   long long bad_pair_ = -1;
+  bool restored_ = false;
   std::vector<std::uint8_t> frozen_;
   std::vector<std::pair<std::size_t, Vec3>> external_;
 };

@@ -1,6 +1,7 @@
 #pragma once
 // Running the engine for a stage: observables every N steps into the film's /observables (and a
-// TSV table), trajectory frames every K steps, a progress line, a diagnostic dump on failure.
+// TSV table), trajectory frames every K steps, checkpoints every M steps and on SIGINT/SIGTERM, a
+// progress bar, a diagnostic dump on failure.
 #include <functional>
 #include <string>
 
@@ -10,20 +11,31 @@ namespace filmdem::dem {
 
 struct StageOptions {
   std::string label = "run";
-  long steps = 0;               // maximum number of steps
-  long observe_every = 1000;    // observables interval (steps)
+  long steps = 0;               // the stage's steps, counted from first_step
+  long first_step = -1;         // step at which the stage began (-1: the engine's step now)
+  bool resumed = false;         // continuing from a checkpoint: no initial observation
+  long observe_every = 1000;    // observables interval (steps since first_step)
   long trajectory_every = 0;    // 0: no trajectory
   std::string trajectory_path;  // multi-frame film file
-  std::string table_path;       // TSV of the observables ("" none, "-" stderr)
+  std::string table_path;       // TSV of the stage's observables ("" none, "-" stderr)
   std::string diagnostic_path;  // where the state goes when the run fails
+  long checkpoint_every = 0;    // 0: only on SIGINT/SIGTERM
+  std::string checkpoint_path;  // "" no checkpoints
+  // Adds the caller's state (the protocol's stage_state) to a checkpoint film.
+  std::function<void(Film&)> add_to_checkpoint;
   bool quiet = false;
 };
 
 // Records one row of observables into the film's time series.
 void record_observables(const Observables& o, Film& film);
 
-// Runs up to opt.steps steps; `stop(o)` is asked at every observation and ends the stage when it
-// returns true. Returns the number of steps run. Observables are appended to `film`.
+// The film a checkpoint holds: engine state for an exact continuation, observables, chain.
+Film checkpoint_film(const Engine& e, const Film& film, const std::vector<ProvenanceEntry>& chain,
+                     const StageOptions& opt);
+
+// Runs the stage up to opt.steps; `stop(o)` is asked at every observation and ends the stage
+// when it returns true. Returns the number of steps of the stage run so far. Observables are
+// appended to `film`. On SIGINT/SIGTERM it writes a checkpoint and throws Interrupted.
 long run_stage(Engine& engine, const StageOptions& opt, Film& film,
                const std::vector<ProvenanceEntry>& chain,
                const std::function<bool(const Observables&)>& stop = nullptr);

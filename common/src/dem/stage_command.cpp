@@ -1,0 +1,134 @@
+#include "filmdem/dem/stage_command.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <set>
+
+#include "filmdem/error.hpp"
+
+namespace filmdem::dem {
+
+std::string expand_target(const std::string& path, double pressure) {
+  const auto at = path.find("{p}");
+  if (at == std::string::npos) return path;
+  char mpa[32];
+  std::snprintf(mpa, sizeof mpa, "%g", pressure * 1e-6);
+  return path.substr(0, at) + mpa + path.substr(at + 3);
+}
+
+namespace {
+
+// Settings that may differ between an interrupted run and its continuation.
+const std::set<std::string> free_settings = {"resume",     "threads",          "checkpoint",
+                                             "checkpoint-every", "config",     "table",
+                                             "trajectory", "trajectory-every", "seed"};
+
+void check_same_settings(const std::string& path, const Film& ck, const ProvenanceEntry& me) {
+  if (ck.provenance.empty() || ck.provenance.back().tool != "dem-run")
+    throw DataError(path + ": /parameters/provenance: the last entry is not a dem-run stage");
+  const auto& then = ck.provenance.back().settings;
+  std::string diff;
+  std::set<std::string> keys;
+  for (const auto& [k, v] : then) keys.insert(k);
+  for (const auto& [k, v] : me.settings) keys.insert(k);
+  for (const auto& k : keys) {
+    if (free_settings.count(k)) continue;
+    auto a = then.find(k), b = me.settings.find(k);
+    const std::string va = a == then.end() ? "(unset)" : a->second,
+                      vb = b == me.settings.end() ? "(unset)" : b->second;
+    if (va != vb) diff += "\n  " + k + ": checkpoint " + va + ", now " + vb;
+  }
+  if (!diff.empty())
+    throw UsageError("--resume " + path +
+                     ": the checkpoint was written with other settings; give the command of the "
+                     "interrupted run:" + diff);
+}
+
+void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> chain,
+                double target, const StageState* resumed) {
+  const std::string output = expand_target(c.output, target);
+  std::string checkpoint = expand_target(c.checkpoint, target);
+  if (checkpoint.empty() && output != "-") checkpoint = output + ".checkpoint.h5";
+  const Scene scene = stage_scene(c.scene, c.kind);
+  Engine e(film, scene);
+  if (resumed && !e.restored())
+    throw DataError(c.resume + ": /filmdem/engine_*: the engine state is missing or does not "
+                               "match the film (step, particle count): not a usable checkpoint");
+  StageState st = resumed ? *resumed : begin_stage(e, c.kind, c.protocol, target);
+  if (resumed) resume_stage(e, st);
+  const double limit = e.stability_limit();
+  if (scene.dt > scene.dt_safety * limit && !c.stage.quiet)
+    std::cerr << "dem-run: warning: dt " << scene.dt << " s exceeds " << scene.dt_safety
+              << " of the stability limit " << limit << " s\n";
+  StageOptions so = c.stage;
+  so.label = stage_name(c.kind);
+  so.first_step = st.start_step;
+  so.resumed = resumed != nullptr;
+  so.steps = c.kind == StageKind::run ? c.run_steps : stage_max_steps(e, scene, st, c.protocol);
+  so.checkpoint_path = checkpoint;
+  so.diagnostic_path = output == "-" ? "" : output + ".diagnostic.h5";
+  auto with_walls = [&] {
+    StageState s = st;
+    s.wall_lower = e.lower_wall();
+    s.wall_upper = e.upper_wall();
+    s.wall_velocity = e.wall_velocity();
+    return s;
+  };
+  so.add_to_checkpoint = [&](Film& ck) { ck.extras["stage_state"] = with_walls().to_extra(); };
+  std::function<bool(const Observables&)> stop;
+  if (c.kind != StageKind::run)
+    stop = [&](const Observables& o) { return stage_done(e, st, c.protocol, film, o); };
+  run_stage(e, so, film, chain, stop);
+  if (c.kind == StageKind::compact && !st.converged) {
+    double highest = 0;
+    for (double p : film.observables.at("pressure_upper").value) highest = std::max(highest, p);
+    throw DataError("compact: target pressure " + std::to_string(target) +
+                    " Pa not reached within the stage's time limit (highest " +
+                    std::to_string(highest) + " Pa); raise --max-time or check the film");
+  }
+  if (c.kind != StageKind::run && !st.converged && !c.stage.quiet)
+    std::cerr << "dem-run: warning: " << stage_name(c.kind)
+              << " reached its time limit before its steady criterion\n";
+  chain.back().settings["stage_converged"] = st.converged ? "true" : "false";
+  chain.back().end_time = utc_now();
+  Film out = checkpoint_film(e, film, chain, so);
+  write_film(output, out);
+  if (!checkpoint.empty()) std::remove(checkpoint.c_str());
+}
+
+}  // namespace
+
+void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
+  if (!c.resume.empty()) {
+    Film ck = read_film(c.resume, ReadOptions{});
+    StageState st;
+    if (!StageState::from_film(ck, st))
+      throw DataError(c.resume + ": /filmdem/stage_state is missing: not a dem-run checkpoint");
+    if (st.kind != c.kind)
+      throw UsageError("--resume " + c.resume + ": the checkpoint is of stage " +
+                       stage_name(st.kind) + ", not " + stage_name(c.kind));
+    check_same_settings(c.resume, ck, me);
+    if (c.kind == StageKind::compact && c.protocol.target_pressures.size() != 1)
+      throw UsageError("--resume continues one branch: give the one --target-pressure");
+    auto chain = ck.provenance;
+    me.settings.erase("stage_converged");
+    chain.back() = me;
+    run_branch(c, ck, chain, st.target_pressure, &st);
+    return;
+  }
+  Film film = read_film(c.input, c.read);
+  auto chain = film.provenance;
+  chain.push_back(me);
+  const auto& targets = c.protocol.target_pressures;
+  if (targets.size() > 1 && c.output.find("{p}") == std::string::npos)
+    throw UsageError("several --target-pressure values need {p} in -o (one file per target)");
+  if (targets.size() > 1 && c.output == "-")
+    throw UsageError("several --target-pressure values cannot all go to stdout");
+  if (targets.empty()) {
+    run_branch(c, film, chain, 0, nullptr);
+    return;
+  }
+  for (double p : targets) run_branch(c, film, chain, p, nullptr);
+}
+
+}  // namespace filmdem::dem
