@@ -250,7 +250,7 @@ bool Engine::restore(const Film& film) {
     return &x;
   };
   auto st = film.extras.find("engine_state");
-  if (st == film.extras.end() || st->second.values.size() != 2) return false;
+  if (st == film.extras.end() || st->second.values.size() != 4) return false;
   // A film edited after it was written (other step, other size) is started afresh.
   if (static_cast<std::int64_t>(st->second.values[0]) != film.step) return false;
   const auto *fx = get("engine_force", n, 3), *tx = get("engine_torque", n, 3),
@@ -287,6 +287,10 @@ bool Engine::restore(const Film& film) {
       f_[i] += (old_drag - drag_) * v_[i];
       t_[i] += (old_drag - drag_) * contact_radius_[i] * contact_radius_[i] * w_[i];
     }
+  if (scene_.effects & effect::walls) {
+    wall_lo_ = st->second.values[2];
+    wall_hi_ = st->second.values[3];
+  }
   restored_ = true;
   return true;
 }
@@ -761,8 +765,8 @@ Film Engine::checkpoint_state() const {
   f.extras["engine_position_at_build"] = vec3s(x_at_build_);
   f.extras["engine_position_at_build"].unit = "m";
   Film::Extra st;
-  st.dims = {2};
-  st.values = {static_cast<double>(step_), drag_};
+  st.dims = {4};
+  st.values = {static_cast<double>(step_), drag_, wall_lo_, wall_hi_};
   f.extras["engine_state"] = st;
   if (scene_.effects & effect::walls) {
     // Rows (i, side 0 lower / 1 upper, normal force, slip xyz, rolling xyz) for touching walls.

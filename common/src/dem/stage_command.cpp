@@ -61,6 +61,8 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
     std::cerr << "dem-run: warning: dt " << scene.dt << " s exceeds " << scene.dt_safety
               << " of the stability limit " << limit << " s\n";
   StageOptions so = c.stage;
+  so.table_path = expand_target(so.table_path, target);
+  so.trajectory_path = expand_target(so.trajectory_path, target);
   so.label = stage_name(c.kind);
   so.first_step = st.start_step;
   so.resumed = resumed != nullptr;
