@@ -11,9 +11,9 @@
 
 #include "check.hpp"
 #include "dem_fixtures.hpp"
-#include "filmdem/deposition.hpp"
 #include "filmdem/dem/protocol.hpp"
 #include "filmdem/dem/stage.hpp"
+#include "filmdem/deposition.hpp"
 
 using namespace filmdem;
 using namespace filmdem::dem;

@@ -74,9 +74,17 @@ void ProtocolParams::resolve(StageKind kind) {
 Film::Extra StageState::to_extra() const {
   Film::Extra x;
   x.unit = "1";
-  x.values = {static_cast<double>(kind), static_cast<double>(start_step), start_time,
-              target_pressure, static_cast<double>(phase), turning_point, hold_start,
-              wall_lower, wall_upper, wall_velocity, static_cast<double>(converged)};
+  x.values = {static_cast<double>(kind),
+              static_cast<double>(start_step),
+              start_time,
+              target_pressure,
+              static_cast<double>(phase),
+              turning_point,
+              hold_start,
+              wall_lower,
+              wall_upper,
+              wall_velocity,
+              static_cast<double>(converged)};
   x.dims = {static_cast<std::int64_t>(x.values.size())};
   return x;
 }
@@ -133,8 +141,8 @@ void resume_stage(Engine& e, const StageState& s) {
 namespace {
 // Rows of a series recorded since `since` (time), as an index range.
 std::size_t first_row_since(const TimeSeries& ts, double since) {
-  return static_cast<std::size_t>(
-      std::lower_bound(ts.time.begin(), ts.time.end(), since) - ts.time.begin());
+  return static_cast<std::size_t>(std::lower_bound(ts.time.begin(), ts.time.end(), since) -
+                                  ts.time.begin());
 }
 }  // namespace
 
@@ -178,8 +186,8 @@ bool stage_done(Engine& e, StageState& s, const ProtocolParams& p, const Film& f
       if (o.time - s.hold_start + eps < p.steady_time) return false;
       const auto& phi = film.observables.at("porosity_film");
       double lo = 1e300, hi = -1e300;
-      for (std::size_t r = first_row_since(phi, o.time - p.steady_time - eps);
-           r < phi.value.size(); ++r) {
+      for (std::size_t r = first_row_since(phi, o.time - p.steady_time - eps); r < phi.value.size();
+           ++r) {
         lo = std::min(lo, phi.value[r]);
         hi = std::max(hi, phi.value[r]);
       }

@@ -43,7 +43,9 @@ const Column columns[] = {
 
 // The signal that asked the run to stop (0: none). Handlers only set it; the step loop checks it.
 volatile std::sig_atomic_t pending_signal = 0;
-extern "C" void on_stop_signal(int sig) { pending_signal = sig; }
+extern "C" void on_stop_signal(int sig) {
+  pending_signal = sig;
+}
 
 // Installs the handlers for the lifetime of a stage and puts the previous ones back after.
 class SignalGuard {
@@ -64,7 +66,8 @@ class SignalGuard {
   SignalGuard& operator=(const SignalGuard&) = delete;
 
  private:
-  struct sigaction old_int_ {}, old_term_ {};
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 // The stage's rows of the observables as TSV (rows recorded at or after `first_step`).
@@ -128,8 +131,7 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
   };
   long done = e.step_count() - first;
   const long done_at_start = done;  // a resumed stage shows the rate and ETA of this process
-  ProgressBar bar(opt.label, static_cast<std::uint64_t>(std::max(1L, opt.steps - done)),
-                  opt.quiet);
+  ProgressBar bar(opt.label, static_cast<std::uint64_t>(std::max(1L, opt.steps - done)), opt.quiet);
   if (!opt.resumed) {
     const Observables o = e.observe();
     record_observables(o, film);

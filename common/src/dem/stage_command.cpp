@@ -19,9 +19,9 @@ std::string expand_target(const std::string& path, double pressure) {
 namespace {
 
 // Settings that may differ between an interrupted run and its continuation.
-const std::set<std::string> free_settings = {"resume",     "threads",          "checkpoint",
-                                             "checkpoint-every", "config",     "table",
-                                             "trajectory", "trajectory-every", "seed"};
+const std::set<std::string> free_settings = {
+    "resume",     "threads",          "checkpoint", "checkpoint-every", "config", "table",
+    "trajectory", "trajectory-every", "seed",       "stage_converged"};
 
 void check_same_settings(const std::string& path, const Film& ck, const ProvenanceEntry& me) {
   if (ck.provenance.empty() || ck.provenance.back().tool != "dem-run")
@@ -41,19 +41,21 @@ void check_same_settings(const std::string& path, const Film& ck, const Provenan
   if (!diff.empty())
     throw UsageError("--resume " + path +
                      ": the checkpoint was written with other settings; give the command of the "
-                     "interrupted run:" + diff);
+                     "interrupted run:" +
+                     diff);
 }
 
-void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> chain,
-                double target, const StageState* resumed) {
+void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> chain, double target,
+                const StageState* resumed) {
   const std::string output = expand_target(c.output, target);
   std::string checkpoint = expand_target(c.checkpoint, target);
   if (checkpoint.empty() && output != "-") checkpoint = output + ".checkpoint.h5";
   const Scene scene = stage_scene(c.scene, c.kind);
   Engine e(film, scene);
   if (resumed && !e.restored())
-    throw DataError(c.resume + ": /filmdem/engine_*: the engine state is missing or does not "
-                               "match the film (step, particle count): not a usable checkpoint");
+    throw DataError(c.resume +
+                    ": /filmdem/engine_*: the engine state is missing or does not "
+                    "match the film (step, particle count): not a usable checkpoint");
   StageState st = resumed ? *resumed : begin_stage(e, c.kind, c.protocol, target);
   if (resumed) resume_stage(e, st);
   const double limit = e.stability_limit();

@@ -28,10 +28,10 @@ struct ProtocolParams {
   std::vector<double> target_pressures;
   // release (paper: 250 nm, constant porosity for 200 ns); steady when the film porosity varies
   // by at most porosity_tolerance (absolute) over the last steady_time with the wall at rest.
-  double release_height = 250e-9;   // m
-  double steady_time = 200e-9;      // s
+  double release_height = 250e-9;    // m
+  double steady_time = 200e-9;       // s
   double porosity_tolerance = 1e-4;  // 1
-  double max_time = 0;  // s of simulated time for the stage; 0: the stage's default
+  double max_time = 0;               // s of simulated time for the stage; 0: the stage's default
   void add_options(boost::program_options::options_description& d);
   void resolve(StageKind kind);  // parses and validates; throws UsageError naming the option
 
@@ -50,7 +50,7 @@ struct StageState {
   double turning_point = 0;    // release: the upper wall's height when the stage began, m
   double hold_start = 0;       // release: time the wall came to rest, s
   double wall_lower = 0, wall_upper = 0, wall_velocity = 0;  // walls at the last checkpoint
-  int converged = 0;           // 1 when the stop rule ended the stage
+  int converged = 0;                                         // 1 when the stop rule ended the stage
   Film::Extra to_extra() const;
   static bool from_film(const Film& film, StageState& s);  // false if the film has none
 };

@@ -12,15 +12,15 @@ namespace filmdem::dem {
 
 struct StageCommand {
   StageKind kind = StageKind::run;
-  std::string input;           // film file ("-" stdin)
-  std::string output;          // film file ("-" stdout); {p} becomes the target pressure in MPa
-  std::string resume;          // checkpoint to continue ("" none)
-  std::string checkpoint;      // checkpoint path ("" : OUTPUT.checkpoint.h5 for a file output)
-  long run_steps = 0;          // stage run: steps
+  std::string input;       // film file ("-" stdin)
+  std::string output;      // film file ("-" stdout); {p} becomes the target pressure in MPa
+  std::string resume;      // checkpoint to continue ("" none)
+  std::string checkpoint;  // checkpoint path ("" : OUTPUT.checkpoint.h5 for a file output)
+  long run_steps = 0;      // stage run: steps
   ReadOptions read;
   Scene scene;
   ProtocolParams protocol;
-  StageOptions stage;          // observe/trajectory/table/checkpoint intervals
+  StageOptions stage;  // observe/trajectory/table/checkpoint intervals
 };
 
 // Runs the command; `me` is this invocation's provenance entry. Throws DataError/UsageError.

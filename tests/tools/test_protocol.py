@@ -1,0 +1,167 @@
+"""dem-run protocol stages from the command line: a piped chain, independent targets, signals and
+--resume (bitwise equal to an uninterrupted run), kill -9 safety, rejected checkpoints."""
+import os
+import signal
+import subprocess
+import time
+
+import h5py
+
+from common import finish, run, same_h5, test, tmpdir, tool
+
+D = tmpdir()
+FILM = os.path.join(D, "film.h5")
+run([tool("deposit"), "--primaries", "300", "--box", "1e-7,1e-7", "--n-median", "16", "--size", "16",
+     "--dp-min", "8", "--dp-max", "12", "--seed", "5", "-q", "-o", FILM])
+FAST = ["--ke-window", "1e-9", "--wall-speed", "10", "--release-height", "5e-9",
+        "--steady-time", "1e-9", "--porosity-tolerance", "5e-3", "--observe-every", "200", "-q"]
+
+
+def series(path, name):
+    with h5py.File(path, "r") as f:
+        return f[f"observables/{name}/value"][()], f[f"observables/{name}/step"][()]
+
+
+@test
+def stages_chain_through_pipes_and_record_their_observables():
+    eq = os.path.join(D, "eq.h5")
+    out = os.path.join(D, "released.h5")
+    p1 = subprocess.Popen([tool("dem-run"), "equilibrate", FILM, "-o", "-"] + FAST,
+                          stdout=subprocess.PIPE)
+    p2 = subprocess.Popen([tool("dem-run"), "compact", "-", "--target-pressure", "5e5", "-o", "-"]
+                          + FAST, stdin=p1.stdout, stdout=subprocess.PIPE)
+    p1.stdout.close()
+    run([tool("dem-run"), "release", "-", "-o", out] + FAST, stdin=p2.stdout)
+    assert p1.wait() == 0 and p2.wait() == 0
+    pressure, _ = series(out, "pressure_upper")
+    assert pressure.max() >= 5e5, pressure.max()
+    with h5py.File(out, "r") as f:
+        chain = [f[f"parameters/provenance/{k}"].attrs["tool"] for k in sorted(f["parameters/provenance"])]
+        names = set(f["observables"])
+    assert chain[-3:] == ["dem-run"] * 3, chain
+    for name in ["kinetic_energy", "wall_gap", "film_height", "pressure_lower", "pressure_upper",
+                 "porosity_walls", "porosity_film", "coordination", "bridges_intact",
+                 "bridges_broken_normal", "bridges_broken_tangential"]:
+        assert name in names, name
+    # A stage reading a file gives the same film as the pipe did.
+    run([tool("dem-run"), "equilibrate", FILM, "-o", eq] + FAST)
+    eq_pipe = os.path.join(D, "eq_pipe.h5")
+    with open(eq_pipe, "wb") as fh:
+        fh.write(run([tool("dem-run"), "equilibrate", FILM, "-o", "-"] + FAST)[0])
+    assert not same_h5(eq, eq_pipe), same_h5(eq, eq_pipe)
+
+
+@test
+def several_targets_are_independent_branches_from_one_state():
+    eq = os.path.join(D, "eq.h5")
+    pattern = os.path.join(D, "c{p}.h5")
+    run([tool("dem-run"), "compact", eq, "--target-pressure", "2e5,6e5", "--table",
+         os.path.join(D, "c{p}.tsv"), "-o", pattern] + FAST)
+    one = os.path.join(D, "single.h5")
+    run([tool("dem-run"), "compact", eq, "--target-pressure", "6e5", "-o", one] + FAST)
+    assert os.path.exists(os.path.join(D, "c0.2.h5")) and os.path.exists(os.path.join(D, "c0.6.h5"))
+    assert os.path.exists(os.path.join(D, "c0.6.tsv"))
+    # The 0.6 MPa branch does not start from the 0.2 MPa result: it equals a lone run.
+    assert not same_h5(one, os.path.join(D, "c0.6.h5")), same_h5(one, os.path.join(D, "c0.6.h5"))
+    _, steps_low = series(os.path.join(D, "c0.2.h5"), "pressure_upper")
+    _, steps_high = series(os.path.join(D, "c0.6.h5"), "pressure_upper")
+    assert steps_low[-1] < steps_high[-1]
+    _, err = run([tool("dem-run"), "compact", eq, "--target-pressure", "2e5,6e5", "-o",
+                  os.path.join(D, "x.h5")], expect=2)
+    assert "{p}" in err, err
+
+
+def compact_command(out, extra=(), every="1000"):
+    eq = os.path.join(D, "eq.h5")
+    return [tool("dem-run"), "compact", eq, "--target-pressure", "8e5", "--checkpoint-every", every,
+            "-o", out] + FAST + list(extra)
+
+
+@test
+def sigterm_checkpoint_and_resume_give_the_uninterrupted_result_bitwise():
+    ref = os.path.join(D, "ref.h5")
+    run(compact_command(ref, ["--threads", "1"]))
+    out = os.path.join(D, "interrupted.h5")
+    ck = out + ".checkpoint.h5"
+    p = subprocess.Popen(compact_command(out, ["--threads", "2"]), stderr=subprocess.PIPE)
+    while not os.path.exists(ck) and p.poll() is None:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate()
+    assert p.returncode == 128 + signal.SIGTERM, (p.returncode, err)
+    assert b"--resume" in err, err
+    assert not os.path.exists(out)
+    with h5py.File(ck, "r") as f:
+        assert "filmdem/engine_force" in f and "filmdem/stage_state" in f
+    run(compact_command(out, ["--threads", "2", "--resume", ck]))
+    assert not os.path.exists(ck), "a finished stage removes its checkpoint"
+    diffs = same_h5(ref, out)
+    assert not diffs, diffs[:5]
+
+
+@test
+def kill_9_never_leaves_a_broken_checkpoint_or_output():
+    out = os.path.join(D, "killed.h5")
+    ck = out + ".checkpoint.h5"
+    for delay in (0.3, 0.9):
+        p = subprocess.Popen(compact_command(out, every="200"))
+        while not os.path.exists(ck) and p.poll() is None:
+            time.sleep(0.02)
+        time.sleep(delay)
+        p.kill()
+        p.wait()
+        assert not os.path.exists(out)
+        with h5py.File(ck, "r") as f:  # the checkpoint is whole: it was renamed into place
+            assert f["filmdem/engine_force"].shape[1] == 3
+    ref = os.path.join(D, "ref.h5")
+    run(compact_command(out, ["--resume", ck]))
+    assert not same_h5(ref, out)
+
+
+@test
+def bad_checkpoints_are_rejected_with_a_clear_message():
+    eq = os.path.join(D, "eq.h5")
+    out = os.path.join(D, "never.h5")
+    # Truncated file.
+    bad = os.path.join(D, "truncated.h5")
+    with open(os.path.join(D, "ref.h5"), "rb") as src, open(bad, "wb") as dst:
+        dst.write(src.read()[:5000])
+    _, err = run(compact_command(out, ["--resume", bad]), expect=1)
+    assert "truncated.h5" in err, err
+    # A plain film (no stage state).
+    _, err = run(compact_command(out, ["--resume", FILM]), expect=1)
+    assert "stage_state" in err, err
+    # Engine state that does not fit the film.
+    broken = os.path.join(D, "broken.h5")
+    with open(os.path.join(D, "ref.h5"), "rb") as src, open(broken, "wb") as dst:
+        dst.write(src.read())
+    with h5py.File(broken, "a") as f:
+        data = f["filmdem/engine_force"][()]
+        del f["filmdem/engine_force"]
+        f["filmdem/engine_force"] = data[:-1]
+    _, err = run(compact_command(out, ["--resume", broken]), expect=1)
+    assert "engine" in err, err
+    # Another stage's checkpoint, or other settings.
+    other = [a if a != "5e-9" else "9e-9" for a in FAST]
+    _, err = run([tool("dem-run"), "release", "--resume", os.path.join(D, "released.h5"), "-o", out]
+                 + other, expect=2)
+    assert "release-height" in err, err
+    _, err = run([tool("dem-run"), "compact", "--resume", os.path.join(D, "released.h5"), "-o", out,
+                  "--target-pressure", "1e6"] + FAST, expect=2)
+    assert "stage release" in err, err
+    for p in (out, out + ".checkpoint.h5"):
+        assert not os.path.exists(p), p
+
+
+@test
+def compact_that_cannot_reach_its_target_fails_without_output():
+    out = os.path.join(D, "unreached.h5")
+    _, err = run([tool("dem-run"), "compact", os.path.join(D, "eq.h5"), "--target-pressure", "1e9",
+                  "--max-time", "2e-10", "-o", out] + FAST, expect=1)
+    assert "not reached" in err, err
+    assert not os.path.exists(out)
+    _, err = run([tool("dem-run"), "compact", FILM, "-o", out] + FAST, expect=2)
+    assert "--target-pressure" in err, err
+
+
+finish()
