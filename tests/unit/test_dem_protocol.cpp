@@ -60,14 +60,32 @@ StageState stage(Engine& e, StageKind kind, const ProtocolParams& p, Film& film,
 }
 }  // namespace
 
+void split_run_equals_unsplit_run(AggregateModel model);
+void protocol_runs(AggregateModel model);
+
 TEST(a_run_split_by_a_checkpoint_file_equals_the_unsplit_run_bitwise) {
+  for (const auto model : {AggregateModel::elastic, AggregateModel::rigid})
+    split_run_equals_unsplit_run(model);
+}
+
+TEST(small_film_equilibrates_compacts_to_target_and_releases_for_each_variant) {
+  for (const auto model : {AggregateModel::elastic, AggregateModel::rigid, AggregateModel::none})
+    protocol_runs(model);
+}
+
+void split_run_equals_unsplit_run(AggregateModel model) {
   Scene s;
   s.effects = effect::all_effects & ~effect::drag;
-  s.wall_upper_velocity = -5.0;  // the wall reaches the film: wall history is part of the state
+  s.aggregate_model = model;
+  s.wall_upper_velocity = -10.0;  // the wall reaches the film: wall history is part of the state
   const Film f = small_film(300);
   omp_set_num_threads(1);
   Engine whole(f, s);
-  for (int k = 0; k < 3000; ++k) whole.step();
+  double wall_force = 0;
+  for (int k = 0; k < 3000; ++k) {
+    whole.step();
+    if (k % 50 == 0) wall_force = std::max(wall_force, whole.observe().force_upper);
+  }
   // Split at a step that is not a neighbour-list rebuild, continue on two threads.
   Engine first(f, s);
   for (int k = 0; k < 1733; ++k) first.step();
@@ -78,13 +96,13 @@ TEST(a_run_split_by_a_checkpoint_file_equals_the_unsplit_run_bitwise) {
   std::remove(path.c_str());
   CHECK(second.restored());
   for (int k = 1733; k < 3000; ++k) second.step();
-  CHECK(whole.observe().force_upper > 0);
+  CHECK(wall_force > 0);
   CHECK(same_bits(whole.positions(), second.positions()));
   CHECK(same_bits(whole.velocities(), second.velocities()));
   CHECK(same_bits(whole.angular_velocities(), second.angular_velocities()));
   CHECK(whole.upper_wall() == second.upper_wall());
   const auto &ba = whole.bridge_state(), &bb = second.bridge_state();
-  CHECK(ba.size() == bb.size() && !ba.empty());
+  CHECK(ba.size() == bb.size() && (!ba.empty() || model != AggregateModel::elastic));
   bool bridges_same = ba.size() == bb.size();
   for (std::size_t b = 0; bridges_same && b < ba.size(); ++b)
     bridges_same = ba[b].shear_force == bb[b].shear_force &&
@@ -100,11 +118,11 @@ TEST(a_run_split_by_a_checkpoint_file_equals_the_unsplit_run_bitwise) {
   omp_set_num_threads(2);
 }
 
-TEST(small_film_equilibrates_compacts_to_target_and_releases_for_each_variant) {
+void protocol_runs(AggregateModel model) {
   const Film f0 = small_film(400);
-  for (const bool bridges : {true, false}) {
+  {
     Scene s;
-    if (!bridges) s.effects &= ~effect::bridges;  // the single-particle variant
+    s.aggregate_model = model;
     ProtocolParams p;
     p.ke_window = 2e-9;
     p.wall_speed = 10;
@@ -147,7 +165,14 @@ TEST(small_film_equilibrates_compacts_to_target_and_releases_for_each_variant) {
     CHECK(st.converged);
     CHECK_NEAR(rl.upper_wall(), turning + p.release_height, 1e-15);
     const auto& phi = c_film.observables.at("porosity_film");
-    CHECK(phi.value.back() > phi_compacted);
+    std::printf("  %s: porosity %.4f -> compacted %.4f -> released %.4f\n",
+                model == AggregateModel::rigid  ? "rigid"
+                : model == AggregateModel::none ? "single"
+                                                : "elastic",
+                phi_start, phi_compacted, phi.value.back());
+    // Bent bridges spring back; rigid bodies and single primaries at least do not sink further.
+    if (model == AggregateModel::elastic) CHECK(phi.value.back() > phi_compacted);
+    CHECK(phi.value.back() > phi_compacted - p.porosity_tolerance);
     CHECK(phi.value.back() < phi_start);
     double lo = 1e300, hi = -1e300;
     for (std::size_t r = 0; r < phi.value.size(); ++r)

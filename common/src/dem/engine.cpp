@@ -105,6 +105,7 @@ void for_pairs_within(const std::vector<Vec3>& x, const Box& box, double cut, Vi
 
 Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene) {
   scene_.validate();
+  if (scene_.aggregate_model != AggregateModel::elastic) scene_.effects &= ~effect::bridges;
   n_ = film.size();
   if (n_ == 0) throw DataError("the film has no particles");
   const Box& box = film_.box;
@@ -206,11 +207,17 @@ Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene
   } else {
     bridges_ = film.bridges;  // kept in the output unchanged
   }
+  if (scene_.aggregate_model == AggregateModel::rigid) {
+    rigid_ = true;
+    build_bodies();
+  }
   if (!restore(film)) {
+    if (rigid_) place_members(false);  // the primaries take their body's rigid motion
     build_neighbours();
     load_contact_history(film);
     compute_forces();
   }
+  if (rigid_) body_loads();
   // The continuation data belongs to the input's step; the output writes its own.
   for (auto it = film_.extras.begin(); it != film_.extras.end();)
     if (it->first.rfind("engine_", 0) == 0 || it->first == "contact_history")
@@ -258,6 +265,25 @@ bool Engine::restore(const Film& film) {
   const auto* wx = get("engine_wall_history", -1, 9);
   if (!fx || !tx || !bx) return false;
   if ((scene_.effects & effect::walls) && !wx) return false;
+  const auto nb = static_cast<std::int64_t>(bodies_.size());
+  const auto* body = rigid_ ? get("engine_body", nb, 17) : nullptr;
+  const auto* offset = rigid_ ? get("engine_body_offset", n, 3) : nullptr;
+  if (rigid_ && (!body || !offset)) return false;
+  if (rigid_) {
+    for (std::size_t b = 0; b < bodies_.size(); ++b) {
+      const double* r = body->values.data() + 17 * b;
+      RigidBodyState& bs = bodies_.state[b];
+      bs.centre = Vec3(r[0], r[1], r[2]);
+      bs.velocity = Vec3(r[3], r[4], r[5]);
+      bs.orientation = Eigen::Quaterniond(r[6], r[7], r[8], r[9]);
+      bs.momentum_body = Vec3(r[10], r[11], r[12]);
+      bodies_.inertia[b] = Vec3(r[13], r[14], r[15]);
+      bodies_.mass[b] = r[16];
+    }
+    for (std::size_t q = 0; q < n_; ++q)
+      bodies_.offset[q] =
+          Vec3(offset->values[3 * q], offset->values[3 * q + 1], offset->values[3 * q + 2]);
+  }
   // The neighbour list exactly as it was last built (positions then were already wrapped).
   std::vector<Vec3> now = std::move(x_);
   x_.resize(n_);
@@ -346,6 +372,8 @@ void Engine::build_neighbours() {
                       " m)");
   std::vector<std::vector<std::uint32_t>> lists(n_);
   for_pairs_within(x_, box, cut, [&](std::size_t i, std::size_t j, const Vec3& d) {
+    // Within a rigid body contacts are internal forces: they would cancel, so they are left out.
+    if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
     const double range = contact_radius_[i] + contact_radius_[j] + list_cut_extra_ + scene_.skin;
     if (d.squaredNorm() < range * range) lists[i].push_back(static_cast<std::uint32_t>(j));
   });
@@ -643,28 +671,44 @@ void Engine::check_state() const {
 
 void Engine::step() {
   const double dt = scene_.dt;
+  if (rigid_) {
+    rigid_step();
+  } else {
 #pragma omp parallel for schedule(static) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (!frozen_[i]) {
-      v_[i] += 0.5 * dt / mass_[i] * f_[i];
-      w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (!frozen_[i]) {
+        v_[i] += 0.5 * dt / mass_[i] * f_[i];
+        w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+      }
+      x_[i] += dt * v_[i];
     }
-    x_[i] += dt * v_[i];
   }
   wall_hi_ += dt * wall_velocity_;
   time_ += dt;
   ++step_;
+  // Displacement since the last build, as the minimum image (a rigid body's primaries are
+  // wrapped into the box as they go).
+  const Box& box = film_.box;
   double moved = 0;
 #pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i)
-    moved = std::max(moved, (x_[i] - x_at_build_[i]).squaredNorm());
+  for (std::size_t i = 0; i < n_; ++i) {
+    Vec3 d = x_[i] - x_at_build_[i];
+    minimum_image(d, box);
+    moved = std::max(moved, d.squaredNorm());
+  }
   if (4 * moved > scene_.skin * scene_.skin) build_neighbours();
   compute_forces();
+  if (rigid_) {
+    body_loads();
+    rigid_kick();
+    place_members(false);
+  } else {
 #pragma omp parallel for schedule(static) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (frozen_[i]) continue;
-    v_[i] += 0.5 * dt / mass_[i] * f_[i];
-    w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (frozen_[i]) continue;
+      v_[i] += 0.5 * dt / mass_[i] * f_[i];
+      w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+    }
   }
   if (step_ % 1000 == 0) check_state();
 }
@@ -721,6 +765,13 @@ Film Engine::state() const {
   f.bridges = bridges_;
   f.step = step_;
   f.time = time_;
+  if (rigid_) {  // each primary turns with its body: the body's principal frame -> world
+    f.orientation.resize(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      const auto& q = bodies_.state[bodies_.body_of[i]].orientation;
+      f.orientation[i] = {q.w(), q.x(), q.y(), q.z()};
+    }
+  }
   // Along open axes the box is only an extent: widen it to hold the particles where they went.
   for (int k = 0; k < 3; ++k) {
     if (f.box.periodic[k]) continue;
@@ -764,6 +815,22 @@ Film Engine::checkpoint_state() const {
   f.extras["engine_torque"].unit = "N m";
   f.extras["engine_position_at_build"] = vec3s(x_at_build_);
   f.extras["engine_position_at_build"].unit = "m";
+  if (rigid_) {
+    Film::Extra b;
+    b.dims = {static_cast<std::int64_t>(bodies_.size()), 17};
+    for (std::size_t k = 0; k < bodies_.size(); ++k) {
+      const RigidBodyState& s = bodies_.state[k];
+      const auto& q = s.orientation;
+      b.values.insert(b.values.end(),
+                      {s.centre.x(), s.centre.y(), s.centre.z(), s.velocity.x(), s.velocity.y(),
+                       s.velocity.z(), q.w(), q.x(), q.y(), q.z(), s.momentum_body.x(),
+                       s.momentum_body.y(), s.momentum_body.z(), bodies_.inertia[k].x(),
+                       bodies_.inertia[k].y(), bodies_.inertia[k].z(), bodies_.mass[k]});
+    }
+    f.extras["engine_body"] = b;
+    f.extras["engine_body_offset"] = vec3s(bodies_.offset);
+    f.extras["engine_body_offset"].unit = "m";
+  }
   Film::Extra st;
   st.dims = {4};
   st.values = {static_cast<double>(step_), drag_, wall_lo_, wall_hi_};

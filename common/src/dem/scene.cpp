@@ -85,6 +85,8 @@ void Scene::add_options(po::options_description& d) {
       "R_B / min(R_i, R_j)")("bridges.f_create",
                              po::value(&bridge.create_factor)->default_value(bridge.create_factor),
                              "creation distance factor")(
+      "bridges.model", po::value(&model_)->default_value(model_),
+      "elastic (sinter bridges), rigid (rigid aggregates) or none (single primaries)")(
       "bridges.breakable", po::value(&bridge.breakable)->default_value(true), "bridges can break")(
       "bridges.break_mode", po::value(&break_mode_)->default_value(break_mode_),
       "magnitude, tension or signed")(
@@ -119,6 +121,15 @@ void Scene::resolve(const po::variables_map&) {
     bridge.break_mode = BreakMode::signed_tension;
   else
     throw UsageError("bridges.break_mode must be magnitude, tension or signed");
+  if (model_ == "elastic")
+    aggregate_model = AggregateModel::elastic;
+  else if (model_ == "rigid")
+    aggregate_model = AggregateModel::rigid;
+  else if (model_ == "none")
+    aggregate_model = AggregateModel::none;
+  else
+    throw UsageError("bridges.model must be elastic, rigid or none");
+  if (aggregate_model != AggregateModel::elastic) effects &= ~effect::bridges;
   if (rotation_ == "authors")
     bridge.rotation = BridgeRotation::authors;
   else if (rotation_ == "pc")

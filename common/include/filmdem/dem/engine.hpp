@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "filmdem/dem/rigid_body.hpp"
 #include "filmdem/dem/scene.hpp"
 #include "filmdem/film.hpp"
 
@@ -63,6 +64,9 @@ class Engine {
   std::vector<Vec3>& positions() { return x_; }
   std::vector<Vec3>& velocities() { return v_; }
   std::vector<Vec3>& angular_velocities() { return w_; }
+  const std::vector<Vec3>& positions() const { return x_; }
+  const std::vector<Vec3>& velocities() const { return v_; }
+  const std::vector<Vec3>& angular_velocities() const { return w_; }
   const std::vector<Vec3>& forces() const { return f_; }
   const std::vector<Vec3>& torques() const { return t_; }
   const std::vector<SinterBridge>& bridge_state() const { return bridges_; }
@@ -75,6 +79,8 @@ class Engine {
   void set_external_force(std::size_t i, const Vec3& f);
   // Elastic energy stored in the intact bridges, J (for energy-conservation checks).
   double bridge_energy() const;
+  // Rigid-aggregate variant: the bodies (empty otherwise).
+  const RigidBodies& bodies() const { return bodies_; }
 
  private:
   template <unsigned E>
@@ -87,6 +93,12 @@ class Engine {
   void build_neighbours();
   void create_bridges();
   void check_state() const;
+  void build_bodies();
+  void rigid_step();
+  void rigid_kick();
+  void body_loads();                   // body forces and torques from the primaries'
+  void place_members(bool positions);  // primaries' positions (optionally) and velocities
+  void wrap(Vec3& x) const;
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
 
@@ -117,6 +129,10 @@ class Engine {
   long builds_ = 0;
   long long bad_pair_ = -1;
   bool restored_ = false;
+  // Rigid aggregates.
+  bool rigid_ = false;
+  RigidBodies bodies_;
+  std::vector<Vec3> body_force_, body_torque_;
   std::vector<std::uint8_t> frozen_;
   std::vector<std::pair<std::size_t, Vec3>> external_;
 };

@@ -15,6 +15,9 @@
 
 namespace filmdem::dem {
 
+// The model variants of the paper for what holds an aggregate together.
+enum class AggregateModel { elastic, rigid, none };
+
 struct Scene {
   unsigned effects = effect::capillary | effect::solvation | effect::hertz | effect::damping |
                      effect::sliding | effect::rolling | effect::bridges;
@@ -36,14 +39,17 @@ struct Scene {
   double wall_lower = 0, wall_upper = 0;  // wall heights (m); both 0: just below/above the film
   double wall_upper_velocity = 0;         // m/s (negative: down)
   double wall_gap_margin = 0.5e-9;        // free space between film and walls when auto-placed, m
-  double drag_coefficient = 1e-10;        // c, N s/m (paper sec. 2.2.3: 100 pN/(m/s))
-  void validate() const;                  // throws UsageError naming the option
+  // elastic: breakable sinter bridges (when the effect `bridges` is named); rigid: each aggregate
+  // is one rigid body (bridges are not simulated); none: single primaries, no bridges.
+  AggregateModel aggregate_model = AggregateModel::elastic;
+  double drag_coefficient = 1e-10;  // c, N s/m (paper sec. 2.2.3: 100 pN/(m/s))
+  void validate() const;            // throws UsageError naming the option
   void add_options(boost::program_options::options_description& d);
   void resolve(const boost::program_options::variables_map& vm);  // strings -> enums, validate
 
  private:
   std::string effects_text_ = "capillary,solvation,hertz,damping,sliding,rolling,bridges";
-  std::string break_mode_ = "magnitude", rotation_ = "authors";
+  std::string break_mode_ = "magnitude", rotation_ = "authors", model_ = "elastic";
 };
 
 }  // namespace filmdem::dem
