@@ -23,9 +23,9 @@ import h5py
 ap = argparse.ArgumentParser()
 ap.add_argument("build", nargs="?", default="build")
 ap.add_argument("--primaries", type=int, default=400)
-ap.add_argument("--box", default="1e-7,1e-7")
+ap.add_argument("--box", default="2e-7,2e-7")
 ap.add_argument("--target", type=float, default=1e6, help="target pressure (Pa)")
-ap.add_argument("--speed", type=float, default=2.0, help="wall speed of the non-speed rows (m/s)")
+ap.add_argument("--speed", type=float, default=5.0, help="wall speed of the non-speed rows (m/s)")
 ap.add_argument("--repeats", type=int, default=1, help="timing repeats (median)")
 ap.add_argument("--quick", action="store_true", help="fewer rows (a smoke run)")
 ap.add_argument("--threads", default="2")
@@ -34,8 +34,9 @@ ap.add_argument("--seeds", type=int, default=3, help="films averaged per row (th
 args = ap.parse_args()
 B = args.build
 T = tempfile.mkdtemp(prefix="filmdem_protocol_accuracy_")
-# The release of the paper (250 nm, 200 ns steady) is scaled down with the film (see the doc).
-RELEASE = ["--release-height", "50e-9", "--steady-time", "20e-9", "--porosity-tolerance", "1e-3"]
+# The release of the paper (250 nm, 200 ns steady) is scaled down with the film (see the doc):
+# the compacted film is some 50 nm thick and springs back by a few nm.
+RELEASE = ["--release-height", "20e-9", "--steady-time", "20e-9", "--porosity-tolerance", "1e-3"]
 COMMON = ["-q", "--threads", args.threads, "--observe-every", "200"]
 
 
@@ -78,7 +79,7 @@ def compact_release(extra, speed):
 
 dt0 = 5e-13
 knobs = [
-    ("wall speed (m/s)", [20, 10, 5, 2, 1, 0.5], lambda v: ([], v), 0.5),
+    ("wall speed (m/s)", [20, 10, 5, 2, 1], lambda v: ([], v), 1),
     ("time step (x 5e-13 s)", [1, 0.5, 0.25], lambda v: (["--dt", str(v * dt0)], args.speed), 0.25),
     ("neighbour skin (nm)", [4, 2, 1, 0.5, 0.25], lambda v: (["--skin", str(v * 1e-9)], args.speed), 0.25),
     ("table points", [100, 200, 450, 1800], lambda v: (["--table.points", str(v)], args.speed), 1800),
@@ -88,7 +89,7 @@ if args.quick:
 
 print(f"Films: {args.seeds} x {args.primaries} primaries (seeds 1..{args.seeds}), box {args.box} m, "
       f"target {args.target:g} Pa, other rows at {args.speed:g} m/s; threads {args.threads}; "
-      f"release 50 nm, steady 20 ns, tolerance 1e-3.")
+      f"release 20 nm, steady 20 ns, tolerance 1e-3.")
 print()
 print("| knob | value | porosity after release (mean) | standard error | difference from most "
       "accurate | time per film (s) |")

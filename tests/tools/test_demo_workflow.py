@@ -1,4 +1,5 @@
-"""The demo workflow at a tiny size: every file exists and opens, and squeezing lowers porosity."""
+"""The demo workflow at a tiny size: every file exists and opens in h5py, porosity falls with the
+compaction pressure, the report is written, nothing temporary is left."""
 import json
 import os
 import subprocess
@@ -12,20 +13,26 @@ D = tmpdir()
 
 @test
 def tiny_demo_runs_and_its_outputs_make_sense():
-    subprocess.run(["make", "-s", "-C", os.path.join(SOURCE, "workflows/demo"), f"BIN={os.path.abspath(BIN)}",
-                    f"OUT={D}", "PRIMARIES=700", "BOX=3.5e-7,3.5e-7", "STEPS=3000", "WALL_SPEED=-30",
-                    "PSD_TOL=0.05"], check=True, stdout=subprocess.DEVNULL)
-    for name in ["lib.h5", "film.h5", "squeezed.h5"]:
-        with h5py.File(os.path.join(D, name)) as f:
+    subprocess.run(["make", "-s", "-j2", "-C", os.path.join(SOURCE, "workflows/demo"),
+                    f"BIN={os.path.abspath(BIN)}", f"OUT={D}", "PRIMARIES=400", "BOX=2.5e-7,2.5e-7",
+                    "PRESSURES=0.3 1", "WALL_SPEED=20", "RELEASE_HEIGHT=5e-9", "STEADY_TIME=2e-9",
+                    "POROSITY_TOL=5e-3", "KE_WINDOW=1e-9", "PSD_TOL=0.05", "PSD_MIN=300"],
+                   check=True, stdout=subprocess.DEVNULL)
+    stages = ["lib", "film", "eq", "compact-0.3", "compact-1", "release-0.3", "release-1"]
+    for name in stages:
+        with h5py.File(os.path.join(D, name + ".h5")) as f:
             assert "particles/all/position/value" in f
-    with h5py.File(os.path.join(D, "squeezed.h5")) as f:
+    with h5py.File(os.path.join(D, "compact-1.h5")) as f:
         assert f["connectivity/sinter_bridges"].shape[0] > 0
-        assert f["observables/wall_gap/value"][-1] < f["observables/wall_gap/value"][0]
-    p0 = json.load(open(os.path.join(D, "film_porosity.json")))
-    p1 = json.load(open(os.path.join(D, "squeezed_porosity.json")))
-    assert p1["porosity"] < p0["porosity"], (p0, p1)
-    assert os.path.getsize(os.path.join(D, "report.md")) > 200
-    assert not [f for f in os.listdir(D) if ".tmp" in f]
+        assert f["observables/pressure_upper/value"][-1] >= 1e6
+    phi = {s: json.load(open(os.path.join(D, s + "_porosity.json")))["porosity"]
+           for s in ["film", "release-0.3", "release-1"]}
+    assert phi["release-1"] < phi["release-0.3"] < phi["film"], phi
+    for s in ["release-0.3", "release-1"]:
+        assert "d50" in json.load(open(os.path.join(D, s + "_psd.json")))
+        assert "bridges_initial" in json.load(open(os.path.join(D, s + "_fragments.json")))
+    assert os.path.getsize(os.path.join(D, "report.md")) > 500
+    assert not [f for f in os.listdir(D) if ".tmp" in f or "checkpoint" in f]
 
 
 finish()

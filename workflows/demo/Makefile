@@ -1,18 +1,36 @@
-# filmdem demo: generate aggregates, deposit a small film, analyse it, squeeze it between walls,
-# analyse again. Every rule writes its target atomically (the tools write then rename), so an
-# interrupted make resumes. Faster-than-paper settings: a small film and a fast wall (see README).
-#   make -C workflows/demo BIN=build            # about a minute on 2 cores
-#   make -C workflows/demo PRIMARIES=600 STEPS=2000   # the CTest size
+# filmdem demo: generate aggregates, deposit a small film, equilibrate it, compact it to a few
+# pressures (independent branches, run in parallel by make -j), release each, analyse porosity,
+# pore sizes and fragmentation, and write a report. Every rule writes its target atomically and
+# a dem-run stage that was interrupted resumes from its checkpoint, so an interrupted make resumes.
+# Faster-than-paper settings (small film, fast wall, short windows): see the report and
+# docs/accuracy.md for what they change.
+#   make -C workflows/demo BIN=$PWD/build -j2        # a few minutes on 2 cores
 BIN ?= ../../build
 OUT ?= out
 PRIMARIES ?= 3000
 BOX ?= 6e-7,6e-7
 SEED ?= 1
-WALL_SPEED ?= -20
-STEPS ?= 12000
+PRESSURES ?= 0.4 1.2 3.4
+WALL_SPEED ?= 5
+KE_WINDOW ?= 2e-9
+RELEASE_HEIGHT ?= 30e-9
+STEADY_TIME ?= 10e-9
+POROSITY_TOL ?= 1e-3
 THREADS ?= 0
 PSD_TOL ?= 0.01
+PSD_MIN ?= 2000
+SCENE ?= scene.ini
+PYTHON ?= $(firstword $(wildcard /usr/bin/python3) python3)
 Q = -q --threads $(THREADS)
+STAGE = $(BIN)/dem-run --config $(SCENE) --observe-every 500 --wall-speed $(WALL_SPEED) \
+  --release-height $(RELEASE_HEIGHT) --steady-time $(STEADY_TIME) \
+  --porosity-tolerance $(POROSITY_TOL) --ke-window $(KE_WINDOW) $(Q)
+# Continue an interrupted stage from its checkpoint (same command, plus --resume).
+RESUME = $(if $(wildcard $@.checkpoint.h5),--resume $@.checkpoint.h5)
+
+RELEASED = $(foreach p,$(PRESSURES),$(OUT)/release-$(p).h5)
+ANALYSES = $(foreach s,film eq $(foreach p,$(PRESSURES),release-$(p)),$(OUT)/$(s)_porosity.json $(OUT)/$(s)_psd.json) \
+  $(foreach p,$(PRESSURES),$(OUT)/release-$(p)_fragments.json)
 
 all: $(OUT)/report.md
 	@echo "demo: report in $(abspath $(OUT)/report.md)"
@@ -24,24 +42,29 @@ $(OUT)/lib.h5:
 $(OUT)/film.h5: $(OUT)/lib.h5
 	$(BIN)/deposit $< --primaries $(PRIMARIES) --box $(BOX) --seed $(SEED) $(Q) -o $@
 
-$(OUT)/squeezed.h5: $(OUT)/film.h5 scene.ini
-	$(BIN)/dem-run run $< --config scene.ini --walls.upper_velocity $(WALL_SPEED) --steps $(STEPS) \
-	  --observe-every 500 --table $(OUT)/squeeze.tsv $(Q) -o $@
+$(OUT)/eq.h5: $(OUT)/film.h5 $(SCENE)
+	$(STAGE) equilibrate $< --table $@.tsv $(RESUME) -o $@
+
+$(OUT)/compact-%.h5: $(OUT)/eq.h5
+	$(STAGE) compact $< --target-pressure $*e6 --table $@.tsv $(RESUME) -o $@
+
+$(OUT)/release-%.h5: $(OUT)/compact-%.h5
+	$(STAGE) release $< --table $@.tsv $(RESUME) -o $@
 
 $(OUT)/%_porosity.json: $(OUT)/%.h5
 	$(BIN)/porosity $< --region all --target-error 1e-3 --json $(Q) > $@.tmp && mv $@.tmp $@
 
 $(OUT)/%_psd.json: $(OUT)/%.h5
-	$(BIN)/psd $< --region all --tolerance $(PSD_TOL) --min-points 2000 --json $(Q) > $@.tmp && mv $@.tmp $@
+	$(BIN)/psd $< --region all --tolerance $(PSD_TOL) --min-points $(PSD_MIN) --json $(Q) > $@.tmp && mv $@.tmp $@
 
-$(OUT)/squeezed_fragments.json: $(OUT)/squeezed.h5
+$(OUT)/%_fragments.json: $(OUT)/%.h5
 	$(BIN)/fragments $< --json $(Q) > $@.tmp && mv $@.tmp $@
 
-$(OUT)/report.md: summarize.py $(OUT)/film_porosity.json $(OUT)/film_psd.json \
-    $(OUT)/squeezed_porosity.json $(OUT)/squeezed_psd.json $(OUT)/squeezed_fragments.json
-	python3 summarize.py $(OUT) > $@.tmp && mv $@.tmp $@
+$(OUT)/report.md: summarize.py $(RELEASED) $(ANALYSES)
+	$(PYTHON) summarize.py $(OUT) "$(PRESSURES)" "wall $(WALL_SPEED) m/s, release $(RELEASE_HEIGHT) m, steady $(STEADY_TIME) s, KE window $(KE_WINDOW) s" > $@.tmp && mv $@.tmp $@
 
 clean:
 	rm -rf $(OUT)
 .PHONY: all clean
 .DELETE_ON_ERROR:
+.SECONDARY:

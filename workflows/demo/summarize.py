@@ -1,10 +1,14 @@
-"""Writes the demo report (Markdown) from the JSON results and the squeeze table in OUT."""
-import csv
+"""Writes the demo report (Markdown, with PNG figures when matplotlib is there) from OUT.
+
+    python3 summarize.py OUT "0.4 1.2 3.4" "settings text"
+"""
 import json
 import os
 import sys
 
-out = sys.argv[1]
+import h5py
+
+out, pressures, settings = sys.argv[1], sys.argv[2].split(), sys.argv[3]
 
 
 def load(name):
@@ -12,23 +16,63 @@ def load(name):
         return json.load(f)
 
 
-film, squeezed = load("film_porosity.json"), load("squeezed_porosity.json")
-psd0, psd1 = load("film_psd.json"), load("squeezed_psd.json")
-frag = load("squeezed_fragments.json")
-with open(os.path.join(out, "squeeze.tsv")) as f:
-    rows = list(csv.DictReader(f, delimiter="\t"))
-last = rows[-1]
+def series(name, key):
+    with h5py.File(os.path.join(out, name), "r") as f:
+        g = f[f"observables/{key}"]
+        return g["time"][()], g["value"][()]
+
+
+film, eq = load("film_porosity.json"), load("eq_porosity.json")
+psd_film, psd_eq = load("film_psd.json"), load("eq_psd.json")
+with h5py.File(os.path.join(out, "film.h5"), "r") as f:
+    primaries = f["particles/all/radius"].shape[0]
+    edges = f["particles/all/box/edges"][()]
 print("# filmdem demo report\n")
-print("A small deposited film squeezed between walls by `dem-run run` (fast wall: see the README).\n")
-print("| quantity | deposited | squeezed |\n|---|---|---|")
-print(f"| porosity (whole film) | {film['porosity']:.4f} +- {film['standard_error']:.1e} | "
-      f"{squeezed['porosity']:.4f} +- {squeezed['standard_error']:.1e} |")
-print(f"| film height (nm) | {film['film_height'] * 1e9:.1f} | {squeezed['film_height'] * 1e9:.1f} |")
-for k in ["d25", "d50", "d75"]:
-    print(f"| pore {k} (nm, Q2) | {psd0[k] * 1e9:.1f} | {psd1[k] * 1e9:.1f} |")
-print(f"\nEnd of the squeeze: wall gap {float(last['wall_gap']) * 1e9:.1f} nm, "
-      f"pressure on the upper wall {float(last['pressure_upper']) * 1e-6:.3f} MPa.\n")
-print(f"Bridges: {int(frag['bridges_initial'])} created, {int(frag['bridges_broken_normal'])} broken in "
-      f"normal and {int(frag['bridges_broken_tangential'])} in tangential mode; median aggregate "
-      f"{frag['median_size_initial']:.0f} -> {frag['median_size']:.0f} primaries, single primaries "
-      f"{100 * frag['single_fraction']:.1f}% of the aggregates.")
+print(f"A film of {primaries} primaries in a {edges[0] * 1e9:.0f} x {edges[1] * 1e9:.0f} nm periodic "
+      "box, generated, deposited, equilibrated (`dem-run equilibrate`), compacted to each pressure "
+      "as an independent branch (`dem-run compact`) and released (`dem-run release`).\n")
+print(f"Faster than the paper: {settings} (paper: 0.5 m/s, 250 nm, 200 ns, equilibration about "
+      "5 us) and a film far thinner than the paper's 6 um, so boundaries matter. "
+      "docs/accuracy.md measures what the wall speed and the other knobs change.\n")
+print("| state | porosity (Monte Carlo) | transient porosity between walls | film height (nm) | "
+      "pore d50 (nm, Q2) | bridges broken normal / tangential | median aggregate | single primaries |")
+print("|---|---|---|---|---|---|---|---|")
+print(f"| deposited | {film['porosity']:.4f} | | {film['film_height'] * 1e9:.1f} | "
+      f"{psd_film['d50'] * 1e9:.1f} | | | |")
+print(f"| equilibrated | {eq['porosity']:.4f} | | {eq['film_height'] * 1e9:.1f} | "
+      f"{psd_eq['d50'] * 1e9:.1f} | | | |")
+rows = []
+for p in pressures:
+    r, psd, frag = (load(f"release-{p}_porosity.json"), load(f"release-{p}_psd.json"),
+                    load(f"release-{p}_fragments.json"))
+    _, phi_walls = series(f"compact-{p}.h5", "porosity_walls")
+    rows.append((float(p), r["porosity"]))
+    print(f"| released from {p} MPa | {r['porosity']:.4f} +- {r['standard_error']:.1e} | "
+          f"{phi_walls[-1]:.4f} | {r['film_height'] * 1e9:.1f} | {psd['d50'] * 1e9:.1f} | "
+          f"{int(frag['bridges_broken_normal'])} / {int(frag['bridges_broken_tangential'])} of "
+          f"{int(frag['bridges_initial'])} | {frag['median_size_initial']:.0f} -> "
+          f"{frag['median_size']:.0f} | {100 * frag['single_fraction']:.1f}% |")
+try:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for p in pressures:
+        _, gap = series(f"compact-{p}.h5", "film_height")
+        _, pu = series(f"compact-{p}.h5", "pressure_upper")
+        n = len(series(f"eq.h5", "film_height")[1])
+        ax[0].plot(gap[n:] * 1e9, pu[n:] * 1e-6, label=f"to {p} MPa")
+    ax[0].set_xlabel("film height (nm)")
+    ax[0].set_ylabel("pressure on the upper wall (MPa)")
+    ax[0].invert_xaxis()
+    ax[0].legend()
+    ax[1].plot([r[0] for r in rows], [r[1] for r in rows], "o-")
+    ax[1].set_xlabel("compaction pressure (MPa)")
+    ax[1].set_ylabel("porosity after release")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "compaction.png"), dpi=100)
+    print("\n![pressure against film height; porosity after release](compaction.png)")
+except ImportError:
+    print("\n(matplotlib not installed: no figure)")
