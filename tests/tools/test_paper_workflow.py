@@ -1,0 +1,43 @@
+"""The paper workflow at a tiny size: four variants, two pressures, every output opens, every
+figure is written, and the published ordering holds (rigid aggregates keep the most porosity,
+compaction lowers the porosity of the variants that can rearrange)."""
+import json
+import os
+import subprocess
+
+import h5py
+
+from common import BIN, SOURCE, finish, test, tmpdir
+
+D = tmpdir()
+PRESSURES = ["0.5", "2"]
+VARIANTS = ["elastic15", "elastic4.2", "rigid", "single"]
+
+
+@test
+def tiny_paper_study_runs_and_shows_the_published_ordering():
+    subprocess.run(["make", "-s", "-j2", "-C", os.path.join(SOURCE, "workflows/paper"),
+                    f"BIN={os.path.abspath(BIN)}", f"OUT={D}", "PRIMARIES=400", "BOX=2.5e-7,2.5e-7",
+                    "PRESSURES=" + " ".join(PRESSURES), "WALL_SPEED=20", "RELEASE_HEIGHT=5e-9",
+                    "STEADY_TIME=2e-9", "POROSITY_TOL=5e-3", "KE_WINDOW=1e-9", "EQ_MAX_TIME=2e-8",
+                    "PSD_TOL=0.05", "REGION=all"], check=True, stdout=subprocess.DEVNULL)
+    phi = {}
+    for v in VARIANTS:
+        for p in PRESSURES:
+            with h5py.File(os.path.join(D, f"release_{v}_{p}.h5")) as f:
+                assert f["observables/pressure_upper/value"][()].max() >= float(p) * 1e6
+            with h5py.File(os.path.join(D, f"release_{v}_{p}_psd.h5")) as f:
+                assert f["results/Q2"].shape[0] > 10
+            phi[v, p] = json.load(open(os.path.join(D, f"release_{v}_{p}_porosity.json")))["porosity"]
+    for v in ["elastic15", "elastic4.2", "single"]:
+        assert phi[v, "2"] < phi[v, "0.5"], (v, phi)
+    for p in PRESSURES:
+        assert phi["rigid", p] > max(phi[v, p] for v in ["elastic15", "elastic4.2", "single"]), phi
+    report = open(os.path.join(D, "report.md")).read()
+    for fig in ["fig1_film", "fig2_compaction", "fig3_porosity", "fig4_psd", "fig5_broken",
+                "fig6_broken_positions", "fig7_aggregates"]:
+        assert fig + ".png" in report and os.path.getsize(os.path.join(D, fig + ".png")) > 5000, fig
+    assert not [f for f in os.listdir(D) if ".tmp" in f or "checkpoint" in f]
+
+
+finish()

@@ -1,0 +1,84 @@
+# The compaction study of the paper (Laube et al.): one deposited film, four model variants
+# (elastic bridges 15 and 4.2 GPa, rigid aggregates, single primaries), six target pressures,
+# each compacted as an independent branch from the variant's equilibrated film and released;
+# porosity, pore sizes and fragmentation of every released film; a report with the analogues of
+# the paper's figures.
+#
+# Make variables scale it. The defaults run here, on 2 cores, in about an hour:
+#   make -C workflows/paper BIN=$PWD/build -j2
+# The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
+#   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
+#        EQ_MAX_TIME=5e-6 KE_WINDOW=20e-9 RELEASE_HEIGHT=250e-9 STEADY_TIME=200e-9 POROSITY_TOL=1e-4 -j64
+# `make -j` runs the independent variants and pressures in parallel; each rule writes its target
+# atomically and an interrupted stage resumes from its checkpoint, so an interrupted make resumes.
+BIN ?= ../../build
+OUT ?= out
+PRIMARIES ?= 4000
+BOX ?= 6e-7,6e-7
+SEED ?= 1
+VARIANTS ?= elastic15 elastic4.2 rigid single
+PRESSURES ?= 0.4 1.2 1.7 2.3 2.7 3.4
+WALL_SPEED ?= 5
+EQ_MAX_TIME ?= 1e-7
+KE_WINDOW ?= 5e-9
+RELEASE_HEIGHT ?= 30e-9
+STEADY_TIME ?= 10e-9
+POROSITY_TOL ?= 1e-3
+THREADS ?= 0
+CHECKPOINT_EVERY ?= 200000
+PSD_TOL ?= 0.01
+REGION ?= bulk
+PYTHON ?= $(firstword $(wildcard /usr/bin/python3) python3)
+Q = -q --threads $(THREADS)
+STAGE = $(BIN)/dem-run --observe-every 500 --wall-speed $(WALL_SPEED) --ke-window $(KE_WINDOW) \
+  --release-height $(RELEASE_HEIGHT) --steady-time $(STEADY_TIME) \
+  --porosity-tolerance $(POROSITY_TOL) --checkpoint-every $(CHECKPOINT_EVERY) $(Q)
+RESUME = $(if $(wildcard $@.checkpoint.h5),--resume $@.checkpoint.h5)
+variant = $(firstword $(subst _, ,$*))
+
+CASES = $(foreach v,$(VARIANTS),$(foreach p,$(PRESSURES),$(v)_$(p)))
+# Fragmentation needs sinter bridges: the elastic variants only.
+ELASTIC = $(filter elastic%,$(VARIANTS))
+RESULTS = $(foreach c,$(CASES),$(OUT)/release_$(c)_porosity.json $(OUT)/release_$(c)_psd.h5) \
+  $(foreach v,$(ELASTIC),$(foreach p,$(PRESSURES),$(OUT)/release_$(v)_$(p)_fragments.h5))
+
+all: $(OUT)/report.md
+	@echo "paper: report in $(abspath $(OUT)/report.md)"
+
+$(OUT)/film.h5:
+	@mkdir -p $(OUT)
+	$(BIN)/deposit --primaries $(PRIMARIES) --box $(BOX) --seed $(SEED) $(Q) -o $@
+
+$(OUT)/film_porosity.json: $(OUT)/film.h5
+	$(BIN)/porosity $< --region $(REGION) --target-error 1e-3 --json $(Q) > $@.tmp && mv $@.tmp $@
+
+$(OUT)/eq_%.h5: $(OUT)/film.h5 scenes/%.ini
+	$(STAGE) equilibrate $< --config scenes/$*.ini --max-time $(EQ_MAX_TIME) $(RESUME) -o $@
+
+# compact_VARIANT_PRESSURE.h5 from eq_VARIANT.h5
+.SECONDEXPANSION:
+$(OUT)/compact_%.h5: $(OUT)/eq_$$(firstword $$(subst _, ,$$*)).h5
+	$(STAGE) compact $< --config scenes/$(variant).ini --target-pressure $(lastword $(subst _, ,$*))e6 $(RESUME) -o $@
+
+$(OUT)/release_%.h5: $(OUT)/compact_%.h5
+	$(STAGE) release $< --config scenes/$(variant).ini $(RESUME) -o $@
+
+$(OUT)/%_porosity.json: $(OUT)/%.h5
+	$(BIN)/porosity $< --region $(REGION) --target-error 1e-3 --json $(Q) > $@.tmp && mv $@.tmp $@
+
+$(OUT)/%_psd.h5: $(OUT)/%.h5
+	$(BIN)/psd $< --region $(REGION) --tolerance $(PSD_TOL) --min-points 2000 $(Q) -o $@ > /dev/null
+
+$(OUT)/%_fragments.h5: $(OUT)/%.h5
+	$(BIN)/fragments $< $(Q) -o $@ > /dev/null
+
+$(OUT)/report.md: report.py $(OUT)/film_porosity.json $(RESULTS)
+	$(PYTHON) report.py $(OUT) --variants "$(VARIANTS)" --pressures "$(PRESSURES)" \
+	  --settings "$(PRIMARIES) primaries, box $(BOX) m, wall $(WALL_SPEED) m/s, equilibration at most $(EQ_MAX_TIME) s (window $(KE_WINDOW) s), release $(RELEASE_HEIGHT) m, steady $(STEADY_TIME) s within $(POROSITY_TOL)" \
+	  > $@.tmp && mv $@.tmp $@
+
+clean:
+	rm -rf $(OUT)
+.PHONY: all clean
+.DELETE_ON_ERROR:
+.SECONDARY:

@@ -1,0 +1,226 @@
+"""The reproduction report of the paper workflow: Markdown with PNG figures (analogues of the paper's
+Figs. 1-7) and a table of our numbers beside the paper's, from the HDF5 and JSON outputs in OUT.
+
+    python3 report.py OUT --variants "elastic15 ..." --pressures "0.4 ..." --settings "..."
+"""
+import argparse
+import json
+import os
+
+import h5py
+import numpy as np
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ap = argparse.ArgumentParser()
+ap.add_argument("out")
+ap.add_argument("--variants", required=True)
+ap.add_argument("--pressures", required=True)
+ap.add_argument("--settings", default="")
+a = ap.parse_args()
+OUT, VARIANTS, PRESSURES = a.out, a.variants.split(), a.pressures.split()
+LABEL = {"elastic15": "elastic bridges, 15 GPa", "elastic4.2": "elastic bridges, 4.2 GPa",
+         "rigid": "rigid aggregates", "single": "single primaries"}
+# Paper (Laube et al.): experiment and the 4.2 GPa simulation (text of sections 3.1-3.3).
+EXPERIMENT_POROSITY = {0.4: 0.83, 3.4: 0.76}
+EXPERIMENT_D50 = {0.4: 50e-9, 3.4: 30e-9}
+
+
+def path(name):
+    return os.path.join(OUT, name)
+
+
+def results(name):
+    with h5py.File(path(name), "r") as f:
+        return {k: f["results"][k][()] for k in f["results"]}
+
+
+def observable(name, key):
+    with h5py.File(path(name), "r") as f:
+        g = f[f"observables/{key}"]
+        return g["step"][()], g["value"][()]
+
+
+def porosity(case):
+    with open(path(f"release_{case}_porosity.json")) as f:
+        return json.load(f)
+
+
+def stage_rows(name, key, after):
+    """The rows of a series recorded by the last stage (after the input's last step)."""
+    step, value = observable(name, key)
+    return value[step > after]
+
+
+figures = []
+
+
+def save(fig, name, caption):
+    fig.tight_layout()
+    fig.savefig(path(name), dpi=100)
+    plt.close(fig)
+    figures.append((name, caption))
+
+
+P = [float(p) for p in PRESSURES]
+phi = {v: [porosity(f"{v}_{p}")["porosity"] for p in PRESSURES] for v in VARIANTS}
+vp = {v: [porosity(f"{v}_{p}")["particle_volume"] for p in PRESSURES] for v in VARIANTS}
+psd = {v: [results(f"release_{v}_{p}_psd.h5") for p in PRESSURES] for v in VARIANTS}
+elastic = [v for v in VARIANTS if v.startswith("elastic")]  # the variants with bridges
+frag = {v: [results(f"release_{v}_{p}_fragments.h5") for p in PRESSURES] for v in elastic}
+
+# Fig. 1: the deposited film coloured by aggregate (x-z projection).
+with h5py.File(path("film.h5"), "r") as f:
+    x = f["particles/all/position/value"][-1]
+    r = f["particles/all/radius"][()]
+    agg = f["particles/all/aggregate"][()]
+    edges = f["particles/all/box/edges"][()]
+fig, ax = plt.subplots(figsize=(5, 6))
+ax.scatter(x[:, 0] * 1e9, x[:, 2] * 1e9, s=(r * 1e9) ** 2 * 0.15, c=agg % 20, cmap="tab20", lw=0)
+ax.set_xlabel("x (nm)")
+ax.set_ylabel("z (nm)")
+ax.set_aspect("equal")
+save(fig, "fig1_film.png", "Fig. 1: the deposited film (x-z projection), coloured by aggregate")
+
+# Fig. 2: pressure against film height during compaction, and transient porosity against pressure.
+top = PRESSURES[-1]
+fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+for v in VARIANTS:
+    with h5py.File(path(f"eq_{v}.h5"), "r") as f:
+        after = f["observables/kinetic_energy/step"][-1]
+    h = stage_rows(f"compact_{v}_{top}.h5", "film_height", after)
+    pu = stage_rows(f"compact_{v}_{top}.h5", "pressure_upper", after)
+    pw = stage_rows(f"compact_{v}_{top}.h5", "porosity_walls", after)
+    ax[0].plot(h * 1e9, pu * 1e-6, label=LABEL.get(v, v))
+    ax[1].plot(pu * 1e-6, pw, label=LABEL.get(v, v))
+ax[0].invert_xaxis()
+ax[0].set_xlabel("film height (nm)")
+ax[0].set_ylabel("pressure on the upper wall (MPa)")
+ax[1].set_xlabel("pressure (MPa)")
+ax[1].set_ylabel("transient porosity between the walls")
+ax[0].legend(fontsize=8)
+save(fig, "fig2_compaction.png", f"Fig. 2: (a) pressure against film height and (b) transient "
+     f"porosity against pressure while compacting to {top} MPa")
+
+# Fig. 3: equilibrium porosity and equivalent volume against pressure, with the experiment.
+fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+for v in VARIANTS:
+    ax[0].plot(P, phi[v], "o-", label=LABEL.get(v, v))
+    veq = [V / (1 - f) for V, f in zip(vp[v], phi[v])]
+    ax[1].plot(P, np.array(veq) * 1e18, "o-", label=LABEL.get(v, v))
+ax[0].plot(list(EXPERIMENT_POROSITY), list(EXPERIMENT_POROSITY.values()), "ks", label="experiment")
+ax[0].set_xlabel("compaction pressure (MPa)")
+ax[0].set_ylabel("porosity after release")
+ax[1].set_xlabel("compaction pressure (MPa)")
+ax[1].set_ylabel("equivalent volume V_p/(1 - phi) (um^3)")
+ax[0].legend(fontsize=8)
+save(fig, "fig3_porosity.png", "Fig. 3: equilibrium porosity (a) and equivalent volume (b) "
+     "against the compaction pressure; squares: experiment (paper)")
+
+# Fig. 4: Q2 pore size distributions (first variant) and box plots of every variant.
+fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+v0 = VARIANTS[0]
+for p, res in zip(PRESSURES, psd[v0]):
+    ax[0].semilogx(res["diameter"] * 1e9, res["Q2"], label=f"{p} MPa")
+ax[0].set_xlabel("pore diameter (nm)")
+ax[0].set_ylabel("Q2 (area-weighted cumulative)")
+ax[0].set_title(LABEL.get(v0, v0), fontsize=9)
+ax[0].legend(fontsize=8)
+width = 0.8 / len(VARIANTS)
+for k, v in enumerate(VARIANTS):
+    stats = [{"med": res["d50"] * 1e9, "q1": res["d25"] * 1e9, "q3": res["d75"] * 1e9,
+              "whislo": res["d2.5"] * 1e9, "whishi": res["d97.5"] * 1e9, "fliers": []}
+             for res in psd[v]]
+    pos = [i + (k - (len(VARIANTS) - 1) / 2) * width for i in range(len(P))]
+    b = ax[1].bxp(stats, positions=pos, widths=width * 0.9, patch_artist=True, showfliers=False)
+    for box in b["boxes"]:
+        box.set_facecolor(f"C{k}")
+ax[1].set_xticks(range(len(P)))
+ax[1].set_xticklabels(PRESSURES)
+ax[1].set_xlabel("compaction pressure (MPa)")
+ax[1].set_ylabel("pore diameter (nm): 2.5, 25, 50, 75, 97.5 %")
+save(fig, "fig4_psd.png", "Fig. 4: (a) Q2 pore size distributions, (b) box plots (colours: "
+     + ", ".join(f"C{k} {LABEL.get(v, v)}" for k, v in enumerate(VARIANTS)) + ")")
+
+# Fig. 5: broken bridges by mode against pressure (variants with bridges).
+if elastic:
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for v in elastic:
+        ax.plot(P, [100 * f["broken_fraction_normal"] for f in frag[v]], "o-",
+                label=f"{LABEL.get(v, v)}: normal")
+        ax.plot(P, [100 * f["broken_fraction_tangential"] for f in frag[v]], "x--",
+                label=f"{LABEL.get(v, v)}: tangential")
+    ax.set_xlabel("compaction pressure (MPa)")
+    ax.set_ylabel("broken bridges (% of initial)")
+    ax.legend(fontsize=7)
+    save(fig, "fig5_broken.png", "Fig. 5: fraction of broken sinter bridges by mode")
+
+    # Fig. 6: where bridges broke (the weaker variant at the highest pressure), x-z.
+    v = elastic[-1]
+    with h5py.File(path(f"release_{v}_{top}.h5"), "r") as f:
+        x = f["particles/all/position/value"][-1]
+        st = f["connectivity/sinter_bridge_state"]
+        status, where = st["status"][()], st["break_position"][()]
+    fig, ax = plt.subplots(1, 2, figsize=(9, 4))
+    ax[0].scatter(x[:, 0] * 1e9, x[:, 2] * 1e9, s=1, c="0.7")
+    broken = status != 0
+    ax[0].scatter(where[broken, 0] * 1e9, where[broken, 2] * 1e9, s=8, c="r")
+    ax[0].set_xlabel("x (nm)")
+    ax[0].set_ylabel("z (nm)")
+    fr = frag[v][-1]
+    ax[1].bar(0.5 * (fr["broken_z_edges"][1:] + fr["broken_z_edges"][:-1]) * 1e9,
+              fr["broken_z_counts"], width=np.diff(fr["broken_z_edges"]).mean() * 1e9 * 0.9)
+    ax[1].set_xlabel("z of broken bridges (nm)")
+    ax[1].set_ylabel("count")
+    save(fig, "fig6_broken_positions.png",
+         f"Fig. 6: broken bridges ({LABEL.get(v, v)}, {top} MPa): positions and z histogram")
+
+    # Fig. 7: aggregate size distributions Q0 before and after.
+    fig, ax = plt.subplots(figsize=(5, 4))
+    s0 = np.sort(frag[elastic[0]][0]["sizes_initial"])
+    ax.step(s0, np.arange(1, len(s0) + 1) / len(s0), where="post", c="k", label="initial")
+    for v in elastic:
+        for p, f in zip(PRESSURES, frag[v]):
+            if p in (PRESSURES[0], top):
+                s = np.sort(f["sizes"])
+                ax.step(s, np.arange(1, len(s) + 1) / len(s), where="post",
+                        label=f"{LABEL.get(v, v)}, {p} MPa")
+    ax.set_xscale("log")
+    ax.set_xlabel("aggregate size (primaries)")
+    ax.set_ylabel("Q0")
+    ax.legend(fontsize=7)
+    save(fig, "fig7_aggregates.png", "Fig. 7: aggregate size distributions Q0")
+
+with open(path("film_porosity.json")) as f:
+    film = json.load(f)
+print("# Reproduction of the compaction study (Laube et al., Powder Technology 2018)\n")
+print(f"Scale and settings: {a.settings}. The paper: 600,000 primaries, 2 x 2 um, wall 0.5 m/s, "
+      "equilibration about 5 us, release 250 nm, 200 ns steady. Reduced settings change the "
+      "numbers; docs/accuracy.md measures by how much for wall speed, time step, skin and tables.\n")
+print(f"Deposited film: porosity {film['porosity']:.4f} (bulk region {film['zmin'] * 1e9:.0f}-"
+      f"{film['zmax'] * 1e9:.0f} nm).\n")
+print("| quantity | paper | ours |\n|---|---|---|")
+i0, i1 = 0, len(P) - 1
+for v in VARIANTS:
+    print(f"| porosity {PRESSURES[i0]} -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | experiment 0.83 -> 0.76 | "
+          f"{phi[v][i0]:.3f} -> {phi[v][i1]:.3f} |")
+for v in VARIANTS:
+    print(f"| median pore d50 {PRESSURES[i0]} -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | experiment ~50 -> ~30 nm | "
+          f"{psd[v][i0]['d50'] * 1e9:.1f} -> {psd[v][i1]['d50'] * 1e9:.1f} nm |")
+for v in elastic:
+    fr = frag[v][i1]
+    paper = "1.5% (4.2 GPa), none (15 GPa)"
+    print(f"| bridges broken at {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | {paper} | "
+          f"{100 * (fr['broken_fraction_normal'] + fr['broken_fraction_tangential']):.2f}% "
+          f"({100 * fr['broken_fraction_normal']:.2f}% normal) |")
+    print(f"| median aggregate, initial -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | 35 -> 27 (4.2 GPa) | "
+          f"{fr['median_size_initial']:.0f} -> {fr['median_size']:.0f} |")
+    print(f"| single primaries after {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | 0 -> 10% (4.2 GPa) | "
+          f"{100 * fr['single_fraction']:.1f}% of aggregates |")
+print("\nOrdering in the paper: rigid aggregates give the highest porosity, single primaries the "
+      "lowest, elastic bridges lie between.\n")
+for name, caption in figures:
+    print(f"![{caption}]({name})\n\n{caption}\n")
