@@ -1,0 +1,38 @@
+# Regenerates docs/accuracy.md: error against time for every accuracy knob of the analysers
+# (Monte Carlo samples, psd tolerance), the engine (table resolution, class width, time step,
+# skin) and the protocol (wall speed, time step, skin, table points -> porosity after release).
+# About an hour on 2 cores; each table is a target, so an interrupted make resumes.
+#   make -C workflows/accuracy BIN=$PWD/build            # writes out/accuracy.md
+#   make -C workflows/accuracy BIN=$PWD/build install    # ... and copies it to docs/accuracy.md
+BIN ?= ../../build
+OUT ?= out
+ROOT = ../..
+PYTHON ?= $(firstword $(wildcard /usr/bin/python3) python3)
+
+all: $(OUT)/accuracy.md
+
+$(OUT)/analysers.md:
+	@mkdir -p $(OUT)
+	bash $(ROOT)/bench/accuracy.sh $(BIN) > $@.tmp && mv $@.tmp $@
+
+$(OUT)/film20k.h5:
+	@mkdir -p $(OUT)
+	$(BIN)/deposit --primaries 20000 --box 4e-7,4e-7 --seed 5 -q -o $@
+
+$(OUT)/engine.md: $(OUT)/film20k.h5
+	$(BIN)/bench/bench_accuracy $< > $@.tmp && mv $@.tmp $@
+
+$(OUT)/protocol.md:
+	@mkdir -p $(OUT)
+	$(PYTHON) $(ROOT)/bench/protocol_accuracy.py $(BIN) --threads 1 --seeds 3 > $@.tmp && mv $@.tmp $@
+
+$(OUT)/accuracy.md: assemble.py $(OUT)/analysers.md $(OUT)/engine.md $(OUT)/protocol.md $(wildcard notes/*.md)
+	$(PYTHON) assemble.py $(OUT) > $@.tmp && mv $@.tmp $@
+
+install: $(OUT)/accuracy.md
+	cp $< $(ROOT)/docs/accuracy.md
+
+clean:
+	rm -rf $(OUT)
+.PHONY: all install clean
+.DELETE_ON_ERROR:

@@ -1,0 +1,28 @@
+"""Assembles docs/accuracy.md from the generated tables in OUT and the prose in notes/."""
+import os
+import sys
+
+out = sys.argv[1]
+here = os.path.dirname(os.path.abspath(__file__))
+
+
+def note(name):
+    with open(os.path.join(here, "notes", name)) as f:
+        return f.read().strip() + "\n\n"
+
+
+def generated(name):
+    with open(os.path.join(out, name)) as f:
+        return f.read().strip() + "\n\n"
+
+
+analysers = generated("analysers.md")
+cut = analysers.index("## psd")
+sys.stdout.write(note("00-intro.md"))
+sys.stdout.write(analysers[:cut].strip() + "\n\n" + note("10-porosity.md"))
+sys.stdout.write(analysers[cut:].strip() + "\n\n" + note("20-psd.md"))
+sys.stdout.write("## dem-run: adhesion table resolution and class width; time step; neighbour skin\n\n")
+sys.stdout.write(generated("engine.md") + note("30-engine.md"))
+sys.stdout.write("## The protocol: wall speed, time step, skin and table points against the porosity "
+                 "after release\n\nCommand: `bench/protocol_accuracy.py build --threads 1 --seeds 3`.\n\n")
+sys.stdout.write(generated("protocol.md") + note("40-protocol.md"))
