@@ -218,6 +218,11 @@ Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene
     compute_forces();
   }
   if (rigid_) body_loads();
+  // The engine's arrays hold the dynamic state; film_ keeps only what state() does not rebuild.
+  film_.position = {};
+  film_.velocity = {};
+  film_.angular_velocity = {};
+  film_.bridges = {};
   // The continuation data belongs to the input's step; the output writes its own.
   for (auto it = film_.extras.begin(); it != film_.extras.end();)
     if (it->first.rfind("engine_", 0) == 0 || it->first == "contact_history")
