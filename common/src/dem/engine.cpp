@@ -676,31 +676,34 @@ void Engine::check_state() const {
 
 void Engine::step() {
   const double dt = scene_.dt;
+  const Box& box = film_.box;
+  // Displacement since the last build, as the minimum image (a rigid body's primaries are
+  // wrapped into the box as they go); measured in the drift pass, which reads x_ anyway.
+  double moved = 0;
   if (rigid_) {
     rigid_step();
+#pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
+    for (std::size_t i = 0; i < n_; ++i) {
+      Vec3 d = x_[i] - x_at_build_[i];
+      minimum_image(d, box);
+      moved = std::max(moved, d.squaredNorm());
+    }
   } else {
-#pragma omp parallel for schedule(static) if (n_ >= 512)
+#pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
     for (std::size_t i = 0; i < n_; ++i) {
       if (!frozen_[i]) {
         v_[i] += 0.5 * dt / mass_[i] * f_[i];
         w_[i] += 0.5 * dt / inertia_[i] * t_[i];
       }
       x_[i] += dt * v_[i];
+      Vec3 d = x_[i] - x_at_build_[i];
+      minimum_image(d, box);
+      moved = std::max(moved, d.squaredNorm());
     }
   }
   wall_hi_ += dt * wall_velocity_;
   time_ += dt;
   ++step_;
-  // Displacement since the last build, as the minimum image (a rigid body's primaries are
-  // wrapped into the box as they go).
-  const Box& box = film_.box;
-  double moved = 0;
-#pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) {
-    Vec3 d = x_[i] - x_at_build_[i];
-    minimum_image(d, box);
-    moved = std::max(moved, d.squaredNorm());
-  }
   if (4 * moved > scene_.skin * scene_.skin) build_neighbours();
   compute_forces();
   if (rigid_) {
