@@ -154,6 +154,31 @@ def bad_checkpoints_are_rejected_with_a_clear_message():
 
 
 @test
+def rigid_variant_runs_the_protocol_and_writes_bodies_and_a_trajectory():
+    eq = os.path.join(D, "eq_rigid.h5")
+    c = os.path.join(D, "c_rigid.h5")
+    traj = os.path.join(D, "traj_rigid.h5")
+    run([tool("dem-run"), "equilibrate", FILM, "--bridges.model", "rigid", "-o", eq] + FAST)
+    run([tool("dem-run"), "compact", eq, "--bridges.model", "rigid", "--target-pressure", "3e5",
+         "--trajectory", traj, "--trajectory-every", "50", "-o", c] + FAST)
+    with h5py.File(c, "r") as f:
+        assert f["filmdem/engine_body"].shape[1] == 17
+        q = f["particles/all/orientation/value"][-1]
+        assert abs((q ** 2).sum(axis=1) - 1).max() < 1e-12
+        labels = f["particles/all/aggregate"][()]
+        # primaries of one body share its orientation
+        first = {}
+        for k, lab in enumerate(labels):
+            first.setdefault(lab, k)
+            assert (q[k] == q[first[lab]]).all()
+    with h5py.File(traj, "r") as f:
+        assert f["particles/all/position/value"].shape[0] >= 2
+    xmf = os.path.join(D, "traj_rigid.xmf")
+    run([tool("convert"), traj, "-o", xmf])
+    assert "Temporal" in open(xmf).read() or "Collection" in open(xmf).read()
+
+
+@test
 def compact_that_cannot_reach_its_target_fails_without_output():
     out = os.path.join(D, "unreached.h5")
     _, err = run([tool("dem-run"), "compact", os.path.join(D, "eq.h5"), "--target-pressure", "1e9",
