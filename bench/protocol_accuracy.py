@@ -31,6 +31,8 @@ ap.add_argument("--quick", action="store_true", help="fewer rows (a smoke run)")
 ap.add_argument("--threads", default="2")
 ap.add_argument("--seeds", type=int, default=3, help="films averaged per row (the outcome of one "
                 "small film is chaotic: any perturbation moves it by about a percent)")
+ap.add_argument("--knob", help="run only the knob whose name starts with this (e.g. 'wall')")
+ap.add_argument("--values", help="comma-separated values for --knob (the last is the reference)")
 args = ap.parse_args()
 B = args.build
 T = tempfile.mkdtemp(prefix="filmdem_protocol_accuracy_")
@@ -79,13 +81,18 @@ def compact_release(extra, speed):
 
 dt0 = 5e-13
 knobs = [
-    ("wall speed (m/s)", [20, 10, 5, 2, 1], lambda v: ([], v), 1),
+    ("wall speed (m/s)", [20, 10, 5, 2, 1, 0.5], lambda v: ([], v), 0.5),
     ("time step (x 5e-13 s)", [1, 0.5, 0.25], lambda v: (["--dt", str(v * dt0)], args.speed), 0.25),
     ("neighbour skin (nm)", [4, 2, 1, 0.5, 0.25], lambda v: (["--skin", str(v * 1e-9)], args.speed), 0.25),
     ("table points", [100, 200, 450, 1800], lambda v: (["--table.points", str(v)], args.speed), 1800),
 ]
 if args.quick:
     knobs = [(n, vals[:2], f, vals[1]) for n, vals, f, _ in knobs]
+if args.knob:
+    knobs = [k for k in knobs if k[0].startswith(args.knob)]
+    if args.values:
+        vals = [float(v) for v in args.values.split(",")]
+        knobs = [(n, vals, f, vals[-1]) for n, _, f, _ in knobs]
 
 print(f"Films: {args.seeds} x {args.primaries} primaries (seeds 1..{args.seeds}), box {args.box} m, "
       f"target {args.target:g} Pa, other rows at {args.speed:g} m/s; threads {args.threads}; "

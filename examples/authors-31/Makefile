@@ -11,8 +11,8 @@ EFFECTS_wet = capillary,solvation,hertz,damping,sliding,rolling,bridges,walls
 all: $(OUT)/dry_release.h5 $(OUT)/wet_release.h5
 	@for v in dry wet; do \
 	  echo "$$v: top-wall position (nm), force on it (nN), intact bridges, during compression:"; \
-	  awk -F'\t' 'NR > 1 && NR % 10 == 2 {printf "  %7.2f %10.4g %3d\n", $$7 * 1e9, $$10 * 1e9, $$14}' $(OUT)/$${v}_compress.tsv; \
-	  tail -n 1 $(OUT)/$${v}_release.tsv | awk -F'\t' '{printf "  after release: %d intact bridges\n", $$14}'; done
+	  awk -F'\t' 'NR > 1 && NR % 10 == 2 {printf "  %7.2f %10.4g %3d\n", $$7 * 1e9, $$10 * 1e9, $$15}' $(OUT)/$${v}_compress.tsv; \
+	  tail -n 1 $(OUT)/$${v}_release.tsv | awk -F'\t' '{printf "  after release: %d intact bridges\n", $$15}'; done
 
 $(OUT)/start.h5: aggregate31.csv
 	@mkdir -p $(OUT)
