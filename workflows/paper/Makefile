@@ -4,17 +4,18 @@
 # porosity, pore sizes and fragmentation of every released film; a report with the analogues of
 # the paper's figures.
 #
-# Make variables scale it. The defaults run here, on 2 cores, in about an hour:
+# Make variables scale it. The defaults (2,000 primaries) run here, on 2 cores, in about half an hour:
 #   make -C workflows/paper BIN=$PWD/build -j2
 # The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
-#        EQ_MAX_TIME=5e-6 KE_WINDOW=20e-9 RELEASE_HEIGHT=250e-9 STEADY_TIME=200e-9 POROSITY_TOL=1e-4 -j64
+#        EQ_MAX_TIME=5e-6 KE_WINDOW=20e-9 RELEASE_HEIGHT=250e-9 STEADY_TIME=200e-9 POROSITY_TOL=1e-4 \
+#        REGION=bulk -j64
 # `make -j` runs the independent variants and pressures in parallel; each rule writes its target
 # atomically and an interrupted stage resumes from its checkpoint, so an interrupted make resumes.
 BIN ?= ../../build
 OUT ?= out
-PRIMARIES ?= 4000
-BOX ?= 6e-7,6e-7
+PRIMARIES ?= 2000
+BOX ?= 4e-7,4e-7
 SEED ?= 1
 VARIANTS ?= elastic15 elastic4.2 rigid single
 PRESSURES ?= 0.4 1.2 1.7 2.3 2.7 3.4
@@ -27,7 +28,9 @@ POROSITY_TOL ?= 1e-3
 THREADS ?= 0
 CHECKPOINT_EVERY ?= 200000
 PSD_TOL ?= 0.01
-REGION ?= bulk
+# The bulk region (flat solid-fraction profile) needs a film many aggregates thick: at the reduced
+# default scale the whole film is analysed; at the paper's scale use REGION=bulk.
+REGION ?= all
 PYTHON ?= $(firstword $(wildcard /usr/bin/python3) python3)
 Q = -q --threads $(THREADS)
 STAGE = $(BIN)/dem-run --observe-every 500 --wall-speed $(WALL_SPEED) --ke-window $(KE_WINDOW) \

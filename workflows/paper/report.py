@@ -202,7 +202,7 @@ print(f"Scale and settings: {a.settings}. The paper: 600,000 primaries, 2 x 2 um
       "numbers; docs/accuracy.md measures by how much for wall speed, time step, skin and tables "
       "(on small films at 1 MPa: a wall at 5 m/s leaves the porosity after release about 0.003 "
       "higher than a slow one, 10-20 m/s about 0.004; a small film's boundaries raise it more).\n")
-print(f"Deposited film: porosity {film['porosity']:.4f} (bulk region {film['zmin'] * 1e9:.0f}-"
+print(f"Deposited film: porosity {film['porosity']:.4f} (region {film['region']}, {film['zmin'] * 1e9:.0f}-"
       f"{film['zmax'] * 1e9:.0f} nm).\n")
 print("| quantity | paper | ours |\n|---|---|---|")
 i0, i1 = 0, len(P) - 1
