@@ -202,3 +202,25 @@ TEST(wall_forces_balance_the_particle_forces_newtons_third_law) {
   CHECK_NEAR(fz, o.force_lower - o.force_upper, 1e-9 * o.force_upper);
   CHECK_NEAR(o.pressure_upper, o.force_upper / (100e-9 * 100e-9), 1e-9 * o.pressure_upper);
 }
+
+TEST(each_variant_compacts_a_film_to_10_MPa_without_blowing_up) {
+  // High pressure: every variant is squeezed to 10 MPa; the engine's own checks (NaN, overlap
+  // beyond a quarter radius, speed) would stop the run, and the end state must be sane.
+  for (const auto model : {AggregateModel::elastic, AggregateModel::rigid, AggregateModel::none}) {
+    Scene s;
+    s.aggregate_model = model;
+    ProtocolParams p;
+    p.wall_speed = 10;
+    Film film = small_film(300, 7);
+    Engine e(film, stage_scene(s, StageKind::compact));
+    const StageState st = stage(e, StageKind::compact, p, film, 100, 10e6);
+    CHECK(st.converged);
+    const Observables o = e.observe();
+    CHECK(o.pressure_upper >= 10e6);
+    CHECK(o.porosity_walls > 0 && o.porosity_walls < 1);
+    bool finite = true;
+    for (const Vec3& x : e.positions()) finite = finite && x.allFinite();
+    for (const Vec3& v : e.velocities()) finite = finite && v.allFinite() && v.norm() < 100;
+    CHECK(finite);
+  }
+}
