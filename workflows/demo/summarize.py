@@ -34,9 +34,9 @@ print(f"A film of {primaries} primaries in a {edges[0] * 1e9:.0f} x {edges[1] * 
 print(f"Faster than the paper: {settings} (paper: 0.5 m/s, 250 nm, 200 ns, equilibration about "
       "5 us) and a film far thinner than the paper's 6 um, so boundaries matter. "
       "What the fast wall changes, measured (docs/accuracy.md, small films, 1 MPa): the porosity "
-      "after release comes out about 0.003 higher at 5 m/s and 0.004 higher at 10-20 m/s than at "
-      "slow walls; the time step, skin and table resolution change it by less than the spread "
-      "between films (0.003).\n")
+      "after release comes out about 0.0014 higher at 5 m/s and 0.0025 higher at 10-20 m/s than at "
+      "0.5 m/s, within the spread between films (standard errors 0.001-0.002); the time step, "
+      "skin and table resolution change it by no more than that spread.\n")
 print("| state | porosity (Monte Carlo) | transient porosity between walls | film height (nm) | "
       "pore d50 (nm, Q2) | bridges broken normal / tangential | median aggregate | single primaries |")
 print("|---|---|---|---|---|---|---|---|")

@@ -200,8 +200,9 @@ print("# Reproduction of the compaction study (Laube et al., Powder Technology 2
 print(f"Scale and settings: {a.settings}. The paper: 600,000 primaries, 2 x 2 um, wall 0.5 m/s, "
       "equilibration about 5 us, release 250 nm, 200 ns steady. Reduced settings change the "
       "numbers; docs/accuracy.md measures by how much for wall speed, time step, skin and tables "
-      "(on small films at 1 MPa: a wall at 5 m/s leaves the porosity after release about 0.003 "
-      "higher than a slow one, 10-20 m/s about 0.004; a small film's boundaries raise it more).\n")
+      "(on small films at 1 MPa: a wall at 5 m/s leaves the porosity after release about 0.0014 "
+      "higher than at 0.5 m/s, 10-20 m/s about 0.0025, both within the spread between films; a "
+      "small film's boundaries matter more).\n")
 print(f"Deposited film: porosity {film['porosity']:.4f} (region {film['region']}, {film['zmin'] * 1e9:.0f}-"
       f"{film['zmax'] * 1e9:.0f} nm).\n")
 print("| quantity | paper | ours |\n|---|---|---|")
