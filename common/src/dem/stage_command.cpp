@@ -1,5 +1,6 @@
 #include "filmdem/dem/stage_command.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <set>
@@ -82,7 +83,22 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   std::function<bool(const Observables&)> stop;
   if (c.kind != StageKind::run)
     stop = [&](const Observables& o) { return stage_done(e, st, c.protocol, film, o); };
+  const long step0 = e.step_count();
+  const auto t0 = std::chrono::steady_clock::now();
   run_stage(e, so, film, chain, stop);
+  if (!c.stage.quiet) {
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Observables o = e.observe();
+    const long steps = e.step_count() - step0;
+    std::fprintf(
+        stderr,
+        "dem-run %s: %ld steps in %.1f s (%.3g particle-steps/s), t %.4g ns, gap %.4g nm, "
+        "p %.3g MPa, porosity (film) %.4f, bridges broken %ld + %ld\n",
+        stage_name(c.kind), steps, sec,
+        sec > 0 ? static_cast<double>(steps) * static_cast<double>(film.size()) / sec : 0.0,
+        o.time * 1e9, (o.wall_upper - o.wall_lower) * 1e9, o.pressure_upper * 1e-6, o.porosity_film,
+        o.bridges_broken_normal, o.bridges_broken_tangential);
+  }
   if (c.kind == StageKind::compact && !st.converged) {
     double highest = 0;
     for (double p : film.observables.at("pressure_upper").value) highest = std::max(highest, p);
