@@ -244,9 +244,10 @@ void Engine::load_contact_history(const Film& film) {
     auto first = nl_.begin() + nl_start_[i], last = nl_.begin() + nl_start_[i + 1];
     auto it = std::lower_bound(first, last, j);
     if (it == last || *it != j) continue;
-    const auto k = static_cast<std::size_t>(it - nl_.begin());
-    slip_[k] = Vec3(v[r + 2], v[r + 3], v[r + 4]);
-    if (cols == 6) in_contact_[k] = v[r + 5] != 0;
+    const std::uint32_t slot = slot_[static_cast<std::size_t>(it - nl_.begin())];
+    if (slot == no_slot) continue;  // too far apart to touch: no history to keep
+    slip_[slot] = Vec3(v[r + 2], v[r + 3], v[r + 4]);
+    if (cols == 6) in_contact_[slot] = v[r + 5] != 0;
   }
 }
 
@@ -375,45 +376,66 @@ void Engine::build_neighbours() {
       throw DataError("the periodic box (" + std::to_string(box.edges[k]) +
                       " m) is narrower than twice the interaction range (" + std::to_string(cut) +
                       " m)");
+  // Each entry is (j << 1) | near, near: closer than contact + skin, so it may touch before the
+  // next rebuild (each particle moves less than half the skin until then).
   std::vector<std::vector<std::uint32_t>> lists(n_);
   for_pairs_within(x_, box, cut, [&](std::size_t i, std::size_t j, const Vec3& d) {
     // Within a rigid body contacts are internal forces: they would cancel, so they are left out.
     if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
-    const double range = contact_radius_[i] + contact_radius_[j] + list_cut_extra_ + scene_.skin;
-    if (d.squaredNorm() < range * range) lists[i].push_back(static_cast<std::uint32_t>(j));
+    const double contact = contact_radius_[i] + contact_radius_[j];
+    const double range = contact + list_cut_extra_ + scene_.skin, near = contact + scene_.skin;
+    const double r2 = d.squaredNorm();
+    if (r2 < range * range)
+      lists[i].push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));
   });
   // Rebuilds are frequent in a fast, unequilibrated film: sort, copy and carry history in parallel
-  // (each particle's row on its own; only the prefix sum is serial).
-#pragma omp parallel for schedule(dynamic, 64) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) std::sort(lists[i].begin(), lists[i].end());
-  std::vector<std::uint32_t> start(n_ + 1, 0);
-  for (std::size_t i = 0; i < n_; ++i)
-    start[i + 1] = start[i] + static_cast<std::uint32_t>(lists[i].size());
-  std::vector<std::uint32_t> nl(start[n_]);
-  std::vector<Vec3> slip(start[n_], Vec3::Zero());
+  // (each particle's row on its own; only the prefix sums are serial).
+  std::vector<std::uint32_t> start(n_ + 1, 0), slot_start(n_ + 1, 0);
 #pragma omp parallel for schedule(dynamic, 64) if (n_ >= 512)
   for (std::size_t i = 0; i < n_; ++i) {
-    std::copy(lists[i].begin(), lists[i].end(), nl.begin() + start[i]);
+    std::sort(lists[i].begin(), lists[i].end());
+    std::uint32_t near = 0;
+    for (std::uint32_t e : lists[i]) near += e & 1u;
+    start[i + 1] = static_cast<std::uint32_t>(lists[i].size());
+    slot_start[i + 1] = near;
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    start[i + 1] += start[i];
+    slot_start[i + 1] += slot_start[i];
+  }
+  std::vector<std::uint32_t> nl(start[n_]), slot(start[n_]);
+  std::vector<Vec3> slip(slot_start[n_], Vec3::Zero());
+#pragma omp parallel for schedule(dynamic, 64) if (n_ >= 512)
+  for (std::size_t i = 0; i < n_; ++i) {
+    std::uint32_t next = slot_start[i];
+    for (std::size_t q = 0; q < lists[i].size(); ++q) {
+      nl[start[i] + q] = lists[i][q] >> 1;
+      slot[start[i] + q] = (lists[i][q] & 1u) ? next++ : no_slot;
+    }
     if (nl_start_.empty()) continue;
     // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
     std::uint32_t a = nl_start_[i], b = start[i];
     while (a < nl_start_[i + 1] && b < start[i + 1]) {
-      if (nl_[a] < nl[b])
+      if (nl_[a] < nl[b]) {
         ++a;
-      else if (nl_[a] > nl[b])
+      } else if (nl_[a] > nl[b]) {
         ++b;
-      else
-        slip[b++] = slip_[a++];
+      } else {
+        if (slot_[a] != no_slot && slot[b] != no_slot) slip[slot[b]] = slip_[slot_[a]];
+        ++a;
+        ++b;
+      }
     }
   }
   nl_start_ = std::move(start);
   nl_ = std::move(nl);
+  slot_ = std::move(slot);
   slip_ = std::move(slip);
-  const std::size_t m = nl_.size();
+  const std::size_t m = nl_.size(), contacts = slip_.size();
   pair_force_.assign(m, Vec3::Zero());
-  pair_torque_i_.assign(m, Vec3::Zero());
-  pair_torque_j_.assign(m, Vec3::Zero());
-  in_contact_.assign(m, 0);
+  pair_torque_i_.assign(contacts, Vec3::Zero());
+  pair_torque_j_.assign(contacts, Vec3::Zero());
+  in_contact_.assign(contacts, 0);
   tr_start_.assign(n_ + 1, 0);
   for (std::uint32_t j : nl_) ++tr_start_[j + 1];
   for (std::size_t i = 0; i < n_; ++i) tr_start_[i + 1] += tr_start_[i];
@@ -437,7 +459,7 @@ void Engine::pair_forces() {
     const Vec3 xi = x_[i];
     const double ri = radius_[i], rci = contact_radius_[i];
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-      const std::uint32_t j = nl_[k];
+      const std::uint32_t j = nl_[k], s = slot_[k];
       Vec3 d = xi - x_[j];
       minimum_image(d, box);
       const double r2 = d.squaredNorm();
@@ -459,6 +481,11 @@ void Engine::pair_forces() {
         if constexpr ((E & (effect::capillary | effect::solvation)) != 0)
           fn += table.force(pair, r - ri - radius_[j]);
         const double overlap = contact - r;
+        if (overlap > 0 && s == no_slot) {  // cannot happen while the list is rebuilt in time
+#pragma omp critical
+          bad_slot_ = (static_cast<long long>(i) << 32) | j;
+          continue;
+        }
         if (overlap > 0) {
           touching = 1;
           const double reff = rci * rcj / contact;
@@ -471,7 +498,7 @@ void Engine::pair_forces() {
               fn += normal_damping_force(scene_.damping, reff, vn);
             if constexpr ((E & effect::sliding) != 0) {
               const double area = contact_area(rci, rcj, r);
-              const Vec3 ft = sliding_force(scene_.sliding, area, n, vrel - vn * n, dt, slip_[k]);
+              const Vec3 ft = sliding_force(scene_.sliding, area, n, vrel - vn * n, dt, slip_[s]);
               force += ft;
               const Vec3 lever_i = -rci * n, lever_j = -rcj * n;
               ti += lever_i.cross(ft);
@@ -485,16 +512,18 @@ void Engine::pair_forces() {
             tj -= m;
           }
         } else if constexpr ((E & effect::sliding) != 0) {
-          slip_[k].setZero();  // the contact has opened
+          if (s != no_slot) slip_[s].setZero();  // the contact has opened
         }
         force += fn * n;
       } else if constexpr ((E & effect::sliding) != 0) {
-        slip_[k].setZero();
+        if (s != no_slot) slip_[s].setZero();
       }
       pair_force_[k] = force;
-      pair_torque_i_[k] = ti;
-      pair_torque_j_[k] = tj;
-      in_contact_[k] = touching;
+      if (s != no_slot) {
+        pair_torque_i_[s] = ti;
+        pair_torque_j_[s] = tj;
+        in_contact_[s] = touching;
+      }
     }
   }
 }
@@ -507,8 +536,13 @@ std::array<void (Engine::*)(), sizeof...(I)> Engine::pair_table(std::index_seque
 void Engine::dispatch_pair_forces() {
   // One instantiation of the pair loop per subset of the six pair effects (bits 0-5).
   static const auto table = pair_table(std::make_index_sequence<64>{});
-  bad_pair_ = -1;
+  bad_pair_ = bad_slot_ = -1;
   (this->*table[scene_.effects & effect::pair_effects])();
+  if (bad_slot_ >= 0)
+    throw DataError("step " + std::to_string(step_) + ": internal error: particles " +
+                    std::to_string(bad_slot_ >> 32) + " and " +
+                    std::to_string(bad_slot_ & 0xffffffff) +
+                    " touch without a contact slot (the neighbour list was not rebuilt in time)");
   if (bad_pair_ >= 0)
     throw DataError("step " + std::to_string(step_) + ": particles " +
                     std::to_string(bad_pair_ >> 32) + " and " +
@@ -599,12 +633,12 @@ void Engine::compute_forces() {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
       f += pair_force_[k];
-      t += pair_torque_i_[k];
+      if (slot_[k] != no_slot) t += pair_torque_i_[slot_[k]];
     }
     for (std::uint32_t q = tr_start_[i]; q < tr_start_[i + 1]; ++q) {
       const std::uint32_t k = tr_[q];
       f -= pair_force_[k];
-      t += pair_torque_j_[k];
+      if (slot_[k] != no_slot) t += pair_torque_j_[slot_[k]];
     }
     if (!bridges_.empty() && (scene_.effects & effect::bridges)) {
       for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
@@ -660,7 +694,7 @@ void Engine::check_state() const {
                       " m/s, beyond max-speed (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-      if (!in_contact_[k]) continue;
+      if (slot_[k] == no_slot || !in_contact_[slot_[k]]) continue;
       const std::uint32_t j = nl_[k];
       Vec3 d = x_[i] - x_[j];
       minimum_image(d, film_.box);
@@ -796,13 +830,14 @@ Film Engine::state() const {
   h.unit = "1";
   long rows = 0;
   for (std::size_t i = 0; i < n_; ++i)
-    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
-      if (in_contact_[k] || slip_[k].squaredNorm() > 0) {
-        h.values.insert(h.values.end(),
-                        {static_cast<double>(i), static_cast<double>(nl_[k]), slip_[k].x(),
-                         slip_[k].y(), slip_[k].z(), static_cast<double>(in_contact_[k])});
-        ++rows;
-      }
+    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
+      const std::uint32_t c = slot_[k];
+      if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) continue;
+      h.values.insert(h.values.end(),
+                      {static_cast<double>(i), static_cast<double>(nl_[k]), slip_[c].x(),
+                       slip_[c].y(), slip_[c].z(), static_cast<double>(in_contact_[c])});
+      ++rows;
+    }
   h.dims = {rows, 6};
   if (rows > 0) f.extras["contact_history"] = h;
   return f;

@@ -72,7 +72,6 @@ class Engine {
   const std::vector<SinterBridge>& bridge_state() const { return bridges_; }
   double mass(std::size_t i) const { return mass_[i]; }
   double inertia(std::size_t i) const { return inertia_[i]; }
-  void compute_forces();  // public for tests that inspect forces at a configuration
   // A frozen particle keeps its velocity and angular velocity (clamped supports, driven parts).
   void freeze(std::size_t i) { frozen_[i] = 1; }
   // A constant external force on particle i (loads in tests and user scenes), N.
@@ -88,6 +87,7 @@ class Engine {
   template <std::size_t... I>
   static std::array<void (Engine::*)(), sizeof...(I)> pair_table(std::index_sequence<I...>);
   void dispatch_pair_forces();
+  void compute_forces();  // every force and torque at the current state (list assumed fresh)
   void bridge_forces();
   void wall_forces();
   void build_neighbours();
@@ -110,10 +110,15 @@ class Engine {
   std::vector<double> radius_, contact_radius_, mass_, inertia_;
   std::vector<int> class_;
   std::vector<double> hertz_coef_;  // per class pair: -F_nb(d_m) / delta0^1.5
-  // Half neighbour list (j > i, sorted), its transposed index and per-pair outputs/history.
-  std::vector<std::uint32_t> nl_start_, nl_, tr_start_, tr_;
-  std::vector<Vec3> slip_, pair_force_, pair_torque_i_, pair_torque_j_;
-  std::vector<std::uint8_t> in_contact_;
+  // Half neighbour list (j > i, sorted), its transposed index and per-pair forces. Pairs that can
+  // touch before the next rebuild (closer than contact + skin at the build) also own a contact
+  // slot: tangential history, the two torques and the contact flag. The others only ever feel
+  // central forces, so they carry 36 bytes instead of 109.
+  static constexpr std::uint32_t no_slot = 0xffffffffu;
+  std::vector<std::uint32_t> nl_start_, nl_, tr_start_, tr_, slot_;
+  std::vector<Vec3> pair_force_;
+  std::vector<Vec3> slip_, pair_torque_i_, pair_torque_j_;  // per contact slot
+  std::vector<std::uint8_t> in_contact_;                    // per contact slot
   double list_cut_extra_ = 0;  // pair range beyond contact: table reach or contact offset
   // Bridges.
   std::vector<SinterBridge> bridges_;
@@ -127,7 +132,7 @@ class Engine {
   long step_ = 0;
   double time_ = 0;
   long builds_ = 0;
-  long long bad_pair_ = -1;
+  long long bad_pair_ = -1, bad_slot_ = -1;
   bool restored_ = false;
   // Rigid aggregates.
   bool rigid_ = false;
