@@ -190,7 +190,7 @@ TEST(wall_forces_balance_the_particle_forces_newtons_third_law) {
   Scene s;
   s.effects = effect::all_effects & ~effect::drag;
   s.wall_upper_velocity = -10.0;
-  Engine e(small_film(300), s);
+  Engine e(small_film(200), s);
   Observables o = e.observe();
   for (int k = 0; k < 40000 && o.force_lower == 0; ++k)
     if (e.step(), k % 100 == 0) o = e.observe();
@@ -211,7 +211,7 @@ TEST(each_variant_compacts_a_film_to_10_MPa_without_blowing_up) {
     s.aggregate_model = model;
     ProtocolParams p;
     p.wall_speed = 10;
-    Film film = small_film(300, 7);
+    Film film = small_film(200, 7);
     Engine e(film, stage_scene(s, StageKind::compact));
     const StageState st = stage(e, StageKind::compact, p, film, 100, 10e6);
     CHECK(st.converged);
