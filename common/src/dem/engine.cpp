@@ -378,7 +378,10 @@ void Engine::build_neighbours() {
                       " m)");
   // Each entry is (j << 1) | near, near: closer than contact + skin, so it may touch before the
   // next rebuild (each particle moves less than half the skin until then).
-  std::vector<std::vector<std::uint32_t>> lists(n_);
+  // The rows are kept between builds: after the first few builds no row allocates.
+  auto& lists = build_rows_;
+  lists.resize(n_);
+  for (auto& row : lists) row.clear();
   for_pairs_within(x_, box, cut, [&](std::size_t i, std::size_t j, const Vec3& d) {
     // Within a rigid body contacts are internal forces: they would cancel, so they are left out.
     if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
@@ -432,17 +435,40 @@ void Engine::build_neighbours() {
   slot_ = std::move(slot);
   slip_ = std::move(slip);
   const std::size_t m = nl_.size(), contacts = slip_.size();
-  pair_force_.assign(m, Vec3::Zero());
-  pair_torque_i_.assign(contacts, Vec3::Zero());
-  pair_torque_j_.assign(contacts, Vec3::Zero());
+  // Every pair's force and every slot's torques are written by each force evaluation: no fill.
+  pair_force_.resize(m);
+  pair_torque_i_.resize(contacts);
+  pair_torque_j_.resize(contacts);
   in_contact_.assign(contacts, 0);
+  // Transposed index, pairs of each j in increasing i: each thread counts and then fills the
+  // pairs of its own block of rows, after the blocks before it.
+  const int threads = n_ >= 512 ? omp_get_max_threads() : 1;
+  std::vector<std::uint32_t> count(static_cast<std::size_t>(threads) * (n_ + 1), 0);
   tr_start_.assign(n_ + 1, 0);
-  for (std::uint32_t j : nl_) ++tr_start_[j + 1];
-  for (std::size_t i = 0; i < n_; ++i) tr_start_[i + 1] += tr_start_[i];
   tr_.resize(m);
-  std::vector<std::uint32_t> fill(tr_start_.begin(), tr_start_.end() - 1);
-  for (std::size_t i = 0; i < n_; ++i)
-    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) tr_[fill[nl_[k]]++] = k;
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::size_t lo = n_ * t / nt, hi = n_ * (t + 1) / nt;
+    std::uint32_t* mine = count.data() + static_cast<std::size_t>(t) * (n_ + 1);
+    for (std::size_t k = nl_start_[lo]; k < nl_start_[hi]; ++k) ++mine[nl_[k]];
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t j = 0; j < n_; ++j) {
+        std::uint32_t at = tr_start_[j];
+        for (int u = 0; u < nt; ++u) {
+          std::uint32_t& c = count[static_cast<std::size_t>(u) * (n_ + 1) + j];
+          const std::uint32_t here = c;
+          c = at;
+          at += here;
+        }
+        tr_start_[j + 1] = at;
+      }
+    }
+    for (std::size_t i = lo; i < hi; ++i)
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) tr_[mine[nl_[k]]++] = k;
+  }
   x_at_build_ = x_;
   ++builds_;
 }
