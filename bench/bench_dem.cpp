@@ -1,5 +1,6 @@
 // Engine throughput: particle-steps per second for effect sets and thread counts. Usage: bench_dem
 // FILM.h5 [steps] [repeats]. Prints a Markdown table (medians).
+#include <malloc.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -14,6 +15,12 @@ using namespace filmdem;
 using namespace filmdem::dem;
 
 namespace {
+// Bytes the heap holds now (glibc): the engine's memory is the growth while it exists.
+std::size_t heap_in_use() {
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -71,5 +78,18 @@ int main(int argc, char** argv) {
                   rate / threads, static_cast<double>(film.size()) / rate);
       std::fflush(stdout);
     }
+  // Memory per particle: live heap of an engine (full model, then the comparable set) after 50
+  // steps, with its neighbour list, contact slots and bridges.
+  for (const auto& c : {cases[0], cases[1]}) {
+    Scene s;
+    s.effects = c.effects;
+    s.max_overlap = 0.99;
+    const std::size_t before = heap_in_use();
+    Engine e(film, s);
+    e.run(50);
+    std::printf("\nmemory, %s: %.0f bytes per particle (live heap)", c.name.c_str(),
+                static_cast<double>(heap_in_use() - before) / static_cast<double>(film.size()));
+  }
+  std::printf("\n");
   return 0;
 }
