@@ -111,6 +111,7 @@ for v in VARIANTS:
     ax[0].plot(P, phi[v], "o-", label=LABEL.get(v, v))
     veq = [V / (1 - f) for V, f in zip(vp[v], phi[v])]
     ax[1].plot(P, np.array(veq) * 1e18, "o-", label=LABEL.get(v, v))
+# The paper's text gives the experimental end points only (its Fig. 3 has the others).
 ax[0].plot(list(EXPERIMENT_POROSITY), list(EXPERIMENT_POROSITY.values()), "ks", label="experiment")
 ax[0].set_xlabel("compaction pressure (MPa)")
 ax[0].set_ylabel("porosity after release")
@@ -219,10 +220,15 @@ for v in elastic:
     print(f"| bridges broken at {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | {paper} | "
           f"{100 * (fr['broken_fraction_normal'] + fr['broken_fraction_tangential']):.2f}% "
           f"({100 * fr['broken_fraction_normal']:.2f}% normal) |")
-    print(f"| median aggregate, initial -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | 35 -> 27 (4.2 GPa) | "
-          f"{fr['median_size_initial']:.0f} -> {fr['median_size']:.0f} |")
-    print(f"| single primaries after {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | 0 -> 10% (4.2 GPa) | "
-          f"{100 * fr['single_fraction']:.1f}% of aggregates |")
+    # The paper quotes 1.10 MPa as its middle point: ours is the pressure nearest to it.
+    im = min(range(len(P)), key=lambda k: abs(P[k] - 1.1))
+    fm = frag[v][im]
+    print(f"| median aggregate, initial -> {PRESSURES[im]} -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | "
+          f"35 -> 31 (1.10 MPa) -> 27 (3.40 MPa), 4.2 GPa | {fr['median_size_initial']:.0f} -> "
+          f"{fm['median_size']:.0f} -> {fr['median_size']:.0f} |")
+    print(f"| single primaries, initial -> {PRESSURES[im]} -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | "
+          f"0 -> 6 -> 10%, 4.2 GPa | {100 * fr['single_fraction_initial']:.1f} -> "
+          f"{100 * fm['single_fraction']:.1f} -> {100 * fr['single_fraction']:.1f}% of aggregates |")
 print("\nOrdering in the paper: rigid aggregates give the highest porosity, single primaries the "
       "lowest, elastic bridges lie between.\n")
 for name, caption in figures:
