@@ -171,9 +171,10 @@ if elastic:
     ax[0].scatter(where[broken, 0] * 1e9, where[broken, 2] * 1e9, s=8, c="r")
     ax[0].set_xlabel("x (nm)")
     ax[0].set_ylabel("z (nm)")
-    fr = frag[v][-1]
-    ax[1].bar(0.5 * (fr["broken_z_edges"][1:] + fr["broken_z_edges"][:-1]) * 1e9,
-              fr["broken_z_counts"], width=np.diff(fr["broken_z_edges"]).mean() * 1e9 * 0.9)
+    # Ten bins over the film, whatever its scale (the fragments tool bins by a fixed width).
+    if broken.any():
+        counts, edges = np.histogram(where[broken, 2], bins=10)
+        ax[1].bar(0.5 * (edges[1:] + edges[:-1]) * 1e9, counts, width=np.diff(edges).mean() * 1e9 * 0.9)
     ax[1].set_xlabel("z of broken bridges (nm)")
     ax[1].set_ylabel("count")
     save(fig, "fig6_broken_positions.png",
@@ -204,7 +205,7 @@ print(f"Scale and settings: {a.settings}. The paper: 600,000 primaries, 2 x 2 um
       "(on small films at 1 MPa: a wall at 5 m/s leaves the porosity after release about 0.0014 "
       "higher than at 0.5 m/s, 10-20 m/s about 0.0025, both within the spread between films; a "
       "small film's boundaries matter more).\n")
-print(f"Deposited film: porosity {film['porosity']:.4f} (region {film['region']}, {film['zmin'] * 1e9:.0f}-"
+print(f"Deposited film: porosity {film['porosity']:.4f} (region {film['region']}, {round(film['zmin'] * 1e9)}-"
       f"{film['zmax'] * 1e9:.0f} nm).\n")
 print("| quantity | paper | ours |\n|---|---|---|")
 i0, i1 = 0, len(P) - 1
