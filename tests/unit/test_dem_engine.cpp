@@ -1,13 +1,17 @@
 // The engine against analytic dynamics: Hertz impact, bridge oscillations, a cantilever,
 // periodic images, thread-count independence.
 #include <omp.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "check.hpp"
 #include "dem_fixtures.hpp"
 #include "filmdem/dem/adhesion_table.hpp"
 #include "filmdem/error.hpp"
+#include "filmdem/rng.hpp"
 
 using namespace filmdem;
 using namespace filmdem::dem;
@@ -232,4 +236,32 @@ TEST(sphere_bounces_off_a_wall_as_the_hertz_mindlin_law_predicts) {
   CHECK(vz > 0 && vz < v0);
   CHECK_REL(vz, -rate, 0.01);
   CHECK(e.observe().pressure_lower == 0);  // it has left the wall
+}
+
+TEST(state_of_an_open_box_always_holds_its_particles) {
+  // Along open axes state() sizes the box to the particles; offset + edge must not round below
+  // the highest particle (it did, and the next stage rejected the film).
+  long failures = 0;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    CounterRng rng(seed, 3, 0);
+    std::vector<Sphere> s;
+    for (int k = 0; k < 3; ++k)
+      s.push_back({Vec3(-50e-9 + 50e-9 * k + 10e-9 * rng.uniform(),
+                        -50e-9 + 50e-9 * k + 10e-9 * rng.uniform(),
+                        -50e-9 + 50e-9 * k + 10e-9 * rng.uniform()),
+                   10e-9, k});
+    // A 1 nm box inside the cluster: state() must widen it on both sides from the particles.
+    Film f = make_film(s, 1e-9, false);
+    Engine e(f, scene_with(effect::hertz));
+    e.step();
+    const std::string path = "/tmp/filmdem_test_open_box_" + std::to_string(getpid()) + ".h5";
+    write_film(path, e.state());
+    try {
+      read_film(path, ReadOptions{});
+    } catch (const DataError&) {
+      ++failures;
+    }
+    std::remove(path.c_str());
+  }
+  CHECK(failures == 0);
 }

@@ -849,7 +849,10 @@ Film Engine::state() const {
       hi = std::max(hi, p[k]);
     }
     f.box.offset[k] = lo;
-    f.box.edges[k] = hi - lo;
+    // lo + (hi - lo) can round below hi: widen by ulps until the last particle is inside.
+    double edge = hi - lo;
+    while (lo + edge < hi) edge = std::nextafter(edge, 1e300);
+    f.box.edges[k] = edge;
   }
   // Contact history: (i, j, slip, in contact) for pairs in contact or with a non-zero slip.
   Film::Extra h;
