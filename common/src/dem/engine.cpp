@@ -362,12 +362,7 @@ void Engine::create_bridges() {
 
 void Engine::build_neighbours() {
   const Box& box = film_.box;
-  for (std::size_t i = 0; i < n_; ++i)
-    for (int k = 0; k < 2; ++k)
-      if (box.periodic[k]) {
-        const double L = box.edges[k], o = box.offset[k];
-        x_[i][k] -= L * std::floor((x_[i][k] - o) / L);
-      }
+  for (std::size_t i = 0; i < n_; ++i) wrap(x_[i]);
   double rmax = 0;
   for (double r : contact_radius_) rmax = std::max(rmax, r);
   const double cut = 2 * rmax + list_cut_extra_ + scene_.skin;
@@ -734,20 +729,21 @@ void Engine::check_state() const {
     }
 }
 
+double Engine::moved_since_build(std::size_t i) const {
+  Vec3 d = x_[i] - x_at_build_[i];
+  minimum_image(d, film_.box);
+  return d.squaredNorm();
+}
+
 void Engine::step() {
   const double dt = scene_.dt;
-  const Box& box = film_.box;
   // Displacement since the last build, as the minimum image (a rigid body's primaries are
   // wrapped into the box as they go); measured in the drift pass, which reads x_ anyway.
   double moved = 0;
   if (rigid_) {
     rigid_step();
 #pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
-    for (std::size_t i = 0; i < n_; ++i) {
-      Vec3 d = x_[i] - x_at_build_[i];
-      minimum_image(d, box);
-      moved = std::max(moved, d.squaredNorm());
-    }
+    for (std::size_t i = 0; i < n_; ++i) moved = std::max(moved, moved_since_build(i));
   } else {
 #pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
     for (std::size_t i = 0; i < n_; ++i) {
@@ -756,9 +752,7 @@ void Engine::step() {
         w_[i] += 0.5 * dt / inertia_[i] * t_[i];
       }
       x_[i] += dt * v_[i];
-      Vec3 d = x_[i] - x_at_build_[i];
-      minimum_image(d, box);
-      moved = std::max(moved, d.squaredNorm());
+      moved = std::max(moved, moved_since_build(i));
     }
   }
   wall_hi_ += dt * wall_velocity_;

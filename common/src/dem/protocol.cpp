@@ -81,8 +81,6 @@ Film::Extra StageState::to_extra() const {
               static_cast<double>(phase),
               turning_point,
               hold_start,
-              wall_lower,
-              wall_upper,
               wall_velocity,
               static_cast<double>(converged)};
   x.dims = {static_cast<std::int64_t>(x.values.size())};
@@ -91,7 +89,7 @@ Film::Extra StageState::to_extra() const {
 
 bool StageState::from_film(const Film& film, StageState& s) {
   auto it = film.extras.find("stage_state");
-  if (it == film.extras.end() || it->second.values.size() != 11) return false;
+  if (it == film.extras.end() || it->second.values.size() != 9) return false;
   const auto& v = it->second.values;
   for (double x : v)
     if (!std::isfinite(x)) throw DataError("/filmdem/stage_state: value is not finite");
@@ -104,10 +102,8 @@ bool StageState::from_film(const Film& film, StageState& s) {
   s.phase = static_cast<int>(v[4]);
   s.turning_point = v[5];
   s.hold_start = v[6];
-  s.wall_lower = v[7];
-  s.wall_upper = v[8];
-  s.wall_velocity = v[9];
-  s.converged = static_cast<int>(v[10]);
+  s.wall_velocity = v[7];
+  s.converged = static_cast<int>(v[8]);
   return true;
 }
 
@@ -134,8 +130,7 @@ StageState begin_stage(Engine& e, StageKind kind, const ProtocolParams& p, doubl
 
 void resume_stage(Engine& e, const StageState& s) {
   if (s.kind == StageKind::run) return;
-  e.set_walls(s.wall_lower, s.wall_upper);
-  e.set_wall_velocity(s.wall_velocity);
+  e.set_wall_velocity(s.wall_velocity);  // the wall heights come back with the engine state
 }
 
 namespace {

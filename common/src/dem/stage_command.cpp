@@ -72,14 +72,11 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   so.steps = c.kind == StageKind::run ? c.run_steps : stage_max_steps(e, scene, st, c.protocol);
   so.checkpoint_path = checkpoint;
   so.diagnostic_path = output == "-" ? "" : output + ".diagnostic.h5";
-  auto with_walls = [&] {
-    StageState s = st;
-    s.wall_lower = e.lower_wall();
-    s.wall_upper = e.upper_wall();
-    s.wall_velocity = e.wall_velocity();
-    return s;
+  so.add_to_checkpoint = [&](Film& ck) {
+    StageState now = st;
+    now.wall_velocity = e.wall_velocity();
+    ck.extras["stage_state"] = now.to_extra();
   };
-  so.add_to_checkpoint = [&](Film& ck) { ck.extras["stage_state"] = with_walls().to_extra(); };
   std::function<bool(const Observables&)> stop;
   if (c.kind != StageKind::run)
     stop = [&](const Observables& o) { return stage_done(e, st, c.protocol, film, o); };

@@ -99,7 +99,8 @@ class Engine {
   void rigid_kick();
   void body_loads();                   // body forces and torques from the primaries'
   void place_members(bool positions);  // primaries' positions (optionally) and velocities
-  void wrap(Vec3& x) const;
+  void wrap(Vec3& x) const;            // into the box along the periodic axes
+  double moved_since_build(std::size_t i) const;  // squared, minimum image
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
 

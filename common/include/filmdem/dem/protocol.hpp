@@ -49,8 +49,8 @@ struct StageState {
   int phase = 0;               // release: 0 wall rising, 1 wall at rest
   double turning_point = 0;    // release: the upper wall's height when the stage began, m
   double hold_start = 0;       // release: time the wall came to rest, s
-  double wall_lower = 0, wall_upper = 0, wall_velocity = 0;  // walls at the last checkpoint
-  int converged = 0;                                         // 1 when the stop rule ended the stage
+  double wall_velocity = 0;    // upper wall, m/s, at the last checkpoint
+  int converged = 0;           // 1 when the stop rule ended the stage
   Film::Extra to_extra() const;
   static bool from_film(const Film& film, StageState& s);  // false if the film has none
 };
@@ -60,7 +60,7 @@ Scene stage_scene(Scene scene, StageKind kind);
 
 // Starts a stage on an engine: records where it began, sets the wall motion.
 StageState begin_stage(Engine& e, StageKind kind, const ProtocolParams& p, double target = 0);
-// Puts a resumed stage's walls back.
+// Puts a resumed stage's wall motion back (the heights are part of the engine state).
 void resume_stage(Engine& e, const StageState& s);
 // Called at every observation, after `film` got the row of `o`; true ends the stage.
 bool stage_done(Engine& e, StageState& s, const ProtocolParams& p, const Film& film,
