@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 
 #include "filmdem/error.hpp"
 #include "filmdem/progress.hpp"
@@ -19,11 +20,13 @@ namespace {
 // point reaches a primary at a radius below its lb, and |c - d| - r >= 2 lb - |c| for any centre c,
 // so both searches below stop early.
 struct Neighbourhood {
-  std::vector<double> x, y, z, r, lb, num;  // num = |d|^2 - r^2
-  double z_lo = 0, z_hi = 0;                // planes, relative to the point
+  std::vector<double> x, y, z, r, lb, lbo, num;  // num = |d|^2 - r^2
+  double z_lo = 0, z_hi = 0;                      // planes, relative to the point
+  Vec3 ref = Vec3::Zero();  // lb is measured from here (the point, or a local list's centre)
+  bool ref_is_origin = true;
 
   void clear() {
-    for (auto* v : {&x, &y, &z, &r, &lb, &num}) v->clear();
+    for (auto* v : {&x, &y, &z, &r, &lb, &lbo, &num}) v->clear();
   }
   void push(double dx, double dy, double dz, double rad) {
     const double d2 = dx * dx + dy * dy + dz * dz;
@@ -32,47 +35,71 @@ struct Neighbourhood {
     z.push_back(dz);
     r.push_back(rad);
     lb.push_back(0.5 * (std::sqrt(d2) - rad));
+    lbo.push_back(lb.back());
     num.push_back(d2 - rad * rad);
   }
   void sort_by_bound() {
     // Scratch kept per thread: large neighbourhoods would otherwise allocate (and page-fault)
     // seven arrays per pore point.
-    thread_local std::vector<std::size_t> order;
+    // The sort key is the bound as a float (a non-negative float's bits order like the number)
+    // packed with the index: one plain integer sort, about three times faster than sorting
+    // indices through a comparator.
+    thread_local std::vector<std::uint64_t> order;
     thread_local std::vector<double> scratch;
-    order.resize(x.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return lb[a] < lb[b]; });
-    scratch.resize(x.size());
-    for (auto* v : {&x, &y, &z, &r, &lb, &num}) {
-      for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = (*v)[order[i]];
+    const std::size_t n = x.size();
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float key = static_cast<float>(std::max(lb[i], 0.0));
+      std::uint32_t bits;
+      std::memcpy(&bits, &key, sizeof bits);
+      order[i] = (static_cast<std::uint64_t>(bits) << 32) | i;
+    }
+    std::sort(order.begin(), order.end());
+    // Then exact: the early stops need lb ascending (one insertion pass, the order is nearly so).
+    for (std::size_t i = 1; i < n; ++i) {
+      const std::uint64_t o = order[i];
+      const double key = lb[o & 0xffffffffu];
+      std::size_t j = i;
+      for (; j > 0 && lb[order[j - 1] & 0xffffffffu] > key; --j) order[j] = order[j - 1];
+      order[j] = o;
+    }
+    scratch.resize(n);
+    for (auto* v : {&x, &y, &z, &r, &lb, &lbo, &num}) {
+      for (std::size_t i = 0; i < n; ++i) scratch[i] = (*v)[order[i] & 0xffffffffu];
       v->swap(scratch);
     }
   }
-  // The primaries whose surface lies within `bound` of c0 (the planes are kept; the order too):
-  // enough to get dist(c) right for |c - c0| <= m when bound >= dist(c0) + 2 m, and the anchored
-  // radius right when the resulting sphere B(R u, R) has |R u - c0| <= m and R <= dist(c0) + m.
+  // The primaries whose surface lies within `bound` of c0 (the planes are kept), sorted by their
+  // bound from c0: enough to get dist(c) right for |c - c0| <= m when bound >= dist(c0) + 2 m,
+  // and the anchored radius right when the resulting sphere B(R u, R) has |R u - c0| <= m and
+  // R <= dist(c0) + m.
   void filter_from(const Neighbourhood& all, const Vec3& c0, double bound) {
     clear();
     z_lo = all.z_lo;
     z_hi = all.z_hi;
+    ref = c0;
+    ref_is_origin = false;
     const std::size_t n = all.x.size();
     for (std::size_t i = 0; i < n; ++i) {
       const double dx = c0.x() - all.x[i], dy = c0.y() - all.y[i], dz = c0.z() - all.z[i];
-      const double lim = bound + all.r[i];
-      if (dx * dx + dy * dy + dz * dz > lim * lim) continue;
+      const double lim = bound + all.r[i], q = dx * dx + dy * dy + dz * dz;
+      if (q > lim * lim) continue;
       x.push_back(all.x[i]);
       y.push_back(all.y[i]);
       z.push_back(all.z[i]);
       r.push_back(all.r[i]);
-      lb.push_back(all.lb[i]);
+      lb.push_back(0.5 * (std::sqrt(q) - all.r[i]));
+      lbo.push_back(all.lbo[i]);
       num.push_back(all.num[i]);
     }
+    sort_by_bound();
   }
   // Distance from c to the nearest surface (negative inside a primary).
-  double dist(const Vec3& c) const {
+  // With a floor: stops as soon as the value is known to lie below it (then returns a value
+  // below the floor, not the distance).
+  double dist(const Vec3& c, double floor = -1e300) const {
     double d = std::min(c.z() - z_lo, z_hi - c.z());
-    const double cn = c.norm();
+    const double cn = (c - ref).norm();
     const std::size_t n = x.size();
     for (std::size_t i = 0; i < n; ++i) {
       if (2 * lb[i] - cn >= d) break;  // this and every later primary is farther
@@ -80,6 +107,7 @@ struct Neighbourhood {
       const double q = dx * dx + dy * dy + dz * dz, lim = d + r[i];
       if (lim > 0 && q >= lim * lim) continue;
       d = std::min(d, std::sqrt(q) - r[i]);
+      if (d < floor) return d;
     }
     return d;
   }
@@ -92,7 +120,7 @@ struct Neighbourhood {
     int m = 0;
     if (c.z() - z_lo <= value + eps) g[m++] = Vec3::UnitZ();
     if (z_hi - c.z() <= value + eps) g[m++] = -Vec3::UnitZ();
-    const double cn = c.norm();
+    const double cn = (c - ref).norm();
     const std::size_t n = x.size();
     for (std::size_t i = 0; i < n && m < 8; ++i) {
       if (2 * lb[i] - cn > value + eps) break;
@@ -141,16 +169,21 @@ struct Neighbourhood {
   // Radius of the largest empty sphere through the point (the origin) with its centre along u:
   // the sphere B(R u, R) first touches primary i at R = (|d|^2 - r^2) / (2 (r + u.d)), the plane
   // z = z_lo at R = -z_lo / (1 - u_z) and the plane z = z_hi at R = z_hi / (1 + u_z).
-  double anchored(const Vec3& u) const {
+  // With a floor: stops once the radius is known not to exceed it.
+  double anchored(const Vec3& u, double floor = -1e300) const {
     double R = 1e300;
     if (u.z() < 1) R = std::min(R, -z_lo / (1 - u.z()));
     if (u.z() > -1) R = std::min(R, z_hi / (1 + u.z()));
     const std::size_t n = x.size();
     for (std::size_t i = 0; i < n; ++i) {
-      if (lb[i] >= R) break;
+      if (lbo[i] >= R) {
+        if (ref_is_origin) break;  // sorted by lbo
+        continue;
+      }
       const double den = r[i] + u.x() * x[i] + u.y() * y[i] + u.z() * z[i];
       if (den <= 0 || num[i] >= 2 * R * den) continue;
       R = 0.5 * num[i] / den;
+      if (R <= floor) return R;
     }
     return R;
   }
@@ -200,17 +233,21 @@ class LocalView {
     local_.filter_from(all_, c0, d0_ + 2 * margin);
   }
   bool covers(const Vec3& c) const { return (c - c0_).norm() <= m_; }
+  double margin() const { return m_; }
   bool covers_ball(const Vec3& c, double radius) const {
     return m_ > 0 && (c - c0_).norm() + radius <= m_;
   }
-  double dist(const Vec3& c) const { return covers(c) ? local_.dist(c) : all_.dist(c); }
+  double dist(const Vec3& c, double floor = -1e300) const {
+    return covers(c) ? local_.dist(c, floor) : all_.dist(c, floor);
+  }
   Vec3 ascent(const Vec3& c, double value, double eps) const {
     return covers(c) && eps <= m_ ? local_.ascent(c, value, eps) : all_.ascent(c, value, eps);
   }
-  double anchored(const Vec3& u) const {
-    const double R = local_.anchored(u);
-    if (R <= d0_ + m_ && covers(R * u)) return R;
-    return all_.anchored(u);
+  double anchored(const Vec3& u, double floor = -1e300) const {
+    // The local list is a subset: its radius bounds the full one from above.
+    const double R = local_.anchored(u, floor);
+    if (R <= floor || (R <= d0_ + m_ && covers(R * u))) return R;
+    return all_.anchored(u, floor);
   }
 
  private:
@@ -221,11 +258,11 @@ class LocalView {
 };
 
 // Pattern search on the unit sphere for the largest anchored radius, from u.
-double refine_direction(const Neighbourhood& nb, Vec3& u, double value) {
+double refine_direction(const Neighbourhood& nb, Vec3& u, double value, double min_step) {
   LocalView view(nb);
   double step = 0.12;
   double margin = -1;
-  while (step > 1e-6) {
+  while (step > min_step) {
     // A step of angle `step` moves the centre R u by about R step (plus the change of R).
     if (margin < 0 || !view.covers(value * u)) {
       margin = 6 * step * value + 1e-12;
@@ -239,13 +276,13 @@ double refine_direction(const Neighbourhood& nb, Vec3& u, double value) {
       for (int b = -1; b <= 1; ++b) {
         if (!a && !b) continue;
         const Vec3 v = (u + step * (a * e1 + b * e2)).normalized();
-        const double R = view.anchored(v);
+        const double R = view.anchored(v, best);
         if (R > best) {
           best = R;
           best_u = v;
         }
       }
-    if (best > value) {
+    if (best > value * (1 + 1e-12)) {  // (tiny gains would otherwise never shrink the step)
       value = best;
       u = best_u;
     } else {
@@ -259,33 +296,46 @@ double refine_direction(const Neighbourhood& nb, Vec3& u, double value) {
 // Ascent of the distance to the nearest surface over centres c whose sphere B(c, dist(c)) still
 // contains the origin; a step that leaves that star-shaped set is pulled back radially onto its
 // boundary, where the best sphere is the anchored one.
-double climb(const Neighbourhood& nb, Vec3& c, double value) {
+double climb(const Neighbourhood& nb, Vec3& c, double value, double relative_stop,
+             double relative_start = 0.25) {
   LocalView view(nb);
-  double step = 0.25 * std::max(value, 1e-10);
-  const double stop = 1e-4 * std::max(value, 1e-10);
+  double step = relative_start * std::max(value, 1e-10);
+  const double stop = relative_stop * std::max(value, 1e-10);
   while (step > stop) {
     // The local list must cover every candidate c + step e.
-    if (!view.covers_ball(c, step)) view.centre_on(c, 4 * step);
+    // (and must stay small: a list built for long steps would make every later query slow).
+    if (!view.covers_ball(c, step) || view.margin() > 16 * step) view.centre_on(c, 4 * step);
     double best = value;
     Vec3 best_c = c;
-    std::array<Vec3, 15> dirs;
-    std::copy(pattern_directions().begin(), pattern_directions().end(), dirs.begin());
-    const Vec3 w = view.ascent(c, value, step);
-    dirs[14] = w.squaredNorm() > 1e-20 ? Vec3(w.normalized()) : Vec3(dirs[0]);
-    for (const Vec3& e : dirs) {
+    auto try_step = [&](const Vec3& e) {
+      // Only whether t beats `best` matters, so the queries stop early. Inside (dist >= |t|)
+      // the value is dist(t); outside, the anchored radius along t, which is below |t|: with
+      // |t| <= best neither can win once dist(t) < best.
       Vec3 t = c + step * e;
-      double v = view.dist(t);
       const double tn = t.norm();
-      if (tn > v) {  // outside: back onto the boundary along the same direction
+      double v = view.dist(t, std::max(best, tn));
+      if (v < tn) {  // outside: back onto the boundary along the same direction
+        if (tn <= best) return;
         const Vec3 u = t / tn;
-        v = view.anchored(u);
+        v = view.anchored(u, best);
         t = v * u;
       }
       if (v > best) {
         best = v;
         best_c = t;
       }
-    }
+    };
+    // The steepest-ascent direction first: where it gains, the 14 pattern directions (which
+    // only matter on ridges and at the boundary) are not needed this step.
+    const Vec3 w = view.ascent(c, value, step);
+    if (w.squaredNorm() > 1e-20) try_step(w.normalized());
+    // Inside, a zero ascent direction means c is a maximum at this step's resolution: halve.
+    // On the boundary (|c| = dist(c)) the constraint can block the ascent, and off a maximum it
+    // can miss ridges: there the pattern directions search.
+    const bool on_boundary = c.norm() >= value * (1 - 1e-6);
+    const bool stationary = w.squaredNorm() <= 1e-20;
+    if (!(best > value * (1 + 1e-12)) && (on_boundary || !stationary))
+      for (const Vec3& e : pattern_directions()) try_step(e);
     if (best > value * (1 + 1e-12)) {
       value = best;
       c = best_c;
@@ -306,6 +356,7 @@ std::vector<double> log_grid(double lo, double hi, int n) {
 }  // namespace
 
 PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
+  constexpr double coarse_stop = 1e-2, fine_stop = 1e-4;  // climb steps, relative to the radius
   thread_local Neighbourhood nb;
   thread_local std::vector<double> gx, gy, gz, gr;
   nb.z_lo = grid.z_min() - p.z();
@@ -325,7 +376,7 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
     std::array<std::pair<double, int>, 3> top{};
     top.fill({-1.0, 0});
     for (int k = 0; k < static_cast<int>(dirs.size()); ++k) {
-      const double R = nb.anchored(dirs[k]);
+      const double R = nb.anchored(dirs[k], top[2].first);
       if (R > top[2].first) {
         top[2] = {R, k};
         std::sort(top.begin(), top.end(), [](auto& a, auto& b) { return a.first > b.first; });
@@ -333,19 +384,24 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
     }
     // With too few neighbours the coarse radius overshoots; gather more before refining.
     if (2 * top[0].first > reach) {
-      reach = 2.1 * top[0].first + grid.max_radius();
+      reach = std::min(2.1 * top[0].first + grid.max_radius(), 2 * reach);
       continue;
     }
     // Each refined direction is climbed from: the best sphere through p need not lead to the
-    // best sphere containing it.
-    PoreSphere best;
-    best.radius = -1;
+    // best sphere containing it. Every start is climbed coarsely (steps down to 1% of the
+    // radius); only those within 1% of the best are then climbed on to steps of 1e-4 of it.
+    std::array<PoreSphere, 6> found;
+    int nfound = 0;
+    double coarse_best = -1;
+    auto climb_coarse = [&](Vec3 c, double v0) {
+      const double v = climb(nb, c, v0, coarse_stop);
+      found[nfound++] = {c, v};
+      coarse_best = std::max(coarse_best, v);
+    };
     for (const auto& [R, k] : top) {
       Vec3 u = dirs[k];
-      const double v = refine_direction(nb, u, R);
-      Vec3 c = v * u;
-      const double w = climb(nb, c, v);
-      if (w > best.radius) best = {c, w};
+      const double v = refine_direction(nb, u, R, 1e-3);
+      climb_coarse(v * u, v);
     }
     // Spheres that contain p without touching it sit around local maxima of the distance to the
     // surfaces: climb from p itself and from the two best centres of a coarse lattice (spacing
@@ -353,13 +409,13 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
     std::array<std::pair<double, Vec3>, 3> starts;
     starts.fill({-1.0, Vec3::Zero()});
     starts[2] = {std::max(nb.dist(Vec3::Zero()), 0.0), Vec3::Zero()};
-    const double h = 0.5 * best.radius;
+    const double h = 0.5 * coarse_best;
     for (int a = -3; a <= 3; ++a)
       for (int b = -3; b <= 3; ++b)
         for (int e = -3; e <= 3; ++e) {
           const Vec3 c(a * h, b * h, e * h);
-          const double v = nb.dist(c);
-          if (c.norm() > v) continue;
+          const double v = nb.dist(c, std::max(c.norm(), starts[1].first));
+          if (c.norm() > v || v <= starts[1].first) continue;
           if (v > starts[0].first) {
             starts[1] = starts[0];
             starts[0] = {v, c};
@@ -367,10 +423,21 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
             starts[1] = {v, c};
           }
         }
-    for (auto& [v0, c0] : starts) {
-      if (v0 < 0) continue;
-      Vec3 c = c0;
-      const double v = climb(nb, c, v0);
+    for (auto& [v0, c0] : starts)
+      if (v0 >= 0) climb_coarse(c0, v0);
+    // Fine climbs; starts that ended on the same centre are climbed once.
+    for (int i = 1; i < nfound; ++i)  // (at most six: insertion sort, largest first)
+      for (int j = i; j > 0 && found[j].radius > found[j - 1].radius; --j)
+        std::swap(found[j], found[j - 1]);
+    PoreSphere best;
+    best.radius = -1;
+    for (int i = 0; i < nfound && found[i].radius >= 0.99 * coarse_best; ++i) {
+      bool repeat = false;
+      for (int j = 0; j < i && !repeat; ++j)
+        repeat = (found[i].centre - found[j].centre).norm() <= 1e-3 * found[j].radius;
+      if (repeat) continue;
+      Vec3 c = found[i].centre;
+      const double v = climb(nb, c, found[i].radius, fine_stop, 4 * coarse_stop);
       if (v > best.radius) best = {c, v};
     }
     // Every primary that could cut a sphere of radius R containing p has its surface within 2R
@@ -380,7 +447,7 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
       best.centre += p;
       return best;
     }
-    reach = 2.1 * best.radius + grid.max_radius();
+    reach = std::min(2.1 * best.radius + grid.max_radius(), 2 * reach);
   }
   throw DataError("pore search did not converge (unbounded pore?)");
 }
