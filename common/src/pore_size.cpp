@@ -21,7 +21,7 @@ namespace {
 // so both searches below stop early.
 struct Neighbourhood {
   std::vector<double> x, y, z, r, lb, lbo, num;  // num = |d|^2 - r^2
-  double z_lo = 0, z_hi = 0;                      // planes, relative to the point
+  double z_lo = 0, z_hi = 0;                     // planes, relative to the point
   Vec3 ref = Vec3::Zero();  // lb is measured from here (the point, or a local list's centre)
   bool ref_is_origin = true;
 
