@@ -1,5 +1,5 @@
 // Engine throughput: particle-steps per second for effect sets and thread counts. Usage: bench_dem
-// FILM.h5 [steps] [repeats]. Prints a Markdown table (medians).
+// FILM.h5 [steps] [repeats] [quick]. Prints a Markdown table (medians).
 #include <malloc.h>
 #include <omp.h>
 
@@ -29,7 +29,7 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_dem FILM.h5 [steps] [repeats]\n");
+    std::fprintf(stderr, "usage: bench_dem FILM.h5 [steps] [repeats] [quick]\n");
     return 2;
   }
   const Film film = read_film(argv[1]);
@@ -43,12 +43,16 @@ int main(int argc, char** argv) {
     unsigned effects;
   };
   std::vector<Case> cases{{"full model", all}, {"comparable set (no adhesion)", comparable}};
+  // "quick" as the fourth argument: only the two headline sets (for scaling measurements).
+  const bool quick = argc > 4 && std::string(argv[4]) == "quick";
   for (const auto& e : effect_registry())
-    if (all & e.bit) cases.push_back({std::string("full model without ") + e.name, all & ~e.bit});
+    if ((all & e.bit) && !quick)
+      cases.push_back({std::string("full model without ") + e.name, all & ~e.bit});
   std::printf("film: %zu primaries, %ld steps per run, median of %d runs\n\n", film.size(), steps,
               repeats);
   std::printf(
-      "| effects | threads | particle-steps/s | per core | s/step |\n|---|---|---|---|---|\n");
+      "| effects | threads | particle-steps/s | per core | s/step | list builds |\n"
+      "|---|---|---|---|---|---|\n");
   for (const auto& c : cases)
     for (int threads : {1, 2}) {
       if (threads == 2 && c.name.find("without") != std::string::npos) continue;
@@ -59,23 +63,26 @@ int main(int argc, char** argv) {
       // only the cost is measured.
       s.max_overlap = 0.99;
       std::vector<double> rates;
+      long builds = 0;
       try {
         for (int r = 0; r < repeats; ++r) {
           Engine e(film, s);
           e.run(20);  // warm up: lists built, caches warm
+          const long builds_before = e.neighbour_builds();
           const auto t0 = std::chrono::steady_clock::now();
           e.run(steps);
+          builds = e.neighbour_builds() - builds_before;
           const double sec =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           rates.push_back(static_cast<double>(film.size()) * static_cast<double>(steps) / sec);
         }
       } catch (const std::exception& ex) {
-        std::printf("| %s | %d | unstable: %s | | |\n", c.name.c_str(), threads, ex.what());
+        std::printf("| %s | %d | unstable: %s | | | |\n", c.name.c_str(), threads, ex.what());
         continue;
       }
       const double rate = median(rates);
-      std::printf("| %s | %d | %.3g | %.3g | %.3g |\n", c.name.c_str(), threads, rate,
-                  rate / threads, static_cast<double>(film.size()) / rate);
+      std::printf("| %s | %d | %.3g | %.3g | %.3g | %ld |\n", c.name.c_str(), threads, rate,
+                  rate / threads, static_cast<double>(film.size()) / rate, builds);
       std::fflush(stdout);
     }
   // Memory per particle: live heap of an engine (full model, then the comparable set) after 50

@@ -28,18 +28,13 @@ for threads in 1 2; do
   samples=$("$B/porosity" "$F" --target-error 1e-4 --json -q | sed 's/.*"samples": \([0-9.e+]*\).*/\1/')
   echo "| porosity, standard error 1e-4 | 600000 | $threads | $p | $(awk -v n=$samples -v s=$p 'BEGIN{printf "%.3g points/s (%d points)", n/s, n}') |"
 done
-# psd on the 98%-porous deposited film: pores of 100-400 nm make each point expensive; the rate is
-# measured on 1,000 points (one run), and the points a converged run needs come from one run at 2
-# threads when PSD_CONVERGED=1 (long).
+# psd to convergence (Q2 changes < 0.1% between batches of 2,000 points, the default) on the
+# 98%-porous deposited film, whose pores of 100-400 nm make each point expensive.
 for threads in 1 2; do
-  p=$(seconds "$B/psd" "$F" --threads $threads --batch 500 --min-points 1000 --max-points 1000 -q)
-  echo "| psd, 1000 pore points | 600000 | $threads | $p | $(awk -v s=$p 'BEGIN{printf "%.3g pore points/s", 1000/s}') |"
+  p=$(for r in $(seq "$REPEATS"); do seconds "$B/psd" "$F" --threads $threads -q -o "$T/psd.h5"; done | median)
+  n=$(/usr/bin/python3 -c "import h5py,sys; print(int(h5py.File(sys.argv[1])['results/samples'][()]))" "$T/psd.h5")
+  echo "| psd, converged to 0.1% | 600000 | $threads | $p | $(awk -v n=$n -v s=$p 'BEGIN{printf "%.0f pore points/s (%d points)", n/s, n}') |"
 done
-if [ "${PSD_CONVERGED:-0}" = 1 ]; then
-  t0=$(date +%s.%N); j=$("$B/psd" "$F" --json -q --threads 2); t1=$(date +%s.%N)
-  n=$(echo "$j" | sed 's/.*"samples": \([0-9.e+]*\).*/\1/')
-  echo "| psd, converged to 0.1% | 600000 | 2 | $(awk -v a=$t0 -v b=$t1 'BEGIN{print b-a}') | $n pore points |"
-fi
 echo
 "$B/deposit" --primaries 20000 --box 4e-7,4e-7 --seed 5 -q -o "$T/f20k.h5"
 "$B/bench/bench_dem" "$T/f20k.h5" 300 "$REPEATS"

@@ -360,6 +360,47 @@ void Engine::create_bridges() {
   }
 }
 
+void Engine::balance_blocks() {
+  const int nb = n_ >= 512 ? std::max(1, omp_get_max_threads()) : 1;
+  block_.assign(static_cast<std::size_t>(nb) + 1, n_);
+  block_[0] = 0;
+  block_moved_.assign(static_cast<std::size_t>(nb), 0.0);
+  if (nb == 1) return;
+  // Work of particle i: its own pairs (force evaluation), the transposed ones (summation) and a
+  // constant (integration), in rough proportion to their cost.
+  auto work = [&](std::size_t i) {
+    if (nl_start_.size() != n_ + 1 || tr_start_.size() != n_ + 1) return 1.0;
+    return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
+  };
+  double total = 0;
+  for (std::size_t i = 0; i < n_; ++i) total += work(i);
+  double acc = 0;
+  int b = 1;
+  for (std::size_t i = 0; i < n_ && b < nb; ++i) {
+    acc += work(i);
+    while (b < nb && acc >= total * b / nb) block_[b++] = i + 1;
+  }
+}
+
+template <class Body>
+void Engine::for_blocks(Body&& body) {
+  const int nb = static_cast<int>(block_.size()) - 1;
+  if (nb <= 1) {
+    body(std::size_t{0}, n_, 0);
+    return;
+  }
+#pragma omp parallel num_threads(nb)
+  {
+    if (omp_get_num_threads() == nb) {
+      const int t = omp_get_thread_num();
+      body(block_[t], block_[t + 1], t);
+    } else {  // fewer threads than blocks granted: still every block, once
+#pragma omp for schedule(static)
+      for (int t = 0; t < nb; ++t) body(block_[t], block_[t + 1], t);
+    }
+  }
+}
+
 void Engine::build_neighbours() {
   const Box& box = film_.box;
   for (std::size_t i = 0; i < n_; ++i) wrap(x_[i]);
@@ -389,42 +430,45 @@ void Engine::build_neighbours() {
   // Rebuilds are frequent in a fast, unequilibrated film: sort, copy and carry history in parallel
   // (each particle's row on its own; only the prefix sums are serial).
   std::vector<std::uint32_t> start(n_ + 1, 0), slot_start(n_ + 1, 0);
-#pragma omp parallel for schedule(dynamic, 64) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) {
-    std::sort(lists[i].begin(), lists[i].end());
-    std::uint32_t near = 0;
-    for (std::uint32_t e : lists[i]) near += e & 1u;
-    start[i + 1] = static_cast<std::uint32_t>(lists[i].size());
-    slot_start[i + 1] = near;
-  }
+  if (block_.size() < 2 || block_.back() != n_) balance_blocks();
+  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      std::sort(lists[i].begin(), lists[i].end());
+      std::uint32_t near = 0;
+      for (std::uint32_t e : lists[i]) near += e & 1u;
+      start[i + 1] = static_cast<std::uint32_t>(lists[i].size());
+      slot_start[i + 1] = near;
+    }
+  });
   for (std::size_t i = 0; i < n_; ++i) {
     start[i + 1] += start[i];
     slot_start[i + 1] += slot_start[i];
   }
   std::vector<std::uint32_t> nl(start[n_]), slot(start[n_]);
   std::vector<Vec3> slip(slot_start[n_], Vec3::Zero());
-#pragma omp parallel for schedule(dynamic, 64) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) {
-    std::uint32_t next = slot_start[i];
-    for (std::size_t q = 0; q < lists[i].size(); ++q) {
-      nl[start[i] + q] = lists[i][q] >> 1;
-      slot[start[i] + q] = (lists[i][q] & 1u) ? next++ : no_slot;
-    }
-    if (nl_start_.empty()) continue;
-    // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
-    std::uint32_t a = nl_start_[i], b = start[i];
-    while (a < nl_start_[i + 1] && b < start[i + 1]) {
-      if (nl_[a] < nl[b]) {
-        ++a;
-      } else if (nl_[a] > nl[b]) {
-        ++b;
-      } else {
-        if (slot_[a] != no_slot && slot[b] != no_slot) slip[slot[b]] = slip_[slot_[a]];
-        ++a;
-        ++b;
+  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      std::uint32_t next = slot_start[i];
+      for (std::size_t q = 0; q < lists[i].size(); ++q) {
+        nl[start[i] + q] = lists[i][q] >> 1;
+        slot[start[i] + q] = (lists[i][q] & 1u) ? next++ : no_slot;
+      }
+      if (nl_start_.empty()) continue;
+      // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
+      std::uint32_t a = nl_start_[i], b = start[i];
+      while (a < nl_start_[i + 1] && b < start[i + 1]) {
+        if (nl_[a] < nl[b]) {
+          ++a;
+        } else if (nl_[a] > nl[b]) {
+          ++b;
+        } else {
+          if (slot_[a] != no_slot && slot[b] != no_slot) slip[slot[b]] = slip_[slot_[a]];
+          ++a;
+          ++b;
+        }
       }
     }
-  }
+  });
   nl_start_ = std::move(start);
   nl_ = std::move(nl);
   slot_ = std::move(slot);
@@ -466,6 +510,7 @@ void Engine::build_neighbours() {
   }
   x_at_build_ = x_;
   ++builds_;
+  balance_blocks();
 }
 
 template <unsigned E>
@@ -475,78 +520,79 @@ void Engine::pair_forces() {
   const AdhesionTable& table = *table_;
   const int nclass = table.classes();
   (void)nclass;
-#pragma omp parallel for schedule(dynamic, 64) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) {
-    const Vec3 xi = x_[i];
-    const double ri = radius_[i], rci = contact_radius_[i];
-    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-      const std::uint32_t j = nl_[k], s = slot_[k];
-      Vec3 d = xi - x_[j];
-      minimum_image(d, box);
-      const double r2 = d.squaredNorm();
-      const double rcj = contact_radius_[j];
-      const double contact = rci + rcj;
-      const double range = std::max(radius_[j] + ri + list_cut_extra_, contact);
-      Vec3 force = Vec3::Zero(), ti = Vec3::Zero(), tj = Vec3::Zero();
-      std::uint8_t touching = 0;
-      if (r2 < range * range) {
-        const double r = std::sqrt(r2);
-        if (r < 1e-3 * contact) {  // reported after the loop: no exceptions inside OpenMP
+  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      const Vec3 xi = x_[i];
+      const double ri = radius_[i], rci = contact_radius_[i];
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
+        const std::uint32_t j = nl_[k], s = slot_[k];
+        Vec3 d = xi - x_[j];
+        minimum_image(d, box);
+        const double r2 = d.squaredNorm();
+        const double rcj = contact_radius_[j];
+        const double contact = rci + rcj;
+        const double range = std::max(radius_[j] + ri + list_cut_extra_, contact);
+        Vec3 force = Vec3::Zero(), ti = Vec3::Zero(), tj = Vec3::Zero();
+        std::uint8_t touching = 0;
+        if (r2 < range * range) {
+          const double r = std::sqrt(r2);
+          if (r < 1e-3 * contact) {  // reported after the loop: no exceptions inside OpenMP
 #pragma omp critical
-          bad_pair_ = (static_cast<long long>(i) << 32) | j;
-          continue;
-        }
-        const Vec3 n = d / r;
-        const int pair = table.pair_index(class_[i], class_[j]);
-        double fn = 0;
-        if constexpr ((E & (effect::capillary | effect::solvation)) != 0)
-          fn += table.force(pair, r - ri - radius_[j]);
-        const double overlap = contact - r;
-        if (overlap > 0 && s == no_slot) {  // cannot happen while the list is rebuilt in time
+            bad_pair_ = (static_cast<long long>(i) << 32) | j;
+            continue;
+          }
+          const Vec3 n = d / r;
+          const int pair = table.pair_index(class_[i], class_[j]);
+          double fn = 0;
+          if constexpr ((E & (effect::capillary | effect::solvation)) != 0)
+            fn += table.force(pair, r - ri - radius_[j]);
+          const double overlap = contact - r;
+          if (overlap > 0 && s == no_slot) {  // cannot happen while the list is rebuilt in time
 #pragma omp critical
-          bad_slot_ = (static_cast<long long>(i) << 32) | j;
-          continue;
-        }
-        if (overlap > 0) {
-          touching = 1;
-          const double reff = rci * rcj / contact;
-          if constexpr ((E & effect::hertz) != 0)
-            fn += hertz_coef_[pair] * overlap * std::sqrt(overlap);
-          if constexpr ((E & (effect::damping | effect::sliding)) != 0) {
-            const Vec3 vrel = v_[i] - v_[j] - (rci * w_[i] + rcj * w_[j]).cross(n);
-            const double vn = vrel.dot(n);
-            if constexpr ((E & effect::damping) != 0)
-              fn += normal_damping_force(scene_.damping, reff, vn);
-            if constexpr ((E & effect::sliding) != 0) {
-              const double area = contact_area(rci, rcj, r);
-              const Vec3 ft = sliding_force(scene_.sliding, area, n, vrel - vn * n, dt, slip_[s]);
-              force += ft;
-              const Vec3 lever_i = -rci * n, lever_j = -rcj * n;
-              ti += lever_i.cross(ft);
-              tj += lever_j.cross(ft);
+            bad_slot_ = (static_cast<long long>(i) << 32) | j;
+            continue;
+          }
+          if (overlap > 0) {
+            touching = 1;
+            const double reff = rci * rcj / contact;
+            if constexpr ((E & effect::hertz) != 0)
+              fn += hertz_coef_[pair] * overlap * std::sqrt(overlap);
+            if constexpr ((E & (effect::damping | effect::sliding)) != 0) {
+              const Vec3 vrel = v_[i] - v_[j] - (rci * w_[i] + rcj * w_[j]).cross(n);
+              const double vn = vrel.dot(n);
+              if constexpr ((E & effect::damping) != 0)
+                fn += normal_damping_force(scene_.damping, reff, vn);
+              if constexpr ((E & effect::sliding) != 0) {
+                const double area = contact_area(rci, rcj, r);
+                const Vec3 ft = sliding_force(scene_.sliding, area, n, vrel - vn * n, dt, slip_[s]);
+                force += ft;
+                const Vec3 lever_i = -rci * n, lever_j = -rcj * n;
+                ti += lever_i.cross(ft);
+                tj += lever_j.cross(ft);
+              }
             }
+            if constexpr ((E & effect::rolling) != 0) {
+              const double area = contact_area(rci, rcj, r);
+              const Vec3 m = rolling_torque(scene_.rolling, area, reff, n, w_[i] - w_[j]);
+              ti += m;
+              tj -= m;
+            }
+          } else if constexpr ((E & effect::sliding) != 0) {
+            if (s != no_slot) slip_[s].setZero();  // the contact has opened
           }
-          if constexpr ((E & effect::rolling) != 0) {
-            const double area = contact_area(rci, rcj, r);
-            const Vec3 m = rolling_torque(scene_.rolling, area, reff, n, w_[i] - w_[j]);
-            ti += m;
-            tj -= m;
-          }
+          force += fn * n;
         } else if constexpr ((E & effect::sliding) != 0) {
-          if (s != no_slot) slip_[s].setZero();  // the contact has opened
+          if (s != no_slot) slip_[s].setZero();
         }
-        force += fn * n;
-      } else if constexpr ((E & effect::sliding) != 0) {
-        if (s != no_slot) slip_[s].setZero();
-      }
-      pair_force_[k] = force;
-      if (s != no_slot) {
-        pair_torque_i_[s] = ti;
-        pair_torque_j_[s] = tj;
-        in_contact_[s] = touching;
+        pair_force_[k] = force;
+        if (s != no_slot) {
+          pair_torque_i_[s] = ti;
+          pair_torque_j_[s] = tj;
+          in_contact_[s] = touching;
+        }
       }
     }
-  }
+  });
 }
 
 template <std::size_t... I>
@@ -616,68 +662,70 @@ void Engine::bridge_forces() {
 
 void Engine::wall_forces() {
   const double dt = scene_.dt;
-#pragma omp parallel for schedule(static) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) {
-    const double R = contact_radius_[i];
-    wall_fn_lo_[i] = wall_fn_hi_[i] = 0;
-    Vec3 force, torque;
-    const double dlo = R - (x_[i].z() - wall_lo_);
-    if (dlo > 0) {
-      const Vec3 nrm = Vec3::UnitZ();
-      const Vec3 vc = v_[i] + w_[i].cross(-R * nrm);
-      wall_fn_lo_[i] = wall_contact(scene_.wall, R, mass_[i], dlo, nrm, vc, w_[i], dt,
-                                    wall_hist_lo_[i], force, torque);
-      f_[i] += force;
-      t_[i] += torque;
-    } else {
-      wall_hist_lo_[i] = {};
+  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double R = contact_radius_[i];
+      wall_fn_lo_[i] = wall_fn_hi_[i] = 0;
+      Vec3 force, torque;
+      const double dlo = R - (x_[i].z() - wall_lo_);
+      if (dlo > 0) {
+        const Vec3 nrm = Vec3::UnitZ();
+        const Vec3 vc = v_[i] + w_[i].cross(-R * nrm);
+        wall_fn_lo_[i] = wall_contact(scene_.wall, R, mass_[i], dlo, nrm, vc, w_[i], dt,
+                                      wall_hist_lo_[i], force, torque);
+        f_[i] += force;
+        t_[i] += torque;
+      } else {
+        wall_hist_lo_[i] = {};
+      }
+      const double dhi = R - (wall_hi_ - x_[i].z());
+      if (dhi > 0) {
+        const Vec3 nrm = -Vec3::UnitZ();
+        const Vec3 vc = v_[i] + w_[i].cross(-R * nrm) - Vec3(0, 0, wall_velocity_);
+        wall_fn_hi_[i] = wall_contact(scene_.wall, R, mass_[i], dhi, nrm, vc, w_[i], dt,
+                                      wall_hist_hi_[i], force, torque);
+        f_[i] += force;
+        t_[i] += torque;
+      } else {
+        wall_hist_hi_[i] = {};
+      }
     }
-    const double dhi = R - (wall_hi_ - x_[i].z());
-    if (dhi > 0) {
-      const Vec3 nrm = -Vec3::UnitZ();
-      const Vec3 vc = v_[i] + w_[i].cross(-R * nrm) - Vec3(0, 0, wall_velocity_);
-      wall_fn_hi_[i] = wall_contact(scene_.wall, R, mass_[i], dhi, nrm, vc, w_[i], dt,
-                                    wall_hist_hi_[i], force, torque);
-      f_[i] += force;
-      t_[i] += torque;
-    } else {
-      wall_hist_hi_[i] = {};
-    }
-  }
+  });
 }
 
 void Engine::compute_forces() {
   dispatch_pair_forces();
   if (scene_.effects & effect::bridges) bridge_forces();
-#pragma omp parallel for schedule(static) if (n_ >= 512)
-  for (std::size_t i = 0; i < n_; ++i) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-      f += pair_force_[k];
-      if (slot_[k] != no_slot) t += pair_torque_i_[slot_[k]];
-    }
-    for (std::uint32_t q = tr_start_[i]; q < tr_start_[i + 1]; ++q) {
-      const std::uint32_t k = tr_[q];
-      f -= pair_force_[k];
-      if (slot_[k] != no_slot) t += pair_torque_j_[slot_[k]];
-    }
-    if (!bridges_.empty() && (scene_.effects & effect::bridges)) {
-      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
-        f += br_force_[br_[q]];
-        t += br_torque_i_[br_[q]];
+  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
+        f += pair_force_[k];
+        if (slot_[k] != no_slot) t += pair_torque_i_[slot_[k]];
       }
-      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) {
-        f -= br_force_[brt_[q]];
-        t += br_torque_j_[brt_[q]];
+      for (std::uint32_t q = tr_start_[i]; q < tr_start_[i + 1]; ++q) {
+        const std::uint32_t k = tr_[q];
+        f -= pair_force_[k];
+        if (slot_[k] != no_slot) t += pair_torque_j_[slot_[k]];
       }
+      if (!bridges_.empty() && (scene_.effects & effect::bridges)) {
+        for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
+          f += br_force_[br_[q]];
+          t += br_torque_i_[br_[q]];
+        }
+        for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) {
+          f -= br_force_[brt_[q]];
+          t += br_torque_j_[brt_[q]];
+        }
+      }
+      if (drag_ > 0) {
+        f -= drag_ * v_[i];
+        t -= drag_ * contact_radius_[i] * contact_radius_[i] * w_[i];
+      }
+      f_[i] = f;
+      t_[i] = t;
     }
-    if (drag_ > 0) {
-      f -= drag_ * v_[i];
-      t -= drag_ * contact_radius_[i] * contact_radius_[i] * w_[i];
-    }
-    f_[i] = f;
-    t_[i] = t;
-  }
+  });
   if (scene_.effects & effect::walls) wall_forces();
   for (const auto& [i, fe] : external_) f_[i] += fe;
 }
@@ -737,24 +785,32 @@ double Engine::moved_since_build(std::size_t i) const {
 
 void Engine::step() {
   const double dt = scene_.dt;
+  if (block_.size() != static_cast<std::size_t>(n_ >= 512 ? omp_get_max_threads() : 1) + 1)
+    balance_blocks();  // the thread count changed since the last build
   // Displacement since the last build, as the minimum image (a rigid body's primaries are
   // wrapped into the box as they go); measured in the drift pass, which reads x_ anyway.
-  double moved = 0;
   if (rigid_) {
     rigid_step();
-#pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
-    for (std::size_t i = 0; i < n_; ++i) moved = std::max(moved, moved_since_build(i));
+    for_blocks([&](std::size_t lo, std::size_t hi, int b) {
+      double m = 0;
+      for (std::size_t i = lo; i < hi; ++i) m = std::max(m, moved_since_build(i));
+      block_moved_[b] = m;
+    });
   } else {
-#pragma omp parallel for reduction(max : moved) schedule(static) if (n_ >= 512)
-    for (std::size_t i = 0; i < n_; ++i) {
-      if (!frozen_[i]) {
-        v_[i] += 0.5 * dt / mass_[i] * f_[i];
-        w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+    for_blocks([&](std::size_t lo, std::size_t hi, int b) {
+      double m = 0;
+      for (std::size_t i = lo; i < hi; ++i) {
+        if (!frozen_[i]) {
+          v_[i] += 0.5 * dt / mass_[i] * f_[i];
+          w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+        }
+        x_[i] += dt * v_[i];
+        m = std::max(m, moved_since_build(i));
       }
-      x_[i] += dt * v_[i];
-      moved = std::max(moved, moved_since_build(i));
-    }
+      block_moved_[b] = m;
+    });
   }
+  const double moved = *std::max_element(block_moved_.begin(), block_moved_.end());
   wall_hi_ += dt * wall_velocity_;
   time_ += dt;
   ++step_;
@@ -765,12 +821,13 @@ void Engine::step() {
     rigid_kick();
     place_members(false);
   } else {
-#pragma omp parallel for schedule(static) if (n_ >= 512)
-    for (std::size_t i = 0; i < n_; ++i) {
-      if (frozen_[i]) continue;
-      v_[i] += 0.5 * dt / mass_[i] * f_[i];
-      w_[i] += 0.5 * dt / inertia_[i] * t_[i];
-    }
+    for_blocks([&](std::size_t lo, std::size_t hi, int) {
+      for (std::size_t i = lo; i < hi; ++i) {
+        if (frozen_[i]) continue;
+        v_[i] += 0.5 * dt / mass_[i] * f_[i];
+        w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+      }
+    });
   }
   if (step_ % 1000 == 0) check_state();
 }

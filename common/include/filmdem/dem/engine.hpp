@@ -101,6 +101,13 @@ class Engine {
   void place_members(bool positions);  // primaries' positions (optionally) and velocities
   void wrap(Vec3& x) const;            // into the box along the periodic axes
   double moved_since_build(std::size_t i) const;  // squared, minimum image
+  // Every per-particle loop gives thread t the same contiguous block [block_[t], block_[t+1]),
+  // balanced by list pairs at each build: what a thread writes in one pass it reads in the
+  // next from its own core's cache. (Dynamic scheduling moved the particles between cores each
+  // pass; on 2 threads the pair loop then gained only 1.2x.)
+  void balance_blocks();
+  template <class Body>
+  void for_blocks(Body&& body);  // body(lo, hi, t) on each block, one block per thread
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
 
@@ -135,6 +142,8 @@ class Engine {
   long step_ = 0;
   double time_ = 0;
   long builds_ = 0;
+  std::vector<std::size_t> block_;
+  std::vector<double> block_moved_;  // per block, scratch of step()
   long long bad_pair_ = -1, bad_slot_ = -1;
   bool restored_ = false;
   // Rigid aggregates.
