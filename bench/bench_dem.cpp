@@ -51,42 +51,56 @@ int main(int argc, char** argv) {
   std::printf("film: %zu primaries, %ld steps per run, median of %d runs\n\n", film.size(), steps,
               repeats);
   std::printf(
-      "| effects | threads | particle-steps/s | per core | s/step | list builds |\n"
-      "|---|---|---|---|---|---|\n");
-  for (const auto& c : cases)
-    for (int threads : {1, 2}) {
-      if (threads == 2 && c.name.find("without") != std::string::npos) continue;
-      omp_set_num_threads(threads);
-      Scene s;
-      s.effects = c.effects;
-      // Without Hertz nothing stops adhesive particles from interpenetrating: allow it here, since
-      // only the cost is measured.
-      s.max_overlap = 0.99;
-      std::vector<double> rates;
-      long builds = 0;
-      try {
-        for (int r = 0; r < repeats; ++r) {
-          Engine e(film, s);
-          e.run(20);  // warm up: lists built, caches warm
-          const long builds_before = e.neighbour_builds();
-          const auto t0 = std::chrono::steady_clock::now();
-          e.run(steps);
-          builds = e.neighbour_builds() - builds_before;
-          const double sec =
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          rates.push_back(static_cast<double>(film.size()) * static_cast<double>(steps) / sec);
-        }
-      } catch (const std::exception& ex) {
-        std::printf("| %s | %d | unstable: %s | | | |\n", c.name.c_str(), threads, ex.what());
-        continue;
+      "| effects | threads | particle-steps/s | per core | s/step | list builds | 2-thread "
+      "efficiency |\n|---|---|---|---|---|---|---|\n");
+  // One run: particle-steps per second after 20 warm-up steps (lists built, caches warm).
+  auto measure = [&](const Scene& s, int threads, long& builds) {
+    omp_set_num_threads(threads);
+    Engine e(film, s);
+    e.run(20);
+    const long builds_before = e.neighbour_builds();
+    const auto t0 = std::chrono::steady_clock::now();
+    e.run(steps);
+    builds = e.neighbour_builds() - builds_before;
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return static_cast<double>(film.size()) * static_cast<double>(steps) / sec;
+  };
+  for (const auto& c : cases) {
+    Scene s;
+    s.effects = c.effects;
+    // Without Hertz nothing stops adhesive particles from interpenetrating: allow it here, since
+    // only the cost is measured.
+    s.max_overlap = 0.99;
+    const bool scaling = c.name.find("without") == std::string::npos;
+    // 1 and 2 threads alternate, so that a slow spell of this shared machine hits both; the
+    // efficiency is the median of the paired ratios.
+    std::vector<double> one, two, ratio;
+    long builds = 0;
+    try {
+      for (int r = 0; r < repeats; ++r) {
+        one.push_back(measure(s, 1, builds));
+        if (!scaling) continue;
+        two.push_back(measure(s, 2, builds));
+        ratio.push_back(two.back() / (2 * one.back()));
       }
-      const double rate = median(rates);
-      std::printf("| %s | %d | %.3g | %.3g | %.3g | %ld |\n", c.name.c_str(), threads, rate,
-                  rate / threads, static_cast<double>(film.size()) / rate, builds);
-      std::fflush(stdout);
+    } catch (const std::exception& ex) {
+      std::printf("| %s | | unstable: %s | | | | |\n", c.name.c_str(), ex.what());
+      continue;
     }
+    const double r1 = median(one);
+    std::printf("| %s | 1 | %.3g | %.3g | %.3g | %ld | |\n", c.name.c_str(), r1, r1,
+                static_cast<double>(film.size()) / r1, builds);
+    if (scaling) {
+      const double r2 = median(two);
+      std::printf("| %s | 2 | %.3g | %.3g | %.3g | %ld | %.0f%% |\n", c.name.c_str(), r2, r2 / 2,
+                  static_cast<double>(film.size()) / r2, builds, 100 * median(ratio));
+    }
+    std::fflush(stdout);
+  }
   // Memory per particle: live heap of an engine (full model, then the comparable set) after 50
-  // steps, with its neighbour list, contact slots and bridges.
+  // steps, with its neighbour list, contact slots and bridges. On one thread: mallinfo2 counts
+  // only the main arena, and blocks other threads allocate would be missed.
+  omp_set_num_threads(1);
   for (const auto& c : {cases[0], cases[1]}) {
     Scene s;
     s.effects = c.effects;

@@ -25,80 +25,97 @@ inline void minimum_image(Vec3& d, const Box& box) {
     }
 }
 
-// Cell list over the particles for pair searches up to `cut`; calls visit(i, j, d) for i < j with
+// Cell list over the particles for pair searches up to `cut`: visit(i, j, d) for each j > i with
 // |d| < cut, d = x_i - x_j (minimum image), in a fixed order for each i.
-template <class Visit>
-void for_pairs_within(const std::vector<Vec3>& x, const Box& box, double cut, Visit&& visit) {
-  const std::size_t n = x.size();
-  Vec3 lo = Vec3::Constant(1e300), hi = -lo;
-  for (const auto& p : x) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  int nc[3];
-  double h[3], origin[3];
-  for (int k = 0; k < 3; ++k) {
-    if (box.periodic[k]) {
-      origin[k] = box.offset[k];
-      nc[k] = std::max(1, static_cast<int>(box.edges[k] / cut));
-      h[k] = box.edges[k] / nc[k];
-    } else {
-      origin[k] = lo[k];
-      // At most about 64 cells per particle along an open axis: a stray particle must not
-      // make the grid explode.
-      const double span = hi[k] - lo[k];
-      nc[k] = std::max(1, std::min(static_cast<int>(span / cut) + 1, static_cast<int>(64 * n + 1)));
-      h[k] = std::max(cut, span / nc[k] + 1e-30);
+class CellList {
+ public:
+  CellList(const std::vector<Vec3>& x, const Box& box, double cut) : x_(x), box_(box) {
+    const std::size_t n = x.size();
+    Vec3 lo = Vec3::Constant(1e300), hi = -lo;
+    for (const auto& p : x) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
     }
+    for (int k = 0; k < 3; ++k) {
+      if (box.periodic[k]) {
+        origin_[k] = box.offset[k];
+        nc_[k] = std::max(1, static_cast<int>(box.edges[k] / cut));
+        h_[k] = box.edges[k] / nc_[k];
+      } else {
+        origin_[k] = lo[k];
+        // At most about 64 cells per particle along an open axis: a stray particle must not
+        // make the grid explode.
+        const double span = hi[k] - lo[k];
+        nc_[k] =
+            std::max(1, std::min(static_cast<int>(span / cut) + 1, static_cast<int>(64 * n + 1)));
+        h_[k] = std::max(cut, span / nc_[k] + 1e-30);
+      }
+    }
+    const std::size_t ncell = static_cast<std::size_t>(nc_[0]) * nc_[1] * nc_[2];
+    start_.assign(ncell + 1, 0);
+    items_.resize(n);
+    std::vector<std::uint32_t> cell(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      cell[i] = static_cast<std::uint32_t>(
+          (static_cast<std::size_t>(cell_of(x[i], 2)) * nc_[1] + cell_of(x[i], 1)) * nc_[0] +
+          cell_of(x[i], 0));
+      ++start_[cell[i] + 1];
+    }
+    for (std::size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) items_[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+    cut2_ = cut * cut;
   }
-  auto cell_of = [&](const Vec3& p, int k) {
-    int c = static_cast<int>(std::floor((p[k] - origin[k]) / h[k]));
-    if (box.periodic[k]) c = ((c % nc[k]) + nc[k]) % nc[k];
-    return std::clamp(c, 0, nc[k] - 1);
-  };
-  const std::size_t ncell = static_cast<std::size_t>(nc[0]) * nc[1] * nc[2];
-  std::vector<std::uint32_t> start(ncell + 1, 0), items(n), cell(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    cell[i] = static_cast<std::uint32_t>(
-        (static_cast<std::size_t>(cell_of(x[i], 2)) * nc[1] + cell_of(x[i], 1)) * nc[0] +
-        cell_of(x[i], 0));
-    ++start[cell[i] + 1];
-  }
-  for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) items[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
-  const double cut2 = cut * cut;
-#pragma omp parallel for schedule(dynamic, 64)
-  for (std::size_t i = 0; i < n; ++i) {
-    const int cx = cell_of(x[i], 0), cy = cell_of(x[i], 1), cz = cell_of(x[i], 2);
+
+  template <class Visit>
+  void visit_pairs_of(std::size_t i, Visit&& visit) const {
+    const int c[3] = {cell_of(x_[i], 0), cell_of(x_[i], 1), cell_of(x_[i], 2)};
     int span[3][2];
-    const int c[3] = {cx, cy, cz};
     for (int k = 0; k < 3; ++k) {
       span[k][0] = c[k] - 1;
       span[k][1] = c[k] + 1;
-      if (nc[k] < 3) {  // few cells: visit each once
+      if (nc_[k] < 3) {  // few cells: visit each once
         span[k][0] = 0;
-        span[k][1] = nc[k] - 1;
-      } else if (!box.periodic[k]) {
+        span[k][1] = nc_[k] - 1;
+      } else if (!box_.periodic[k]) {
         span[k][0] = std::max(span[k][0], 0);
-        span[k][1] = std::min(span[k][1], nc[k] - 1);
+        span[k][1] = std::min(span[k][1], nc_[k] - 1);
       }
     }
     for (int az = span[2][0]; az <= span[2][1]; ++az)
       for (int ay = span[1][0]; ay <= span[1][1]; ++ay)
         for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
-          const int wx = (ax % nc[0] + nc[0]) % nc[0], wy = (ay % nc[1] + nc[1]) % nc[1],
-                    wz = (az % nc[2] + nc[2]) % nc[2];
-          const std::size_t cc = (static_cast<std::size_t>(wz) * nc[1] + wy) * nc[0] + wx;
-          for (std::uint32_t q = start[cc]; q < start[cc + 1]; ++q) {
-            const std::uint32_t j = items[q];
+          const int wx = (ax % nc_[0] + nc_[0]) % nc_[0], wy = (ay % nc_[1] + nc_[1]) % nc_[1],
+                    wz = (az % nc_[2] + nc_[2]) % nc_[2];
+          const std::size_t cc = (static_cast<std::size_t>(wz) * nc_[1] + wy) * nc_[0] + wx;
+          for (std::uint32_t q = start_[cc]; q < start_[cc + 1]; ++q) {
+            const std::uint32_t j = items_[q];
             if (j <= i) continue;
-            Vec3 d = x[i] - x[j];
-            minimum_image(d, box);
-            if (d.squaredNorm() < cut2) visit(i, j, d);
+            Vec3 d = x_[i] - x_[j];
+            minimum_image(d, box_);
+            if (d.squaredNorm() < cut2_) visit(i, j, d);
           }
         }
   }
+
+ private:
+  int cell_of(const Vec3& p, int k) const {
+    int c = static_cast<int>(std::floor((p[k] - origin_[k]) / h_[k]));
+    if (box_.periodic[k]) c = ((c % nc_[k]) + nc_[k]) % nc_[k];
+    return std::clamp(c, 0, nc_[k] - 1);
+  }
+  const std::vector<Vec3>& x_;
+  const Box& box_;
+  int nc_[3] = {1, 1, 1};
+  double h_[3] = {0, 0, 0}, origin_[3] = {0, 0, 0}, cut2_ = 0;
+  std::vector<std::uint32_t> start_, items_;
+};
+
+template <class Visit>
+void for_pairs_within(const std::vector<Vec3>& x, const Box& box, double cut, Visit&& visit) {
+  const CellList cells(x, box, cut);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::size_t i = 0; i < x.size(); ++i) cells.visit_pairs_of(i, visit);
 }
 
 }  // namespace
@@ -353,6 +370,9 @@ void Engine::create_bridges() {
   if (coincident >= 0)
     throw DataError("particles " + std::to_string(coincident >> 32) + " and " +
                     std::to_string(coincident & 0xffffffff) + " sit at nearly the same centre");
+  std::size_t total = 0;
+  for (const auto& list : found) total += list.size();
+  bridges_.reserve(total);  // exactly: growth by doubling would leave up to half unused
   for (auto& list : found) {
     std::sort(list.begin(), list.end(),
               [](const SinterBridge& a, const SinterBridge& b) { return a.j < b.j; });
@@ -412,31 +432,33 @@ void Engine::build_neighbours() {
       throw DataError("the periodic box (" + std::to_string(box.edges[k]) +
                       " m) is narrower than twice the interaction range (" + std::to_string(cut) +
                       " m)");
-  // Each entry is (j << 1) | near, near: closer than contact + skin, so it may touch before the
-  // next rebuild (each particle moves less than half the skin until then).
-  // The rows are kept between builds: after the first few builds no row allocates.
-  auto& lists = build_rows_;
-  lists.resize(n_);
-  for (auto& row : lists) row.clear();
-  for_pairs_within(x_, box, cut, [&](std::size_t i, std::size_t j, const Vec3& d) {
-    // Within a rigid body contacts are internal forces: they would cancel, so they are left out.
-    if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
-    const double contact = contact_radius_[i] + contact_radius_[j];
-    const double range = contact + list_cut_extra_ + scene_.skin, near = contact + scene_.skin;
-    const double r2 = d.squaredNorm();
-    if (r2 < range * range)
-      lists[i].push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));
-  });
-  // Rebuilds are frequent in a fast, unequilibrated film: sort, copy and carry history in parallel
-  // (each particle's row on its own; only the prefix sums are serial).
+  // Each thread searches the pairs of its own block of rows, in order, into its own buffer:
+  // entries (j << 1) | near, near: closer than contact + skin, so the pair may touch before the
+  // next rebuild (each particle moves less than half the skin until then). The rows then lie in
+  // the buffers in list order, and the list is their concatenation.
+  const CellList cells(x_, box, cut);
   std::vector<std::uint32_t> start(n_ + 1, 0), slot_start(n_ + 1, 0);
   if (block_.size() < 2 || block_.back() != n_) balance_blocks();
-  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+  std::vector<std::vector<std::uint32_t>> rows(block_.size() - 1);
+  for_blocks([&](std::size_t lo, std::size_t hi, int t) {
+    auto& buf = rows[t];
+    buf.reserve(nl_start_.size() == n_ + 1 ? nl_start_[hi] - nl_start_[lo] + (hi - lo) : hi - lo);
     for (std::size_t i = lo; i < hi; ++i) {
-      std::sort(lists[i].begin(), lists[i].end());
+      const std::size_t first = buf.size();
+      cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
+        // Within a rigid body contacts are internal forces: they would cancel, so they are left
+        // out.
+        if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
+        const double contact = contact_radius_[i] + contact_radius_[j];
+        const double range = contact + list_cut_extra_ + scene_.skin, near = contact + scene_.skin;
+        const double r2 = d.squaredNorm();
+        if (r2 < range * range)
+          buf.push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));
+      });
+      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first), buf.end());
       std::uint32_t near = 0;
-      for (std::uint32_t e : lists[i]) near += e & 1u;
-      start[i + 1] = static_cast<std::uint32_t>(lists[i].size());
+      for (std::size_t q = first; q < buf.size(); ++q) near += buf[q] & 1u;
+      start[i + 1] = static_cast<std::uint32_t>(buf.size() - first);
       slot_start[i + 1] = near;
     }
   });
@@ -446,12 +468,13 @@ void Engine::build_neighbours() {
   }
   std::vector<std::uint32_t> nl(start[n_]), slot(start[n_]);
   std::vector<Vec3> slip(slot_start[n_], Vec3::Zero());
-  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+  for_blocks([&](std::size_t lo, std::size_t hi, int t) {
+    const std::uint32_t* entry = rows[t].data();
     for (std::size_t i = lo; i < hi; ++i) {
       std::uint32_t next = slot_start[i];
-      for (std::size_t q = 0; q < lists[i].size(); ++q) {
-        nl[start[i] + q] = lists[i][q] >> 1;
-        slot[start[i] + q] = (lists[i][q] & 1u) ? next++ : no_slot;
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k, ++entry) {
+        nl[k] = *entry >> 1;
+        slot[k] = (*entry & 1u) ? next++ : no_slot;
       }
       if (nl_start_.empty()) continue;
       // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
@@ -468,6 +491,7 @@ void Engine::build_neighbours() {
         }
       }
     }
+    rows[t] = {};  // freed by its owner, before the list arrays below grow
   });
   nl_start_ = std::move(start);
   nl_ = std::move(nl);
@@ -620,44 +644,47 @@ void Engine::bridge_forces() {
   const Box& box = film_.box;
   const double dt = scene_.dt;
   const SinterBridgeParams& bp = scene_.bridge;
-#pragma omp parallel for schedule(static) if (bridges_.size() >= 512)
-  for (std::size_t b = 0; b < bridges_.size(); ++b) {
-    SinterBridge& br = bridges_[b];
-    br_force_[b].setZero();
-    br_torque_i_[b].setZero();
-    br_torque_j_[b].setZero();
-    if (br.status != BridgeStatus::intact) continue;
-    const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
-    Vec3 d = x_[i] - x_[j];
-    minimum_image(d, box);
-    const double r = d.norm();
-    const Vec3 n = d / r;
-    const double Ri = radius_[i], Rj = radius_[j];
-    const double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
-    const Vec3 vrel = v_[i] - v_[j] - (li * w_[i] + lj * w_[j]).cross(n);
-    const Vec3 vt = vrel - vrel.dot(n) * n;
-    const Vec3 wrel = bp.rotation == BridgeRotation::authors ? Vec3((Ri * w_[i] - Rj * w_[j]) / r)
-                                                             : Vec3(w_[i] - w_[j]);
-    sinter_bridge_step(bridge_k_[b], br, n, r, vt, wrel, dt);
-    if (bp.breakable) {
-      double sigma, tau;
-      bridge_stresses(bp, br, bridge_k_[b].normal * (r - br.rest_length), sigma, tau);
-      const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
-      if (normal || tangential) {
-        br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
-        br.break_time = time_;
-        Vec3 mid = x_[j] + 0.5 * d;
-        br.break_position = mid;
-        br.break_sigma = sigma;
-        br.break_tau = tau;
-        continue;
+  // Each bridge is computed by the thread that owns its first particle (see for_blocks).
+  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+    for (std::uint32_t q = br_start_[lo]; q < br_start_[hi]; ++q) {
+      const std::uint32_t b = br_[q];
+      SinterBridge& br = bridges_[b];
+      br_force_[b].setZero();
+      br_torque_i_[b].setZero();
+      br_torque_j_[b].setZero();
+      if (br.status != BridgeStatus::intact) continue;
+      const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
+      Vec3 d = x_[i] - x_[j];
+      minimum_image(d, box);
+      const double r = d.norm();
+      const Vec3 n = d / r;
+      const double Ri = radius_[i], Rj = radius_[j];
+      const double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
+      const Vec3 vrel = v_[i] - v_[j] - (li * w_[i] + lj * w_[j]).cross(n);
+      const Vec3 vt = vrel - vrel.dot(n) * n;
+      const Vec3 wrel = bp.rotation == BridgeRotation::authors ? Vec3((Ri * w_[i] - Rj * w_[j]) / r)
+                                                               : Vec3(w_[i] - w_[j]);
+      sinter_bridge_step(bridge_k_[b], br, n, r, vt, wrel, dt);
+      if (bp.breakable) {
+        double sigma, tau;
+        bridge_stresses(bp, br, bridge_k_[b].normal * (r - br.rest_length), sigma, tau);
+        const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
+        if (normal || tangential) {
+          br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
+          br.break_time = time_;
+          Vec3 mid = x_[j] + 0.5 * d;
+          br.break_position = mid;
+          br.break_sigma = sigma;
+          br.break_tau = tau;
+          continue;
+        }
       }
+      br_force_[b] = br.normal_force + br.shear_force;
+      const Vec3 moment = br.twist_moment + br.bend_moment;
+      br_torque_i_[b] = moment + (-li * n).cross(br.shear_force);
+      br_torque_j_[b] = -moment - (lj * n).cross(br.shear_force);
     }
-    br_force_[b] = br.normal_force + br.shear_force;
-    const Vec3 moment = br.twist_moment + br.bend_moment;
-    br_torque_i_[b] = moment + (-li * n).cross(br.shear_force);
-    br_torque_j_[b] = -moment - (lj * n).cross(br.shear_force);
-  }
+  });
 }
 
 void Engine::wall_forces() {

@@ -126,7 +126,6 @@ class Engine {
   static constexpr std::uint32_t no_slot = 0xffffffffu;
   std::vector<std::uint32_t> nl_start_, nl_, tr_start_, tr_, slot_;
   std::vector<Vec3> pair_force_;
-  std::vector<std::vector<std::uint32_t>> build_rows_;      // scratch of build_neighbours
   std::vector<Vec3> slip_, pair_torque_i_, pair_torque_j_;  // per contact slot
   std::vector<std::uint8_t> in_contact_;                    // per contact slot
   double list_cut_extra_ = 0;  // pair range beyond contact: table reach or contact offset
