@@ -17,6 +17,10 @@ RELEASE_HEIGHT ?= 30e-9
 STEADY_TIME ?= 10e-9
 POROSITY_TOL ?= 1e-3
 THREADS ?= 0
+# Waiting OpenMP threads sleep instead of spinning: under make -j several tools share the cores,
+# and spinning threads take them from the others (two 2-thread runs on 2 cores: 8.8 s each
+# spinning, 5.0 s sleeping; alone, either way 2.6 s). See docs/performance.md.
+export OMP_WAIT_POLICY ?= passive
 PSD_TOL ?= 0.01
 PSD_MIN ?= 2000
 SCENE ?= scene.ini

@@ -382,41 +382,60 @@ void Engine::create_bridges() {
 
 void Engine::balance_blocks() {
   const int nb = n_ >= 512 ? std::max(1, omp_get_max_threads()) : 1;
-  block_.assign(static_cast<std::size_t>(nb) + 1, n_);
-  block_[0] = 0;
-  block_moved_.assign(static_cast<std::size_t>(nb), 0.0);
-  if (nb == 1) return;
-  // Work of particle i: its own pairs (force evaluation), the transposed ones (summation) and a
-  // constant (integration), in rough proportion to their cost.
-  auto work = [&](std::size_t i) {
-    if (nl_start_.size() != n_ + 1 || tr_start_.size() != n_ + 1) return 1.0;
-    return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
-  };
-  double total = 0;
-  for (std::size_t i = 0; i < n_; ++i) total += work(i);
-  double acc = 0;
-  int b = 1;
-  for (std::size_t i = 0; i < n_ && b < nb; ++i) {
-    acc += work(i);
-    while (b < nb && acc >= total * b / nb) block_[b++] = i + 1;
+  std::vector<std::size_t> block(static_cast<std::size_t>(nb) + 1, n_);
+  block[0] = 0;
+  if (nb > 1) {
+    // Work of particle i: its own pairs (force evaluation), the transposed ones (summation) and
+    // a constant (integration), in rough proportion to their cost.
+    const bool lists = nl_start_.size() == n_ + 1 && tr_start_.size() == n_ + 1;
+    auto work = [&](std::size_t i) {
+      if (!lists) return 1.0;
+      return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
+    };
+    double total = 0;
+    for (std::size_t i = 0; i < n_; ++i) total += work(i);
+    double acc = 0;
+    int b = 1;
+    for (std::size_t i = 0; i < n_ && b < nb; ++i) {
+      acc += work(i);
+      while (b < nb && acc >= total * b / nb) block[b++] = i + 1;
+    }
   }
+  // Chunks of 256 particles (the last of a block shorter): small enough to rebalance a stalled
+  // thread's block, large enough that taking one (an atomic add) costs nothing.
+  constexpr std::size_t chunk = 256;
+  chunk_.assign(1, 0);
+  block_chunk_.assign(1, 0);
+  for (int b = 0; b < nb; ++b) {
+    for (std::size_t lo = block[b]; lo < block[b + 1]; lo += chunk)
+      chunk_.push_back(std::min(lo + chunk, block[b + 1]));
+    block_chunk_.push_back(chunk_.size() - 1);
+  }
+  chunk_next_.reset(new ChunkCounter[static_cast<std::size_t>(nb)]);
+  thread_moved_.assign(static_cast<std::size_t>(nb), 0.0);
 }
 
 template <class Body>
 void Engine::for_blocks(Body&& body) {
-  const int nb = static_cast<int>(block_.size()) - 1;
+  const int nb = static_cast<int>(block_chunk_.size()) - 1;
   if (nb <= 1) {
-    body(std::size_t{0}, n_, 0);
+    for (std::size_t c = 0; c + 1 < chunk_.size(); ++c) body(chunk_[c], chunk_[c + 1], c, 0);
     return;
   }
+  for (int b = 0; b < nb; ++b)
+    chunk_next_[b].next.store(block_chunk_[b], std::memory_order_relaxed);
 #pragma omp parallel num_threads(nb)
   {
-    if (omp_get_num_threads() == nb) {
-      const int t = omp_get_thread_num();
-      body(block_[t], block_[t + 1], t);
-    } else {  // fewer threads than blocks granted: still every block, once
-#pragma omp for schedule(static)
-      for (int t = 0; t < nb; ++t) body(block_[t], block_[t + 1], t);
+    // Own block first, then whatever the others left; with fewer threads than blocks granted,
+    // the same loop still takes every chunk once.
+    const int t = omp_get_thread_num();
+    for (int k = 0; k < nb; ++k) {
+      const int b = (t + k) % nb;
+      for (;;) {
+        const std::size_t c = chunk_next_[b].next.fetch_add(1, std::memory_order_relaxed);
+        if (c >= block_chunk_[b + 1]) break;
+        body(chunk_[c], chunk_[c + 1], c, t);
+      }
     }
   }
 }
@@ -438,10 +457,10 @@ void Engine::build_neighbours() {
   // the buffers in list order, and the list is their concatenation.
   const CellList cells(x_, box, cut);
   std::vector<std::uint32_t> start(n_ + 1, 0), slot_start(n_ + 1, 0);
-  if (block_.size() < 2 || block_.back() != n_) balance_blocks();
-  std::vector<std::vector<std::uint32_t>> rows(block_.size() - 1);
-  for_blocks([&](std::size_t lo, std::size_t hi, int t) {
-    auto& buf = rows[t];
+  if (chunk_.empty() || chunk_.back() != n_) balance_blocks();
+  std::vector<std::vector<std::uint32_t>> rows(chunk_.size() - 1);
+  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
+    auto& buf = rows[c];
     buf.reserve(nl_start_.size() == n_ + 1 ? nl_start_[hi] - nl_start_[lo] + (hi - lo) : hi - lo);
     for (std::size_t i = lo; i < hi; ++i) {
       const std::size_t first = buf.size();
@@ -468,8 +487,8 @@ void Engine::build_neighbours() {
   }
   std::vector<std::uint32_t> nl(start[n_]), slot(start[n_]);
   std::vector<Vec3> slip(slot_start[n_], Vec3::Zero());
-  for_blocks([&](std::size_t lo, std::size_t hi, int t) {
-    const std::uint32_t* entry = rows[t].data();
+  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
+    const std::uint32_t* entry = rows[c].data();
     for (std::size_t i = lo; i < hi; ++i) {
       std::uint32_t next = slot_start[i];
       for (std::uint32_t k = start[i]; k < start[i + 1]; ++k, ++entry) {
@@ -491,7 +510,7 @@ void Engine::build_neighbours() {
         }
       }
     }
-    rows[t] = {};  // freed by its owner, before the list arrays below grow
+    rows[c] = {};  // freed as soon as copied, before the list arrays below grow
   });
   nl_start_ = std::move(start);
   nl_ = std::move(nl);
@@ -544,7 +563,7 @@ void Engine::pair_forces() {
   const AdhesionTable& table = *table_;
   const int nclass = table.classes();
   (void)nclass;
-  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = x_[i];
       const double ri = radius_[i], rci = contact_radius_[i];
@@ -645,7 +664,7 @@ void Engine::bridge_forces() {
   const double dt = scene_.dt;
   const SinterBridgeParams& bp = scene_.bridge;
   // Each bridge is computed by the thread that owns its first particle (see for_blocks).
-  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::uint32_t q = br_start_[lo]; q < br_start_[hi]; ++q) {
       const std::uint32_t b = br_[q];
       SinterBridge& br = bridges_[b];
@@ -689,7 +708,7 @@ void Engine::bridge_forces() {
 
 void Engine::wall_forces() {
   const double dt = scene_.dt;
-  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
       const double R = contact_radius_[i];
       wall_fn_lo_[i] = wall_fn_hi_[i] = 0;
@@ -723,7 +742,7 @@ void Engine::wall_forces() {
 void Engine::compute_forces() {
   dispatch_pair_forces();
   if (scene_.effects & effect::bridges) bridge_forces();
-  for_blocks([&](std::size_t lo, std::size_t hi, int) {
+  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
@@ -812,20 +831,21 @@ double Engine::moved_since_build(std::size_t i) const {
 
 void Engine::step() {
   const double dt = scene_.dt;
-  if (block_.size() != static_cast<std::size_t>(n_ >= 512 ? omp_get_max_threads() : 1) + 1)
+  if (block_chunk_.size() != static_cast<std::size_t>(n_ >= 512 ? omp_get_max_threads() : 1) + 1)
     balance_blocks();  // the thread count changed since the last build
+  std::fill(thread_moved_.begin(), thread_moved_.end(), 0.0);
   // Displacement since the last build, as the minimum image (a rigid body's primaries are
   // wrapped into the box as they go); measured in the drift pass, which reads x_ anyway.
   if (rigid_) {
     rigid_step();
-    for_blocks([&](std::size_t lo, std::size_t hi, int b) {
-      double m = 0;
+    for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
+      double m = thread_moved_[t];
       for (std::size_t i = lo; i < hi; ++i) m = std::max(m, moved_since_build(i));
-      block_moved_[b] = m;
+      thread_moved_[t] = m;
     });
   } else {
-    for_blocks([&](std::size_t lo, std::size_t hi, int b) {
-      double m = 0;
+    for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
+      double m = thread_moved_[t];
       for (std::size_t i = lo; i < hi; ++i) {
         if (!frozen_[i]) {
           v_[i] += 0.5 * dt / mass_[i] * f_[i];
@@ -834,10 +854,10 @@ void Engine::step() {
         x_[i] += dt * v_[i];
         m = std::max(m, moved_since_build(i));
       }
-      block_moved_[b] = m;
+      thread_moved_[t] = m;
     });
   }
-  const double moved = *std::max_element(block_moved_.begin(), block_moved_.end());
+  const double moved = *std::max_element(thread_moved_.begin(), thread_moved_.end());
   wall_hi_ += dt * wall_velocity_;
   time_ += dt;
   ++step_;
@@ -848,7 +868,7 @@ void Engine::step() {
     rigid_kick();
     place_members(false);
   } else {
-    for_blocks([&](std::size_t lo, std::size_t hi, int) {
+    for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
       for (std::size_t i = lo; i < hi; ++i) {
         if (frozen_[i]) continue;
         v_[i] += 0.5 * dt / mass_[i] * f_[i];

@@ -5,6 +5,7 @@
 // the thread count: every pair and bridge writes its own slot, and each particle then sums its
 // slots in a fixed order.
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -101,13 +102,16 @@ class Engine {
   void place_members(bool positions);  // primaries' positions (optionally) and velocities
   void wrap(Vec3& x) const;            // into the box along the periodic axes
   double moved_since_build(std::size_t i) const;  // squared, minimum image
-  // Every per-particle loop gives thread t the same contiguous block [block_[t], block_[t+1]),
-  // balanced by list pairs at each build: what a thread writes in one pass it reads in the
-  // next from its own core's cache. (Dynamic scheduling moved the particles between cores each
-  // pass; on 2 threads the pair loop then gained only 1.2x.)
+  // Every per-particle loop gives thread t first the chunks of its own contiguous block of
+  // particles (the blocks balanced by list pairs at each build): what a thread writes in one pass
+  // it reads in the next from its own core's cache. (Dynamic scheduling moved the particles
+  // between cores each pass; on 2 threads the pair loop then gained only 1.2x.) A thread done with
+  // its block takes the chunks left in the others, so that a core shared with another process
+  // (make -j) does not stall the pass. Which thread computes a chunk never changes a result.
   void balance_blocks();
   template <class Body>
-  void for_blocks(Body&& body);  // body(lo, hi, t) on each block, one block per thread
+  void for_blocks(Body&& body);  // body(lo, hi, chunk, thread) for every chunk, once  // body(lo,
+                                 // hi, t) on each block, one block per thread
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
 
@@ -141,8 +145,13 @@ class Engine {
   long step_ = 0;
   double time_ = 0;
   long builds_ = 0;
-  std::vector<std::size_t> block_;
-  std::vector<double> block_moved_;  // per block, scratch of step()
+  struct alignas(64) ChunkCounter {  // one cache line each: the threads take chunks at once
+    std::atomic<std::size_t> next{0};
+  };
+  std::vector<std::size_t> chunk_;        // chunk c is particles [chunk_[c], chunk_[c + 1])
+  std::vector<std::size_t> block_chunk_;  // block b is chunks [block_chunk_[b], block_chunk_[b+1])
+  std::unique_ptr<ChunkCounter[]> chunk_next_;
+  std::vector<double> thread_moved_;  // per thread, scratch of step()
   long long bad_pair_ = -1, bad_slot_ = -1;
   bool restored_ = false;
   // Rigid aggregates.
