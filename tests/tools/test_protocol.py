@@ -100,6 +100,39 @@ def sigterm_checkpoint_and_resume_give_the_uninterrupted_result_bitwise():
 
 
 @test
+def a_trajectory_survives_sigterm_and_resume_frame_for_frame():
+    def frames(path):
+        with h5py.File(path, "r") as f:
+            g = f["particles/all"]
+            return {f"{e}/{d}": g[f"{e}/{d}"][()] for e in ("position", "velocity")
+                    for d in ("step", "time", "value")}
+    ref, ref_traj = os.path.join(D, "tref.h5"), os.path.join(D, "tref.traj.h5")
+    traj_args = ["--trajectory-every", "100", "--threads", "1"]
+    run(compact_command(ref, ["--trajectory", ref_traj] + traj_args))
+    out, traj = os.path.join(D, "tint.h5"), os.path.join(D, "tint.traj.h5")
+    ck = out + ".checkpoint.h5"
+    p = subprocess.Popen(compact_command(out, ["--trajectory", traj] + traj_args),
+                         stderr=subprocess.PIPE)
+    while not os.path.exists(ck) and p.poll() is None:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate()
+    assert p.returncode == 128 + signal.SIGTERM, (p.returncode, err)
+    # The frames up to the checkpoint are kept as segments; no trajectory at its path yet.
+    assert not os.path.exists(traj)
+    assert os.path.exists(traj + ".part0.h5")
+    run(compact_command(out, ["--trajectory", traj, "--resume", ck] + traj_args))
+    a, b = frames(ref_traj), frames(traj)
+    assert len(a["position/step"]) > 3, a["position/step"]
+    for k in a:
+        assert a[k].shape == b[k].shape and (a[k] == b[k]).all(), (k, a[k].shape, b[k].shape)
+    assert not [n for n in os.listdir(D) if n.startswith("tint.traj.h5.part")], os.listdir(D)
+    # Without an interruption there are no segments left either, and the file is a film file.
+    assert not [n for n in os.listdir(D) if n.startswith("tref.traj.h5.part")]
+    run([tool("porosity"), ref_traj, "--samples", "1000", "-q"])
+
+
+@test
 def kill_9_never_leaves_a_broken_checkpoint_or_output():
     out = os.path.join(D, "killed.h5")
     ck = out + ".checkpoint.h5"

@@ -109,6 +109,8 @@ class Writer {
   // Flush, close and move into place (rename, or stdout for `-`). Without commit the output is
   // discarded when the Writer is destroyed.
   void commit();
+  // Commit to another path instead, in the same directory (the temporary file is renamed).
+  void retarget(const std::string& path) { path_ = path; }
 
  private:
   std::string path_, temp_path_;

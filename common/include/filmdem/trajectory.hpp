@@ -20,11 +20,19 @@ class TrajectoryWriter {
   void append(std::int64_t step, double time, const std::vector<Vec3>& position,
               const std::vector<Vec3>& velocity);
   void finish(const std::vector<ProvenanceEntry>& chain);
+  // finish() into `path` (same directory) instead of the path given at construction.
+  void finish_as(const std::string& path, const std::vector<ProvenanceEntry>& chain);
   long frames() const { return frames_; }
 
  private:
   std::unique_ptr<h5::Writer> w_;
   long frames_ = 0;
 };
+
+// Joins trajectory files that one run wrote one after the other (the segments a stage commits
+// at each checkpoint) into `path`: the header, box and static data of the first, then every
+// frame of each in order.
+void join_trajectories(const std::vector<std::string>& parts, const std::string& path,
+                       const std::vector<ProvenanceEntry>& chain);
 
 }  // namespace filmdem

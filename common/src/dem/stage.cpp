@@ -120,14 +120,42 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
                const std::function<bool(const Observables&)>& stop) {
   SignalGuard guard;
   const long first = opt.first_step < 0 ? e.step_count() : opt.first_step;
+  // With checkpoints the trajectory is written in segments, one per checkpoint interval, each
+  // committed before its checkpoint: an interrupted run keeps its frames up to the checkpoint, and
+  // the resumed run continues them, so the joined trajectory equals an uninterrupted run's.
   std::unique_ptr<TrajectoryWriter> traj;
-  if (opt.trajectory_every > 0 && !opt.trajectory_path.empty()) {
-    traj = std::make_unique<TrajectoryWriter>(opt.trajectory_path, e.state());
-    traj->append(e.step_count(), e.time(), e.positions(), e.velocities());
+  const bool want_traj = opt.trajectory_every > 0 && !opt.trajectory_path.empty();
+  const bool segmented = want_traj && !opt.checkpoint_path.empty() && opt.trajectory_path != "-";
+  auto segment = [&](long k) { return opt.trajectory_path + ".part" + std::to_string(k) + ".h5"; };
+  long segments = opt.resumed && segmented ? opt.trajectory_segments : 0;
+  for (long k = 0; k < segments; ++k)
+    if (!std::ifstream(segment(k))) {
+      if (!opt.quiet)
+        std::cerr << "dem-run: warning: " << segment(k)
+                  << " (written before the interruption) is missing: the trajectory starts at the "
+                     "resume step\n";
+      segments = 0;
+    }
+  if (want_traj) {
+    traj = std::make_unique<TrajectoryWriter>(segmented ? segment(segments) : opt.trajectory_path,
+                                              e.state());
+    if (segments == 0) traj->append(e.step_count(), e.time(), e.positions(), e.velocities());
   }
   auto write_checkpoint = [&] {
-    if (!opt.checkpoint_path.empty())
-      write_film(opt.checkpoint_path, checkpoint_film(e, film, chain, opt));
+    if (opt.checkpoint_path.empty()) return;
+    if (segmented) {  // the frames so far, then a fresh segment for the next interval
+      traj->finish(chain);
+      ++segments;
+      traj = std::make_unique<TrajectoryWriter>(segment(segments), e.state());
+    }
+    Film ck = checkpoint_film(e, film, chain, opt);
+    if (segmented) {
+      Film::Extra x;
+      x.dims = {1};
+      x.values = {static_cast<double>(segments)};
+      ck.extras["trajectory_segments"] = x;
+    }
+    write_film(opt.checkpoint_path, ck);
   };
   long done = e.step_count() - first;
   const long done_at_start = done;  // a resumed stage shows the rate and ETA of this process
@@ -184,7 +212,15 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
     throw;
   }
   bar.finish();
-  if (traj) traj->finish(chain);
+  if (traj && segments == 0) {
+    traj->finish_as(opt.trajectory_path, chain);
+  } else if (traj) {
+    traj->finish(chain);
+    std::vector<std::string> parts;
+    for (long k = 0; k <= segments; ++k) parts.push_back(segment(k));
+    join_trajectories(parts, opt.trajectory_path, chain);
+    for (const auto& part : parts) std::remove(part.c_str());
+  }
   if (!opt.table_path.empty()) {
     if (opt.table_path == "-")
       std::cerr << observables_table(film, first);

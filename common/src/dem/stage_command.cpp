@@ -47,7 +47,7 @@ void check_same_settings(const std::string& path, const Film& ck, const Provenan
 }
 
 void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> chain, double target,
-                const StageState* resumed) {
+                const StageState* resumed, long trajectory_segments = 0) {
   const std::string output = expand_target(c.output, target);
   std::string checkpoint = expand_target(c.checkpoint, target);
   if (checkpoint.empty() && output != "-") checkpoint = output + ".checkpoint.h5";
@@ -69,6 +69,7 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   so.label = stage_name(c.kind);
   so.first_step = st.start_step;
   so.resumed = resumed != nullptr;
+  so.trajectory_segments = trajectory_segments;
   so.steps = c.kind == StageKind::run ? c.run_steps : stage_max_steps(e, scene, st, c.protocol);
   so.checkpoint_path = checkpoint;
   so.diagnostic_path = output == "-" ? "" : output + ".diagnostic.h5";
@@ -130,7 +131,13 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
     auto chain = ck.provenance;
     me.settings.erase("stage_converged");
     chain.back() = me;
-    run_branch(c, ck, chain, st.target_pressure, &st);
+    long segments = 0;  // trajectory segments the interrupted run committed
+    if (auto it = ck.extras.find("trajectory_segments"); it != ck.extras.end()) {
+      if (it->second.values.size() == 1 && it->second.values[0] >= 0)
+        segments = static_cast<long>(it->second.values[0]);
+      ck.extras.erase(it);
+    }
+    run_branch(c, ck, chain, st.target_pressure, &st, segments);
     return;
   }
   Film film = read_film(c.input, c.read);

@@ -17,6 +17,9 @@ struct StageOptions {
   long observe_every = 1000;    // observables interval (steps since first_step)
   long trajectory_every = 0;    // 0: no trajectory
   std::string trajectory_path;  // multi-frame film file
+  // Trajectory segments an interrupted run committed (from its checkpoint): with checkpoints the
+  // frames go to TRAJ.part<K>.h5, one file per checkpoint interval, joined into TRAJ at the end.
+  long trajectory_segments = 0;
   std::string table_path;       // TSV of the stage's observables ("" none, "-" stderr)
   std::string diagnostic_path;  // where the state goes when the run fails
   long checkpoint_every = 0;    // 0: only on SIGINT/SIGTERM
