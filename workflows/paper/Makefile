@@ -4,7 +4,7 @@
 # porosity, pore sizes and fragmentation of every released film; a report with the analogues of
 # the paper's figures.
 #
-# Make variables scale it. The defaults (2,000 primaries) run here, on 2 cores, in about 40 minutes:
+# Make variables scale it. The defaults (2,000 primaries) run here, on 2 cores, in about 12 minutes:
 #   make -C workflows/paper BIN=$PWD/build -j2
 # The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
