@@ -328,12 +328,12 @@ double climb(const Neighbourhood& nb, Vec3& c, double value, double relative_sto
     // The steepest-ascent direction first: where it gains, the 14 pattern directions (which
     // only matter on ridges and at the boundary) are not needed this step.
     const Vec3 w = view.ascent(c, value, step);
-    if (w.squaredNorm() > 1e-20) try_step(w.normalized());
+    const bool stationary = w.squaredNorm() <= 1e-20;
+    if (!stationary) try_step(w.normalized());
     // Inside, a zero ascent direction means c is a maximum at this step's resolution: halve.
     // On the boundary (|c| = dist(c)) the constraint can block the ascent, and off a maximum it
     // can miss ridges: there the pattern directions search.
     const bool on_boundary = c.norm() >= value * (1 - 1e-6);
-    const bool stationary = w.squaredNorm() <= 1e-20;
     if (!(best > value * (1 + 1e-12)) && (on_boundary || !stationary))
       for (const Vec3& e : pattern_directions()) try_step(e);
     if (best > value * (1 + 1e-12)) {

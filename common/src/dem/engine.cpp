@@ -457,7 +457,7 @@ void Engine::build_neighbours() {
   // the buffers in list order, and the list is their concatenation.
   const CellList cells(x_, box, cut);
   std::vector<std::uint32_t> start(n_ + 1, 0), slot_start(n_ + 1, 0);
-  if (chunk_.empty() || chunk_.back() != n_) balance_blocks();
+  if (chunk_.empty()) balance_blocks();  // the first build
   std::vector<std::vector<std::uint32_t>> rows(chunk_.size() - 1);
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
     auto& buf = rows[c];
@@ -523,7 +523,8 @@ void Engine::build_neighbours() {
   pair_torque_j_.resize(contacts);
   in_contact_.assign(contacts, 0);
   // Transposed index, pairs of each j in increasing i: each thread counts and then fills the
-  // pairs of its own block of rows, after the blocks before it.
+  // pairs of its own range of rows, after the ranges before it (fixed ranges, not for_blocks:
+  // the fill order must follow the rows).
   const int threads = n_ >= 512 ? omp_get_max_threads() : 1;
   std::vector<std::uint32_t> count(static_cast<std::size_t>(threads) * (n_ + 1), 0);
   tr_start_.assign(n_ + 1, 0);
@@ -708,33 +709,28 @@ void Engine::bridge_forces() {
 
 void Engine::wall_forces() {
   const double dt = scene_.dt;
+  // One wall on particle i: `depth` its overlap, `nrm` the wall's normal into the film, `speed`
+  // the wall's velocity along z. (Subtracting a zero velocity for the fixed wall is exact.)
+  auto one_wall = [&](std::size_t i, double depth, const Vec3& nrm, double speed, WallHistory& h,
+                      double& fn) {
+    if (depth <= 0) {
+      h = {};
+      fn = 0;
+      return;
+    }
+    const double R = contact_radius_[i];
+    const Vec3 vc = v_[i] + w_[i].cross(-R * nrm) - Vec3(0, 0, speed);
+    Vec3 force, torque;
+    fn = wall_contact(scene_.wall, R, mass_[i], depth, nrm, vc, w_[i], dt, h, force, torque);
+    f_[i] += force;
+    t_[i] += torque;
+  };
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
       const double R = contact_radius_[i];
-      wall_fn_lo_[i] = wall_fn_hi_[i] = 0;
-      Vec3 force, torque;
-      const double dlo = R - (x_[i].z() - wall_lo_);
-      if (dlo > 0) {
-        const Vec3 nrm = Vec3::UnitZ();
-        const Vec3 vc = v_[i] + w_[i].cross(-R * nrm);
-        wall_fn_lo_[i] = wall_contact(scene_.wall, R, mass_[i], dlo, nrm, vc, w_[i], dt,
-                                      wall_hist_lo_[i], force, torque);
-        f_[i] += force;
-        t_[i] += torque;
-      } else {
-        wall_hist_lo_[i] = {};
-      }
-      const double dhi = R - (wall_hi_ - x_[i].z());
-      if (dhi > 0) {
-        const Vec3 nrm = -Vec3::UnitZ();
-        const Vec3 vc = v_[i] + w_[i].cross(-R * nrm) - Vec3(0, 0, wall_velocity_);
-        wall_fn_hi_[i] = wall_contact(scene_.wall, R, mass_[i], dhi, nrm, vc, w_[i], dt,
-                                      wall_hist_hi_[i], force, torque);
-        f_[i] += force;
-        t_[i] += torque;
-      } else {
-        wall_hist_hi_[i] = {};
-      }
+      one_wall(i, R - (x_[i].z() - wall_lo_), Vec3::UnitZ(), 0.0, wall_hist_lo_[i], wall_fn_lo_[i]);
+      one_wall(i, R - (wall_hi_ - x_[i].z()), -Vec3::UnitZ(), wall_velocity_, wall_hist_hi_[i],
+               wall_fn_hi_[i]);
     }
   });
 }
