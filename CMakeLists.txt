@@ -12,11 +12,15 @@ option(FILMDEM_NATIVE "Optimise for the build machine (-march=native)" OFF)
 option(FILMDEM_WERROR "Treat warnings as errors" OFF)
 set(FILMDEM_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
 option(FILMDEM_BUILD_TESTS "Build the CTest suite" ON)
+option(FILMDEM_MPI "Build dem-run for distributed runs with MPI (mpirun/srun)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Boost 1.67 REQUIRED COMPONENTS program_options)
+if(FILMDEM_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+endif()
 
 add_library(filmdem_warnings INTERFACE)
 target_compile_options(filmdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

@@ -1,5 +1,11 @@
 file(GLOB FILMDEM_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/dem/*.cpp)
+# The communicator: MPI when built with FILMDEM_MPI, otherwise the one-process stand-in.
+if(FILMDEM_MPI)
+  list(APPEND FILMDEM_COMMON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/parallel/mpi.cpp)
+else()
+  list(APPEND FILMDEM_COMMON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/parallel/serial.cpp)
+endif()
 add_library(filmdem_common STATIC ${FILMDEM_COMMON_SOURCES})
 target_include_directories(filmdem_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/include)
@@ -7,5 +13,9 @@ target_include_directories(filmdem_common SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(filmdem_common PUBLIC ${HDF5_DEFINITIONS})
 target_link_libraries(filmdem_common PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX Boost::program_options
   ${HDF5_C_LIBRARIES} PRIVATE filmdem_warnings)
+if(FILMDEM_MPI)
+  target_link_libraries(filmdem_common PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(filmdem_common PUBLIC FILMDEM_MPI=1)
+endif()
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/include/filmdem/version.hpp @ONLY)

@@ -297,8 +297,23 @@ std::vector<ProvenanceEntry> read_provenance(const h5::Reader& r) {
   return f.provenance;
 }
 
+namespace {
+Film read_film_from(const h5::Reader& r, const ReadOptions& opt);
+}
+
 Film read_film(const std::string& path, const ReadOptions& opt) {
   h5::Reader r(path);
+  return read_film_from(r, opt);
+}
+
+Film read_film_image(const std::vector<char>& image, const std::string& name,
+                     const ReadOptions& opt) {
+  h5::Reader r(name, image);
+  return read_film_from(r, opt);
+}
+
+namespace {
+Film read_film_from(const h5::Reader& r, const ReadOptions& opt) {
   Film f;
   const std::string g = std::string(kParticles) + "/" + pick_group(r, opt.group);
   read_box(r, g, f);
@@ -394,6 +409,7 @@ Film read_film(const std::string& path, const ReadOptions& opt) {
   f.validate(r.path());
   return f;
 }
+}  // namespace
 
 namespace {
 

@@ -132,6 +132,17 @@ Reader::Reader(const std::string& path) : path_(path == "-" ? "<stdin>" : path) 
   file_ = Handle(f, H5Fclose);
 }
 
+Reader::Reader(const std::string& name, const std::vector<char>& image) : path_(name) {
+  quiet_hdf5_errors();
+  if (image.empty()) throw DataError(name + ": empty, expected an HDF5 file");
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_fapl_core(fapl, 1 << 20, 0);
+  H5Pset_file_image(fapl, const_cast<char*>(image.data()), image.size());
+  hid_t f = H5Fopen("filmdem-image", H5F_ACC_RDONLY, fapl);
+  if (f < 0) throw DataError(name + ": not an HDF5 file");
+  file_ = Handle(f, H5Fclose);
+}
+
 void Reader::fail(const std::string& object, const std::string& what) const {
   throw DataError(path_ + ": " + object + ": " + what);
 }

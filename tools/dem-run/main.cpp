@@ -1,5 +1,6 @@
 // dem-run: advance a film under the DEM model, one stage per call (run, equilibrate, compact,
 // release); checkpoints on a schedule and on SIGINT/SIGTERM, --resume continues one exactly.
+// Built with -DFILMDEM_MPI=ON it also runs distributed: mpirun -np N dem-run ...
 #include <iostream>
 
 #include "filmdem/cli.hpp"
@@ -11,7 +12,8 @@ using namespace filmdem;
 using namespace filmdem::dem;
 
 int main(int argc, char** argv) {
-  return run_tool("dem-run", [&] {
+  auto comm = start_parallel(argc, argv);
+  const int status = run_tool("dem-run", [&] {
     Cli cli("dem-run", "STAGE FILM.h5 -o OUT.h5 [--config SCENE.ini] [options]",
             "Discrete element simulation of a film: contacts, adhesion, sinter bridges, walls.\n"
             "Stages: run (any scene, --steps N), equilibrate (drag until the kinetic energy is\n"
@@ -35,7 +37,9 @@ int main(int argc, char** argv) {
         "checkpoint file (default OUT.checkpoint.h5; removed when the stage ends)")(
         "checkpoint-every", po::value(&so.checkpoint_every)->default_value(0),
         "checkpoint interval (steps); 0: only on SIGINT/SIGTERM")(
-        "resume", po::value(&c.resume), "continue the interrupted stage from this checkpoint");
+        "resume", po::value(&c.resume), "continue the interrupted stage from this checkpoint")(
+        "rebalance-threshold", po::value(&c.rebalance_threshold)->default_value(1.1),
+        "distributed runs: re-cut the columns when the busiest rank has this times the mean");
     c.scene.add_options(cli.options());
     c.protocol.add_options(cli.options());
     in.add_to(cli.options());
@@ -52,6 +56,7 @@ int main(int argc, char** argv) {
       throw UsageError("expected the input film after the stage (or --resume CHECKPOINT)");
     if (cli.common().output.empty()) throw UsageError("missing -o/--output");
     if (c.run_steps < 0) throw UsageError("--steps must be >= 0");
+    if (!(c.rebalance_threshold >= 1)) throw UsageError("--rebalance-threshold must be >= 1");
     if (so.observe_every < 1 || so.trajectory_every < 0 || so.checkpoint_every < 0)
       throw UsageError("--observe-every >= 1, --trajectory-every and --checkpoint-every >= 0");
     c.scene.resolve(vm);
@@ -60,7 +65,10 @@ int main(int argc, char** argv) {
     c.output = cli.common().output;
     c.read = in.resolve();
     so.quiet = cli.common().quiet;
+    c.comm = comm;
     run_stage_command(c, cli.provenance(vm, false));
     return 0;
   });
+  if (status != 0 && status < 128) fatal_exit(status);  // the other ranks would wait forever
+  return status;
 }

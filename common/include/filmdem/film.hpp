@@ -73,6 +73,9 @@ struct ReadOptions {
 
 // Reads a film file (or another code's H5MD file). `-` reads stdin.
 Film read_film(const std::string& path, const ReadOptions& options = {});
+// The same from the bytes of a film file (a distributed run reads on rank 0 and broadcasts).
+Film read_film_image(const std::vector<char>& image, const std::string& name,
+                     const ReadOptions& options = {});
 
 // Writes a film file atomically (temporary name, then rename; `-` writes to stdout).
 void write_film(const std::string& path, const Film& film);

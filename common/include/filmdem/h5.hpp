@@ -45,6 +45,8 @@ void quiet_hdf5_errors();
 class Reader {
  public:
   explicit Reader(const std::string& path);
+  // An HDF5 file image in memory (the bytes are copied), named `name` in messages.
+  Reader(const std::string& name, const std::vector<char>& image);
   const std::string& path() const { return path_; }
   hid_t file() const { return file_; }
   bool exists(const std::string& object) const;

@@ -29,13 +29,18 @@ inline void minimum_image(Vec3& d, const Box& box) {
 // |d| < cut, d = x_i - x_j (minimum image), in a fixed order for each i.
 class CellList {
  public:
-  CellList(const std::vector<Vec3>& x, const Box& box, double cut) : x_(x), box_(box) {
+  // Only the particles with mask[i] set (all without a mask) are binned and visited.
+  CellList(const std::vector<Vec3>& x, const Box& box, double cut,
+           const std::uint8_t* mask = nullptr)
+      : x_(x), box_(box) {
     const std::size_t n = x.size();
     Vec3 lo = Vec3::Constant(1e300), hi = -lo;
-    for (const auto& p : x) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (mask && !mask[i]) continue;
+      lo = lo.cwiseMin(x[i]);
+      hi = hi.cwiseMax(x[i]);
     }
+    if (!(lo.x() <= hi.x())) lo = hi = Vec3::Zero();  // nothing to bin
     for (int k = 0; k < 3; ++k) {
       if (box.periodic[k]) {
         origin_[k] = box.offset[k];
@@ -53,17 +58,21 @@ class CellList {
     }
     const std::size_t ncell = static_cast<std::size_t>(nc_[0]) * nc_[1] * nc_[2];
     start_.assign(ncell + 1, 0);
-    items_.resize(n);
     std::vector<std::uint32_t> cell(n);
+    std::size_t binned = 0;
     for (std::size_t i = 0; i < n; ++i) {
+      if (mask && !mask[i]) continue;
+      ++binned;
       cell[i] = static_cast<std::uint32_t>(
           (static_cast<std::size_t>(cell_of(x[i], 2)) * nc_[1] + cell_of(x[i], 1)) * nc_[0] +
           cell_of(x[i], 0));
       ++start_[cell[i] + 1];
     }
     for (std::size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
+    items_.resize(binned);
     std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) items_[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!mask || mask[i]) items_[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
     cut2_ = cut * cut;
   }
 
@@ -120,7 +129,8 @@ void for_pairs_within(const std::vector<Vec3>& x, const Box& box, double cut, Vi
 
 }  // namespace
 
-Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene) {
+Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicator> comm)
+    : film_(film), scene_(scene), comm_(comm && comm->size() > 1 ? std::move(comm) : nullptr) {
   scene_.validate();
   if (scene_.aggregate_model != AggregateModel::elastic) scene_.effects &= ~effect::bridges;
   n_ = film.size();
@@ -191,6 +201,7 @@ Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene
     wall_fn_hi_.assign(n_, 0.0);
   }
   step_ = film.step;
+  steps_at_start_ = step_;
   time_ = film.time;
   if (scene_.effects & effect::bridges) {
     bridges_ = film.bridges;
@@ -228,6 +239,25 @@ Engine::Engine(const Film& film, const Scene& scene) : film_(film), scene_(scene
     rigid_ = true;
     build_bodies();
   }
+  owned_.assign(n_, 1);
+  local_.assign(n_, 1);
+  local_count_ = n_;
+  if (comm_) {
+    // The ghost layer covers the list range of any owned primary and the longest bridge
+    // (stretched by a quarter before it is reported), plus the motion until the next build.
+    double rmax = 0, longest = 0;
+    for (double r : contact_radius_) rmax = std::max(rmax, r);
+    if (scene_.effects & effect::bridges)
+      for (const auto& b : bridges_) longest = std::max(longest, b.rest_length);
+    const double width =
+        std::max(2 * rmax + list_cut_extra_ + scene_.skin, 1.25 * longest + scene_.skin);
+    decomp_ = ColumnDecomposition(box, comm_->size(), width);
+    for (std::size_t i = 0; i < n_; ++i) {
+      Vec3 p = x_[i];
+      wrap(p);
+      owned_[i] = decomp_.owner(p) == comm_->rank();
+    }
+  }
   if (!restore(film)) {
     if (rigid_) place_members(false);  // the primaries take their body's rigid motion
     build_neighbours();
@@ -254,7 +284,10 @@ void Engine::load_contact_history(const Film& film) {
   if (hist == film.extras.end() || hist->second.dims.size() != 2) return;
   const auto cols = static_cast<std::size_t>(hist->second.dims[1]);
   if (cols != 5 && cols != 6) return;
-  const auto& v = hist->second.values;
+  apply_contact_rows(hist->second.values, cols);
+}
+
+void Engine::apply_contact_rows(const std::vector<double>& v, std::size_t cols) {
   for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
     const auto i = static_cast<std::uint32_t>(v[r]), j = static_cast<std::uint32_t>(v[r + 1]);
     if (i >= n_) continue;
@@ -380,8 +413,12 @@ void Engine::create_bridges() {
   }
 }
 
+int Engine::block_count() const {
+  return local_count_ >= 512 ? std::max(1, omp_get_max_threads()) : 1;
+}
+
 void Engine::balance_blocks() {
-  const int nb = n_ >= 512 ? std::max(1, omp_get_max_threads()) : 1;
+  const int nb = block_count();
   std::vector<std::size_t> block(static_cast<std::size_t>(nb) + 1, n_);
   block[0] = 0;
   if (nb > 1) {
@@ -389,6 +426,7 @@ void Engine::balance_blocks() {
     // a constant (integration), in rough proportion to their cost.
     const bool lists = nl_start_.size() == n_ + 1 && tr_start_.size() == n_ + 1;
     auto work = [&](std::size_t i) {
+      if (!local_[i]) return 0.0;
       if (!lists) return 1.0;
       return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
     };
@@ -403,13 +441,25 @@ void Engine::balance_blocks() {
   }
   // Chunks of 256 particles (the last of a block shorter): small enough to rebalance a stalled
   // thread's block, large enough that taking one (an atomic add) costs nothing.
+  // In a distributed run the chunks are the runs of particles held on this rank.
   constexpr std::size_t chunk = 256;
-  chunk_.assign(1, 0);
+  chunk_lo_.clear();
+  chunk_hi_.clear();
   block_chunk_.assign(1, 0);
   for (int b = 0; b < nb; ++b) {
-    for (std::size_t lo = block[b]; lo < block[b + 1]; lo += chunk)
-      chunk_.push_back(std::min(lo + chunk, block[b + 1]));
-    block_chunk_.push_back(chunk_.size() - 1);
+    std::size_t lo = block[b];
+    while (lo < block[b + 1]) {
+      if (!local_[lo]) {
+        ++lo;
+        continue;
+      }
+      std::size_t hi = lo + 1;
+      while (hi < block[b + 1] && hi < lo + chunk && local_[hi]) ++hi;
+      chunk_lo_.push_back(lo);
+      chunk_hi_.push_back(hi);
+      lo = hi;
+    }
+    block_chunk_.push_back(chunk_lo_.size());
   }
   chunk_next_.reset(new ChunkCounter[static_cast<std::size_t>(nb)]);
   thread_moved_.assign(static_cast<std::size_t>(nb), 0.0);
@@ -419,7 +469,7 @@ template <class Body>
 void Engine::for_blocks(Body&& body) {
   const int nb = static_cast<int>(block_chunk_.size()) - 1;
   if (nb <= 1) {
-    for (std::size_t c = 0; c + 1 < chunk_.size(); ++c) body(chunk_[c], chunk_[c + 1], c, 0);
+    for (std::size_t c = 0; c < chunk_lo_.size(); ++c) body(chunk_lo_[c], chunk_hi_[c], c, 0);
     return;
   }
   for (int b = 0; b < nb; ++b)
@@ -434,7 +484,7 @@ void Engine::for_blocks(Body&& body) {
       for (;;) {
         const std::size_t c = chunk_next_[b].next.fetch_add(1, std::memory_order_relaxed);
         if (c >= block_chunk_[b + 1]) break;
-        body(chunk_[c], chunk_[c + 1], c, t);
+        body(chunk_lo_[c], chunk_hi_[c], c, t);
       }
     }
   }
@@ -443,6 +493,7 @@ void Engine::for_blocks(Body&& body) {
 void Engine::build_neighbours() {
   const Box& box = film_.box;
   for (std::size_t i = 0; i < n_; ++i) wrap(x_[i]);
+  if (comm_) redistribute();
   double rmax = 0;
   for (double r : contact_radius_) rmax = std::max(rmax, r);
   const double cut = 2 * rmax + list_cut_extra_ + scene_.skin;
@@ -455,10 +506,10 @@ void Engine::build_neighbours() {
   // entries (j << 1) | near, near: closer than contact + skin, so the pair may touch before the
   // next rebuild (each particle moves less than half the skin until then). The rows then lie in
   // the buffers in list order, and the list is their concatenation.
-  const CellList cells(x_, box, cut);
+  const CellList cells(x_, box, cut, comm_ ? local_.data() : nullptr);
   std::vector<std::uint32_t> start(n_ + 1, 0), slot_start(n_ + 1, 0);
-  if (chunk_.empty()) balance_blocks();  // the first build
-  std::vector<std::vector<std::uint32_t>> rows(chunk_.size() - 1);
+  if (chunk_lo_.empty() || comm_) balance_blocks();  // the first build, or the held set changed
+  std::vector<std::vector<std::uint32_t>> rows(chunk_lo_.size());
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
     auto& buf = rows[c];
     buf.reserve(nl_start_.size() == n_ + 1 ? nl_start_[hi] - nl_start_[lo] + (hi - lo) : hi - lo);
@@ -468,6 +519,7 @@ void Engine::build_neighbours() {
         // Within a rigid body contacts are internal forces: they would cancel, so they are left
         // out.
         if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
+        if (!owned_[i] && !owned_[j]) return;  // two ghosts: their owners compute the pair
         const double contact = contact_radius_[i] + contact_radius_[j];
         const double range = contact + list_cut_extra_ + scene_.skin, near = contact + scene_.skin;
         const double r2 = d.squaredNorm();
@@ -555,6 +607,10 @@ void Engine::build_neighbours() {
   x_at_build_ = x_;
   ++builds_;
   balance_blocks();
+  if (!pending_rows_.empty()) {  // the history of primaries that arrived from other ranks
+    apply_contact_rows(pending_rows_, 6);
+    pending_rows_.clear();
+  }
 }
 
 template <unsigned E>
@@ -674,6 +730,7 @@ void Engine::bridge_forces() {
       br_torque_j_[b].setZero();
       if (br.status != BridgeStatus::intact) continue;
       const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
+      if (!owned_[i] && !owned_[j]) continue;  // a ghost's bridge: its owner computes it
       Vec3 d = x_[i] - x_[j];
       minimum_image(d, box);
       const double r = d.norm();
@@ -785,27 +842,32 @@ double Engine::bridge_energy() const {
   double e = 0;
   for (std::size_t b = 0; b < bridges_.size() && b < bridge_k_.size(); ++b) {
     const auto& br = bridges_[b];
-    if (br.status != BridgeStatus::intact) continue;
+    if (br.status != BridgeStatus::intact || !owned_[static_cast<std::size_t>(br.i)]) continue;
     const auto& k = bridge_k_[b];
     e += 0.5 * (br.normal_force.squaredNorm() / k.normal + br.shear_force.squaredNorm() / k.shear +
                 br.twist_moment.squaredNorm() / k.twist + br.bend_moment.squaredNorm() / k.bend);
+  }
+  if (comm_) {
+    std::vector<double> v = {e};
+    comm_->sum(v);
+    e = v[0];
   }
   return e;
 }
 
 void Engine::check_state() const {
   for (std::size_t i = 0; i < n_; ++i)
-    if (!x_[i].allFinite() || !v_[i].allFinite() || !w_[i].allFinite())
+    if (owned_[i] && (!x_[i].allFinite() || !v_[i].allFinite() || !w_[i].allFinite()))
       throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(i) +
                       " has a non-finite position or velocity (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
-    if (v_[i].norm() > scene_.max_speed)
+    if (owned_[i] && v_[i].norm() > scene_.max_speed)
       throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(i) +
                       " moves at " + std::to_string(v_[i].norm()) +
                       " m/s, beyond max-speed (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-      if (slot_[k] == no_slot || !in_contact_[slot_[k]]) continue;
+      if (slot_[k] == no_slot || !in_contact_[slot_[k]] || !owned_[i]) continue;
       const std::uint32_t j = nl_[k];
       Vec3 d = x_[i] - x_[j];
       minimum_image(d, film_.box);
@@ -827,7 +889,7 @@ double Engine::moved_since_build(std::size_t i) const {
 
 void Engine::step() {
   const double dt = scene_.dt;
-  if (block_chunk_.size() != static_cast<std::size_t>(n_ >= 512 ? omp_get_max_threads() : 1) + 1)
+  if (block_chunk_.size() != static_cast<std::size_t>(block_count()) + 1)
     balance_blocks();  // the thread count changed since the last build
   std::fill(thread_moved_.begin(), thread_moved_.end(), 0.0);
   // Displacement since the last build, as the minimum image (a rigid body's primaries are
@@ -836,7 +898,8 @@ void Engine::step() {
     rigid_step();
     for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
       double m = thread_moved_[t];
-      for (std::size_t i = lo; i < hi; ++i) m = std::max(m, moved_since_build(i));
+      for (std::size_t i = lo; i < hi; ++i)
+        if (owned_[i]) m = std::max(m, moved_since_build(i));
       thread_moved_[t] = m;
     });
   } else {
@@ -848,16 +911,20 @@ void Engine::step() {
           w_[i] += 0.5 * dt / inertia_[i] * t_[i];
         }
         x_[i] += dt * v_[i];
-        m = std::max(m, moved_since_build(i));
+        if (owned_[i]) m = std::max(m, moved_since_build(i));
       }
       thread_moved_[t] = m;
     });
   }
-  const double moved = *std::max_element(thread_moved_.begin(), thread_moved_.end());
+  double moved = *std::max_element(thread_moved_.begin(), thread_moved_.end());
+  if (comm_) moved = comm_->max(moved);
   wall_hi_ += dt * wall_velocity_;
   time_ += dt;
   ++step_;
-  if (4 * moved > scene_.skin * scene_.skin) build_neighbours();
+  if (4 * moved > scene_.skin * scene_.skin)
+    build_neighbours();
+  else if (comm_ && !rigid_)  // a rigid body's primaries are placed from its (shared) state
+    exchange_ghosts();
   compute_forces();
   if (rigid_) {
     body_loads();
@@ -886,30 +953,62 @@ Observables Engine::observe() const {
   o.time = time_;
   double ke = 0, top = -1e300, bottom = 1e300, vp = 0;
   for (std::size_t i = 0; i < n_; ++i) {
+    if (!owned_[i]) continue;
     ke += 0.5 * mass_[i] * v_[i].squaredNorm() + 0.5 * inertia_[i] * w_[i].squaredNorm();
     top = std::max(top, x_[i].z() + radius_[i]);
     bottom = std::min(bottom, x_[i].z() - radius_[i]);
     vp += 4.0 / 3.0 * M_PI * std::pow(radius_[i], 3);
   }
-  o.kinetic_energy = ke;
-  o.film_height = top;
   long contacts = 0;
-  for (std::uint8_t c : in_contact_) contacts += c;
-  o.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(n_);
+  if (!comm_) {
+    for (std::uint8_t c : in_contact_) contacts += c;
+  } else {  // each pair once: on the owner of its first primary
+    for (std::size_t i = 0; i < n_; ++i)
+      if (owned_[i])
+        for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
+          if (slot_[k] != no_slot) contacts += in_contact_[slot_[k]];
+  }
   for (const auto& b : bridges_) {
+    if (!owned_[static_cast<std::size_t>(b.i)]) continue;
     if (b.status == BridgeStatus::intact) ++o.bridges_intact;
     if (b.status == BridgeStatus::broken_normal) ++o.bridges_broken_normal;
     if (b.status == BridgeStatus::broken_tangential) ++o.bridges_broken_tangential;
   }
+  if (scene_.effects & effect::walls)
+    for (std::size_t i = 0; i < n_; ++i) {  // sequential: the same sum whatever the threads
+      if (!owned_[i]) continue;
+      o.force_lower += wall_fn_lo_[i];
+      o.force_upper += wall_fn_hi_[i];
+    }
+  if (comm_) {
+    std::vector<double> sums = {ke,
+                                vp,
+                                static_cast<double>(contacts),
+                                o.force_lower,
+                                o.force_upper,
+                                static_cast<double>(o.bridges_intact),
+                                static_cast<double>(o.bridges_broken_normal),
+                                static_cast<double>(o.bridges_broken_tangential)};
+    comm_->sum(sums);
+    ke = sums[0];
+    vp = sums[1];
+    contacts = std::lround(sums[2]);
+    o.force_lower = sums[3];
+    o.force_upper = sums[4];
+    o.bridges_intact = std::lround(sums[5]);
+    o.bridges_broken_normal = std::lround(sums[6]);
+    o.bridges_broken_tangential = std::lround(sums[7]);
+    top = comm_->max(top);
+    bottom = -comm_->max(-bottom);
+  }
+  o.kinetic_energy = ke;
+  o.film_height = top;
+  o.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(n_);
   const double area = film_.box.edges.x() * film_.box.edges.y();
   if (area > 0 && top > bottom) o.porosity_film = 1 - vp / (area * (top - bottom));
   if (scene_.effects & effect::walls) {
     o.wall_lower = wall_lo_;
     o.wall_upper = wall_hi_;
-    for (std::size_t i = 0; i < n_; ++i) {  // sequential: the same sum whatever the threads
-      o.force_lower += wall_fn_lo_[i];
-      o.force_upper += wall_fn_hi_[i];
-    }
     if (area > 0) {
       o.pressure_lower = o.force_lower / area;
       o.pressure_upper = o.force_upper / area;
@@ -952,7 +1051,11 @@ Film Engine::state() const {
   Film::Extra h;
   h.unit = "1";
   long rows = 0;
-  for (std::size_t i = 0; i < n_; ++i)
+  if (comm_) {  // rank 0 after gather_to_root(true)
+    h.values = gathered_rows_;
+    rows = static_cast<long>(h.values.size() / 6);
+  }
+  for (std::size_t i = 0; i < n_ && !comm_; ++i)
     for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
       const std::uint32_t c = slot_[k];
       if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) continue;

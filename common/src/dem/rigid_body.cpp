@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <map>
+#include <numeric>
 
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/error.hpp"
@@ -87,11 +88,14 @@ void Engine::build_bodies() {
   }
   body_force_.assign(nb, Vec3::Zero());
   body_torque_.assign(nb, Vec3::Zero());
+  local_bodies_.resize(nb);
+  std::iota(local_bodies_.begin(), local_bodies_.end(), 0u);
 }
 
 void Engine::place_members(bool positions) {
-#pragma omp parallel for schedule(static) if (bodies_.size() >= 256)
-  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+#pragma omp parallel for schedule(static) if (local_bodies_.size() >= 256)
+  for (std::size_t k = 0; k < local_bodies_.size(); ++k) {
+    const std::size_t b = local_bodies_[k];
     const RigidBodyState& s = bodies_.state[b];
     const Eigen::Matrix3d Q = s.orientation.toRotationMatrix();
     const Vec3 w = Q * s.momentum_body.cwiseQuotient(bodies_.inertia[b]);
@@ -109,17 +113,40 @@ void Engine::place_members(bool positions) {
 }
 
 void Engine::body_loads() {
-#pragma omp parallel for schedule(static) if (bodies_.size() >= 256)
-  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+  // In a distributed run each rank sums its owned primaries, and the partial loads are summed
+  // over the ranks: every rank then integrates every body from the same total.
+  if (comm_) {
+    std::fill(body_force_.begin(), body_force_.end(), Vec3::Zero());
+    std::fill(body_torque_.begin(), body_torque_.end(), Vec3::Zero());
+  }
+#pragma omp parallel for schedule(static) if (local_bodies_.size() >= 256)
+  for (std::size_t k = 0; k < local_bodies_.size(); ++k) {
+    const std::size_t b = local_bodies_[k];
     const Eigen::Matrix3d Q = bodies_.state[b].orientation.toRotationMatrix();
     Vec3 F = Vec3::Zero(), T = Vec3::Zero();
     for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q) {
       const std::uint32_t i = bodies_.member[q];
+      if (!owned_[i]) continue;
       F += f_[i];
       T += (Q * bodies_.offset[q]).cross(f_[i]) + t_[i];
     }
     body_force_[b] = F;
     body_torque_[b] = T;
+  }
+  if (comm_) {
+    const std::size_t nb = bodies_.size();
+    std::vector<double> v(6 * nb);
+    for (std::size_t b = 0; b < nb; ++b)
+      for (int k = 0; k < 3; ++k) {
+        v[6 * b + k] = body_force_[b][k];
+        v[6 * b + 3 + k] = body_torque_[b][k];
+      }
+    comm_->sum(v);
+    for (std::size_t b = 0; b < nb; ++b)
+      for (int k = 0; k < 3; ++k) {
+        body_force_[b][k] = v[6 * b + k];
+        body_torque_[b][k] = v[6 * b + 3 + k];
+      }
   }
 }
 

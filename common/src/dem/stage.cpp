@@ -119,6 +119,9 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
                const std::vector<ProvenanceEntry>& chain,
                const std::function<bool(const Observables&)>& stop) {
   SignalGuard guard;
+  // In a distributed run every rank runs this loop (the engine's calls are collective); rank 0
+  // alone writes files and shows progress.
+  const bool root = e.is_root();
   const long first = opt.first_step < 0 ? e.step_count() : opt.first_step;
   // With checkpoints the trajectory is written in segments, one per checkpoint interval, each
   // committed before its checkpoint: an interrupted run keeps its frames up to the checkpoint, and
@@ -137,15 +140,20 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
       segments = 0;
     }
   if (want_traj) {
-    traj = std::make_unique<TrajectoryWriter>(segmented ? segment(segments) : opt.trajectory_path,
-                                              e.state());
-    if (segments == 0) traj->append(e.step_count(), e.time(), e.positions(), e.velocities());
+    e.gather_to_root(true);
+    if (root)
+      traj = std::make_unique<TrajectoryWriter>(segmented ? segment(segments) : opt.trajectory_path,
+                                                e.state());
+    if (traj && segments == 0)
+      traj->append(e.step_count(), e.time(), e.positions(), e.velocities());
   }
   auto write_checkpoint = [&] {
     if (opt.checkpoint_path.empty()) return;
+    e.gather_to_root(true);
+    if (segmented) ++segments;
+    if (!root) return;
     if (segmented) {  // the frames so far, then a fresh segment for the next interval
       traj->finish(chain);
-      ++segments;
       traj = std::make_unique<TrajectoryWriter>(segment(segments), e.state());
     }
     Film ck = checkpoint_film(e, film, chain, opt);
@@ -159,7 +167,8 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
   };
   long done = e.step_count() - first;
   const long done_at_start = done;  // a resumed stage shows the rate and ETA of this process
-  ProgressBar bar(opt.label, static_cast<std::uint64_t>(std::max(1L, opt.steps - done)), opt.quiet);
+  ProgressBar bar(opt.label, static_cast<std::uint64_t>(std::max(1L, opt.steps - done)),
+                  opt.quiet || !root);
   if (!opt.resumed) {
     const Observables o = e.observe();
     record_observables(o, film);
@@ -169,8 +178,10 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
     while (done < opt.steps) {
       e.step();
       ++done;
-      if (traj && done % opt.trajectory_every == 0)
-        traj->append(e.step_count(), e.time(), e.positions(), e.velocities());
+      if (want_traj && done % opt.trajectory_every == 0) {
+        e.gather_to_root(false);
+        if (traj) traj->append(e.step_count(), e.time(), e.positions(), e.velocities());
+      }
       bool finished = false;
       if (done % opt.observe_every == 0 || done == opt.steps) {
         const Observables o = e.observe();
@@ -184,8 +195,8 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
       }
       if (finished) break;
       if (opt.checkpoint_every > 0 && done % opt.checkpoint_every == 0) write_checkpoint();
-      if (pending_signal != 0) {
-        const int sig = pending_signal;
+      if (e.any_rank(pending_signal != 0)) {  // every rank stops at the same step
+        const int sig = pending_signal != 0 ? static_cast<int>(pending_signal) : SIGTERM;
         bar.finish();
         write_checkpoint();
         throw Interrupted("stopped by signal " + std::to_string(sig) + " at step " +
@@ -199,7 +210,8 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
     }
   } catch (const DataError& err) {
     // Keep the state that failed for inspection, then report.
-    if (!opt.diagnostic_path.empty()) {
+    // (Not in a distributed run: the other ranks are not here to gather; the job is aborted.)
+    if (!opt.diagnostic_path.empty() && !e.distributed()) {
       Film dump = e.state();
       dump.observables = film.observables;
       dump.provenance = chain;
@@ -212,6 +224,7 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
     throw;
   }
   bar.finish();
+  if (!root) return done;
   if (traj && segments == 0) {
     traj->finish_as(opt.trajectory_path, chain);
   } else if (traj) {

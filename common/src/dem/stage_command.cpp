@@ -1,8 +1,12 @@
 #include "filmdem/dem/stage_command.hpp"
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <set>
 
 #include "filmdem/error.hpp"
@@ -21,8 +25,27 @@ namespace {
 
 // Settings that may differ between an interrupted run and its continuation.
 const std::set<std::string> free_settings = {
-    "resume",     "threads",          "checkpoint", "checkpoint-every", "config", "table",
-    "trajectory", "trajectory-every", "seed",       "stage_converged"};
+    "resume",          "threads", "checkpoint",          "checkpoint-every",
+    "config",          "table",   "trajectory",          "trajectory-every",
+    "seed",            "stage_converged", "rebalance-threshold", "mpi_ranks"};
+
+// A film read on rank 0 (a file or stdin) and broadcast as its bytes: every rank parses the same
+// film, and a pipe works as in one process.
+Film read_everywhere(const std::string& path, const ReadOptions& opt, const Communicator* comm) {
+  if (!comm) return read_film(path, opt);
+  std::vector<char> bytes;
+  if (comm->root()) {
+    if (path == "-") {
+      bytes.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
+    } else {
+      std::ifstream in(path, std::ios::binary);
+      if (!in) throw DataError(path + ": cannot open: " + std::strerror(errno));
+      bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+  }
+  comm->broadcast(bytes);
+  return read_film_image(bytes, path == "-" ? "<stdin>" : path, opt);
+}
 
 void check_same_settings(const std::string& path, const Film& ck, const ProvenanceEntry& me) {
   if (ck.provenance.empty() || ck.provenance.back().tool != "dem-run")
@@ -52,7 +75,9 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   std::string checkpoint = expand_target(c.checkpoint, target);
   if (checkpoint.empty() && output != "-") checkpoint = output + ".checkpoint.h5";
   const Scene scene = stage_scene(c.scene, c.kind);
-  Engine e(film, scene);
+  Engine e(film, scene, c.comm);
+  e.set_rebalance_threshold(c.rebalance_threshold);
+  const bool root = e.is_root();
   if (resumed && !e.restored())
     throw DataError(c.resume +
                     ": /filmdem/engine_*: the engine state is missing or does not "
@@ -60,10 +85,11 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   StageState st = resumed ? *resumed : begin_stage(e, c.kind, c.protocol, target);
   if (resumed) resume_stage(e, st);
   const double limit = e.stability_limit();
-  if (scene.dt > scene.dt_safety * limit && !c.stage.quiet)
+  if (scene.dt > scene.dt_safety * limit && !c.stage.quiet && root)
     std::cerr << "dem-run: warning: dt " << scene.dt << " s exceeds " << scene.dt_safety
               << " of the stability limit " << limit << " s\n";
   StageOptions so = c.stage;
+  so.quiet = so.quiet || !root;
   so.table_path = expand_target(so.table_path, target);
   so.trajectory_path = expand_target(so.trajectory_path, target);
   so.label = stage_name(c.kind);
@@ -84,9 +110,11 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   const long step0 = e.step_count();
   const auto t0 = std::chrono::steady_clock::now();
   run_stage(e, so, film, chain, stop);
-  if (!c.stage.quiet) {
-    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const Observables o = e.observe();
+  const std::string report = e.parallel_report();
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const Observables o = e.observe();
+  if (!so.quiet) {
+    if (!report.empty()) std::fprintf(stderr, "dem-run %s: %s\n", stage_name(c.kind), report.c_str());
     const long steps = e.step_count() - step0;
     std::fprintf(
         stderr,
@@ -104,11 +132,13 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
                     " Pa not reached within the stage's time limit (highest " +
                     std::to_string(highest) + " Pa); raise --max-time or check the film");
   }
-  if (c.kind != StageKind::run && !st.converged && !c.stage.quiet)
+  if (c.kind != StageKind::run && !st.converged && !so.quiet)
     std::cerr << "dem-run: warning: " << stage_name(c.kind)
               << " reached its time limit before its steady criterion\n";
   chain.back().settings["stage_converged"] = st.converged ? "true" : "false";
   chain.back().end_time = utc_now();
+  e.gather_to_root(true);
+  if (!root) return;
   Film out = checkpoint_film(e, film, chain, so);
   write_film(output, out);
   if (!checkpoint.empty()) std::remove(checkpoint.c_str());
@@ -117,8 +147,9 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
 }  // namespace
 
 void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
+  if (c.comm) me.settings["mpi_ranks"] = std::to_string(c.comm->size());
   if (!c.resume.empty()) {
-    Film ck = read_film(c.resume, ReadOptions{});
+    Film ck = read_everywhere(c.resume, ReadOptions{}, c.comm.get());
     StageState st;
     if (!StageState::from_film(ck, st))
       throw DataError(c.resume + ": /filmdem/stage_state is missing: not a dem-run checkpoint");
@@ -140,7 +171,7 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
     run_branch(c, ck, chain, st.target_pressure, &st, segments);
     return;
   }
-  Film film = read_film(c.input, c.read);
+  Film film = read_everywhere(c.input, c.read, c.comm.get());
   auto chain = film.provenance;
   chain.push_back(me);
   const auto& targets = c.protocol.target_pressures;

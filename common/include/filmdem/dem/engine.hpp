@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "filmdem/dem/column_decomposition.hpp"
+#include "filmdem/dem/communicator.hpp"
 #include "filmdem/dem/rigid_body.hpp"
 #include "filmdem/dem/scene.hpp"
 #include "filmdem/film.hpp"
@@ -38,8 +40,31 @@ class Engine {
   // A film written by checkpoint_state() (same step) is continued exactly: forces, neighbour
   // list, wall and contact history are restored instead of recomputed, so a run split at any
   // step gives the bits of an unsplit one.
-  Engine(const Film& film, const Scene& scene);
+  //
+  // With a communicator of several ranks the film is divided into columns (see
+  // column_decomposition.hpp): every rank holds the whole film's arrays but integrates only the
+  // primaries it owns, computes only the pairs and bridges with an owned primary (those across a
+  // rank boundary on both ranks, from the same bits, so their history stays the same on both),
+  // and receives its ghosts' positions and velocities from their owners every step. Ownership
+  // moves with the primaries at list builds, with their contact, bridge and wall history. Each
+  // owned primary's force is summed in the same order as in one process: a run gives the same
+  // trajectory whatever the number of ranks (the rigid variant to round-off: its body loads are
+  // summed over ranks).
+  Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicator> comm = nullptr);
   ~Engine();
+  // Distributed runs (all trivially true / no-ops in one process).
+  bool is_root() const { return !comm_ || comm_->root(); }
+  bool distributed() const { return comm_ != nullptr; }
+  bool any_rank(bool flag) const { return comm_ ? comm_->max(flag ? 1.0 : 0.0) > 0 : flag; }
+  // Makes rank 0's arrays hold every primary's state (positions and velocities; with `full` all
+  // that state() and checkpoint_state() write), before it writes a frame, a checkpoint or the
+  // output. Collective.
+  void gather_to_root(bool full);
+  // Rebalance the columns at a list build when the busiest rank has this times the mean work.
+  void set_rebalance_threshold(double t) { rebalance_threshold_ = t; }
+  // One line on the decomposition: ranks, columns, ghosts, imbalance, rebalances, exchange volume.
+  // Collective; empty in one process.
+  std::string parallel_report() const;
   void step();
   void run(long steps);
   Observables observe() const;
@@ -110,10 +135,18 @@ class Engine {
   // (make -j) does not stall the pass. Which thread computes a chunk never changes a result.
   void balance_blocks();
   template <class Body>
-  void for_blocks(Body&& body);  // body(lo, hi, chunk, thread) for every chunk, once  // body(lo,
-                                 // hi, t) on each block, one block per thread
+  void for_blocks(Body&& body);  // body(lo, hi, chunk, thread) for every chunk, once
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
+  // Rows (i, j, slip x y z[, in contact]) into the slots of the current list.
+  void apply_contact_rows(const std::vector<double>& v, std::size_t cols);
+  // Distributed runs: at a list build, rebalance if needed, hand primaries that left the column
+  // to their new owners with their history, and set up the ghosts.
+  void redistribute();
+  void rebalance();
+  double particle_work(std::size_t i) const;
+  void exchange_ghosts();  // every step: the owners' x, v, w to the ranks holding ghosts
+  int block_count() const;
 
   Film film_;  // static data and provenance; positions are taken from the arrays below
   Scene scene_;
@@ -148,7 +181,8 @@ class Engine {
   struct alignas(64) ChunkCounter {  // one cache line each: the threads take chunks at once
     std::atomic<std::size_t> next{0};
   };
-  std::vector<std::size_t> chunk_;        // chunk c is particles [chunk_[c], chunk_[c + 1])
+  // Chunk c is particles [chunk_lo_[c], chunk_hi_[c]); only the particles held on this rank.
+  std::vector<std::size_t> chunk_lo_, chunk_hi_;
   std::vector<std::size_t> block_chunk_;  // block b is chunks [block_chunk_[b], block_chunk_[b+1])
   std::unique_ptr<ChunkCounter[]> chunk_next_;
   std::vector<double> thread_moved_;  // per thread, scratch of step()
@@ -160,6 +194,20 @@ class Engine {
   std::vector<Vec3> body_force_, body_torque_;
   std::vector<std::uint8_t> frozen_;
   std::vector<std::pair<std::size_t, Vec3>> external_;
+  std::vector<std::uint32_t> local_bodies_;  // bodies with a primary held on this rank
+  // Distributed runs (in one process every particle is owned and local).
+  std::shared_ptr<Communicator> comm_;
+  ColumnDecomposition decomp_;
+  std::vector<std::uint8_t> owned_, local_;  // owned: integrated here; local: owned or ghost
+  std::size_t local_count_ = 0;
+  std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;  // per rank
+  std::vector<std::vector<char>> ghost_out_, ghost_in_;
+  std::vector<double> pending_rows_;   // contact history of primaries that arrived, 6 per row
+  std::vector<double> gathered_rows_;  // rank 0: every rank's contact history rows, sorted
+  double rebalance_threshold_ = 1.1;
+  long redistributions_ = 0, rebalances_ = 0, migrated_ = 0;
+  double imbalance_sum_ = 0, imbalance_max_ = 0;
+  long steps_at_start_ = 0;
 };
 
 }  // namespace filmdem::dem

@@ -21,6 +21,8 @@ struct StageCommand {
   Scene scene;
   ProtocolParams protocol;
   StageOptions stage;  // observe/trajectory/table/checkpoint intervals
+  std::shared_ptr<Communicator> comm;  // distributed run (null: one process)
+  double rebalance_threshold = 1.1;    // see Engine::set_rebalance_threshold
 };
 
 // Runs the command; `me` is this invocation's provenance entry. Throws DataError/UsageError.

@@ -1,0 +1,48 @@
+#pragma once
+// How a distributed run divides a film among ranks: columns in x and y (the axes along which films
+// are periodic and keep their extent; they collapse in z). px slabs along x, each cut into py
+// columns along y at its own heights, so that both cuts can follow where the primaries are. A rank
+// owns the primaries whose centre lies in its column and holds copies (ghosts) of those within the
+// ghost width of it, across rank boundaries and the periodic seam alike.
+#include <vector>
+
+#include "filmdem/film.hpp"
+
+namespace filmdem::dem {
+
+class ColumnDecomposition {
+ public:
+  ColumnDecomposition() = default;
+  // ranks split as px x py with px / py close to the box's Lx / Ly; equal columns to begin with.
+  ColumnDecomposition(const Box& box, int ranks, double ghost_width);
+  int ranks() const { return px_ * py_; }
+  int px() const { return px_; }
+  int py() const { return py_; }
+  double ghost_width() const { return ghost_width_; }
+  int owner(const Vec3& p) const;
+  // Ranks other than `owner` whose column is closer than the ghost width to p (minimum image).
+  void ghost_ranks(const Vec3& p, int owner, std::vector<int>& out) const;
+  // Column of rank r: [x0, x1) x [y0, y1).
+  void column(int r, double& x0, double& x1, double& y0, double& y1) const;
+  // Histogram resolution of balance(): bins per slab (x) and per column (y).
+  static constexpr int bins_per_cut = 64;
+  // New x cuts at equal quantiles of `x_weight` (bins of the x range, px * bins_per_cut of them).
+  void balance_x(const std::vector<double>& x_weight);
+  // New y cuts of each slab from `y_weight`[slab * nbins + bin] (py * bins_per_cut bins each).
+  void balance_y(const std::vector<double>& y_weight);
+  int x_bins() const { return px_ * bins_per_cut; }
+  int y_bins() const { return py_ * bins_per_cut; }
+  int x_bin(double x) const;
+  int y_bin(double y) const;
+  int slab(double x) const;
+
+ private:
+  double lo_[2] = {0, 0}, len_[2] = {1, 1};
+  bool periodic_[2] = {true, true};
+  int px_ = 1, py_ = 1;
+  double ghost_width_ = 0;
+  std::vector<double> xcut_;               // px + 1
+  std::vector<std::vector<double>> ycut_;  // per slab, py + 1
+};
+
+}  // namespace filmdem::dem

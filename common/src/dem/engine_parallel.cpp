@@ -1,0 +1,378 @@
+// The engine's part of a distributed run: ownership, migration with history, ghosts, gathering
+// on rank 0, load balance. Only the Communicator interface is used here: the serial build
+// compiles this file too and never calls it (comm_ is null).
+#include <omp.h>
+
+#include <algorithm>
+#include <cstring>
+#include <sstream>
+
+#include "filmdem/dem/engine.hpp"
+#include "filmdem/error.hpp"
+
+namespace filmdem::dem {
+namespace {
+
+struct Packer {
+  std::vector<char>& out;
+  template <class T>
+  void put(const T& v) {
+    const std::size_t at = out.size();
+    out.resize(at + sizeof(T));
+    std::memcpy(out.data() + at, &v, sizeof(T));
+  }
+};
+
+struct Unpacker {
+  const std::vector<char>& in;
+  std::size_t at = 0;
+  template <class T>
+  T get() {
+    if (at + sizeof(T) > in.size()) throw DataError("internal error: truncated rank message");
+    T v;
+    std::memcpy(static_cast<void*>(&v), in.data() + at, sizeof(T));  // plain data (Eigen, PODs)
+    at += sizeof(T);
+    return v;
+  }
+  bool done() const { return at == in.size(); }
+};
+
+}  // namespace
+
+double Engine::particle_work(std::size_t i) const {
+  // The measure balance_blocks() uses for threads: pairs evaluated, pairs summed, integration.
+  if (nl_start_.size() != n_ + 1 || tr_start_.size() != n_ + 1) return 1.0;
+  return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
+}
+
+void Engine::rebalance() {
+  std::vector<double> hx(decomp_.x_bins(), 0.0);
+  for (std::size_t i = 0; i < n_; ++i)
+    if (owned_[i]) hx[decomp_.x_bin(x_[i].x())] += particle_work(i);
+  comm_->sum(hx);
+  decomp_.balance_x(hx);
+  const auto yb = static_cast<std::size_t>(decomp_.y_bins());
+  std::vector<double> hy(static_cast<std::size_t>(decomp_.px()) * yb, 0.0);
+  for (std::size_t i = 0; i < n_; ++i)
+    if (owned_[i])
+      hy[decomp_.slab(x_[i].x()) * yb + decomp_.y_bin(x_[i].y())] += particle_work(i);
+  comm_->sum(hy);
+  decomp_.balance_y(hy);
+}
+
+void Engine::redistribute() {
+  const int P = comm_->size(), me = comm_->rank();
+  // Load balance: the work each rank did since the last build (as its lists measure it).
+  {
+    std::vector<double> work(P, 0.0);
+    for (std::size_t i = 0; i < n_; ++i)
+      if (owned_[i]) work[me] += particle_work(i);
+    comm_->sum(work);
+    double total = 0, busiest = 0;
+    for (double w : work) {
+      total += w;
+      busiest = std::max(busiest, w);
+    }
+    const double imbalance = total > 0 ? busiest * P / total : 1.0;
+    const bool first = redistributions_ == 0;
+    if (!first) {  // the first build only balances the initial columns
+      imbalance_sum_ += imbalance;
+      imbalance_max_ = std::max(imbalance_max_, imbalance);
+    }
+    if (first || imbalance > rebalance_threshold_) {
+      rebalance();
+      if (!first) ++rebalances_;
+    }
+    ++redistributions_;
+  }
+  // Migration: a primary whose centre left the column goes to its new owner with its velocities,
+  // wall history, the history of its contacts and its bridges (this rank computed all of them).
+  std::vector<std::vector<char>> out(P), in;
+  const bool walls = (scene_.effects & effect::walls) != 0;
+  const bool bridges = (scene_.effects & effect::bridges) != 0 && !bridges_.empty();
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!owned_[i]) continue;
+    const int r = decomp_.owner(x_[i]);
+    if (r == me) continue;
+    owned_[i] = 0;
+    ++migrated_;
+    Packer pk{out[r]};
+    pk.put(static_cast<std::uint32_t>(i));
+    pk.put(x_[i]);
+    pk.put(v_[i]);
+    pk.put(w_[i]);
+    if (walls) {
+      pk.put(wall_hist_lo_[i]);
+      pk.put(wall_hist_hi_[i]);
+      pk.put(wall_fn_lo_[i]);
+      pk.put(wall_fn_hi_[i]);
+    }
+    std::vector<double> rows;
+    auto row = [&](std::size_t a, std::size_t b, std::uint32_t c) {
+      if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) return;
+      rows.insert(rows.end(), {static_cast<double>(a), static_cast<double>(b), slip_[c].x(),
+                               slip_[c].y(), slip_[c].z(), static_cast<double>(in_contact_[c])});
+    };
+    if (nl_start_.size() == n_ + 1) {
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) row(i, nl_[k], slot_[k]);
+      for (std::uint32_t q = tr_start_[i]; q < tr_start_[i + 1]; ++q) {
+        const std::uint32_t k = tr_[q];
+        const auto a = static_cast<std::size_t>(
+            std::upper_bound(nl_start_.begin(), nl_start_.end(), k) - nl_start_.begin() - 1);
+        row(a, i, slot_[k]);
+      }
+    }
+    pk.put(static_cast<std::uint32_t>(rows.size()));
+    for (double v : rows) pk.put(v);
+    std::uint32_t nb = 0;
+    if (bridges) nb = (br_start_[i + 1] - br_start_[i]) + (brt_start_[i + 1] - brt_start_[i]);
+    pk.put(nb);
+    if (bridges) {
+      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
+        pk.put(br_[q]);
+        pk.put(bridges_[br_[q]]);
+      }
+      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) {
+        pk.put(brt_[q]);
+        pk.put(bridges_[brt_[q]]);
+      }
+    }
+  }
+  comm_->exchange(out, in);
+  for (int r = 0; r < P; ++r) {
+    Unpacker up{in[r]};
+    while (!up.done()) {
+      const auto i = up.get<std::uint32_t>();
+      owned_[i] = 1;
+      x_[i] = up.get<Vec3>();
+      v_[i] = up.get<Vec3>();
+      w_[i] = up.get<Vec3>();
+      if (walls) {
+        wall_hist_lo_[i] = up.get<WallHistory>();
+        wall_hist_hi_[i] = up.get<WallHistory>();
+        wall_fn_lo_[i] = up.get<double>();
+        wall_fn_hi_[i] = up.get<double>();
+      }
+      const auto nrows = up.get<std::uint32_t>();
+      for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
+      const auto nb = up.get<std::uint32_t>();
+      for (std::uint32_t k = 0; k < nb; ++k) {
+        const auto b = up.get<std::uint32_t>();
+        bridges_[b] = up.get<SinterBridge>();
+      }
+    }
+  }
+  // Ghosts: every owned primary within the ghost width of another column is sent there.
+  ghost_send_.assign(P, {});
+  std::vector<int> ranks;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!owned_[i]) continue;
+    decomp_.ghost_ranks(x_[i], me, ranks);
+    for (int r : ranks) ghost_send_[r].push_back(static_cast<std::uint32_t>(i));
+  }
+  for (int r = 0; r < P; ++r) {
+    out[r].resize(ghost_send_[r].size() * sizeof(std::uint32_t));
+    if (!ghost_send_[r].empty())
+      std::memcpy(out[r].data(), ghost_send_[r].data(), out[r].size());
+  }
+  comm_->exchange(out, in);
+  ghost_recv_.assign(P, {});
+  local_ = owned_;
+  for (int r = 0; r < P; ++r) {
+    ghost_recv_[r].resize(in[r].size() / sizeof(std::uint32_t));
+    if (!in[r].empty()) std::memcpy(ghost_recv_[r].data(), in[r].data(), in[r].size());
+    for (std::uint32_t i : ghost_recv_[r]) local_[i] = 1;
+  }
+  local_count_ = static_cast<std::size_t>(std::count(local_.begin(), local_.end(), 1));
+  exchange_ghosts();
+  // A bridge's partner must be held here: it is, unless the bridge outgrew the ghost layer.
+  if (bridges)
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (!owned_[i]) continue;
+      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) {
+        const SinterBridge& b = bridges_[brt_[q]];
+        if (b.status == BridgeStatus::intact && !local_[static_cast<std::size_t>(b.i)])
+          throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
+                          std::to_string(b.i) + " and " + std::to_string(b.j) +
+                          " is longer than the ghost layer (" +
+                          std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
+      }
+      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
+        const SinterBridge& b = bridges_[br_[q]];
+        if (b.status == BridgeStatus::intact && !local_[static_cast<std::size_t>(b.j)])
+          throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
+                          std::to_string(b.i) + " and " + std::to_string(b.j) +
+                          " is longer than the ghost layer (" +
+                          std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
+      }
+    }
+  if (rigid_) {
+    local_bodies_.clear();
+    for (std::size_t b = 0; b < bodies_.size(); ++b)
+      for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q)
+        if (local_[bodies_.member[q]]) {
+          local_bodies_.push_back(static_cast<std::uint32_t>(b));
+          break;
+        }
+  }
+}
+
+void Engine::exchange_ghosts() {
+  const int P = comm_->size();
+  constexpr std::size_t bytes = 9 * sizeof(double);
+  ghost_out_.resize(P);
+  ghost_in_.resize(P);
+  for (int r = 0; r < P; ++r) {
+    ghost_out_[r].resize(ghost_send_[r].size() * bytes);
+    ghost_in_[r].resize(ghost_recv_[r].size() * bytes);
+    double* p = reinterpret_cast<double*>(ghost_out_[r].data());
+    for (std::uint32_t i : ghost_send_[r]) {
+      for (int k = 0; k < 3; ++k) {
+        p[k] = x_[i][k];
+        p[3 + k] = v_[i][k];
+        p[6 + k] = w_[i][k];
+      }
+      p += 9;
+    }
+  }
+  comm_->exchange_known(ghost_out_, ghost_in_);
+  for (int r = 0; r < P; ++r) {
+    const double* p = reinterpret_cast<const double*>(ghost_in_[r].data());
+    for (std::uint32_t i : ghost_recv_[r]) {
+      x_[i] = Vec3(p[0], p[1], p[2]);
+      v_[i] = Vec3(p[3], p[4], p[5]);
+      w_[i] = Vec3(p[6], p[7], p[8]);
+      p += 9;
+    }
+  }
+}
+
+void Engine::gather_to_root(bool full) {
+  if (!comm_) return;
+  // Message: [contact rows][bridges] (full only), then the owned primaries.
+  std::vector<char> mine;
+  Packer pk{mine};
+  const bool walls = (scene_.effects & effect::walls) != 0;
+  if (full) {
+    std::vector<double> rows;
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (!owned_[i]) continue;
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
+        const std::uint32_t c = slot_[k];
+        if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) continue;
+        rows.insert(rows.end(), {static_cast<double>(i), static_cast<double>(nl_[k]),
+                                 slip_[c].x(), slip_[c].y(), slip_[c].z(),
+                                 static_cast<double>(in_contact_[c])});
+      }
+    }
+    pk.put(static_cast<std::uint64_t>(rows.size()));
+    for (double v : rows) pk.put(v);
+    std::uint32_t nb = 0;
+    for (const auto& b : bridges_) nb += owned_[static_cast<std::size_t>(b.i)];
+    pk.put(nb);
+    for (std::size_t b = 0; b < bridges_.size(); ++b)
+      if (owned_[static_cast<std::size_t>(bridges_[b].i)]) {
+        pk.put(static_cast<std::uint32_t>(b));
+        pk.put(bridges_[b]);
+      }
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!owned_[i]) continue;
+    pk.put(static_cast<std::uint32_t>(i));
+    pk.put(x_[i]);
+    pk.put(v_[i]);
+    if (!full) continue;
+    pk.put(w_[i]);
+    pk.put(f_[i]);
+    pk.put(t_[i]);
+    pk.put(x_at_build_[i]);
+    if (walls) {
+      pk.put(wall_hist_lo_[i]);
+      pk.put(wall_hist_hi_[i]);
+      pk.put(wall_fn_lo_[i]);
+      pk.put(wall_fn_hi_[i]);
+    }
+  }
+  const auto all = comm_->gather(mine);
+  if (!comm_->root()) return;
+  std::vector<double> rows;
+  for (int r = 0; r < comm_->size(); ++r) {
+    Unpacker up{all[r]};
+    if (full) {
+      const auto m = up.get<std::uint64_t>();
+      for (std::uint64_t k = 0; k < m; ++k) rows.push_back(up.get<double>());
+      if (r == 0) continue;  // rank 0's own state is in place
+      const auto nb = up.get<std::uint32_t>();
+      for (std::uint32_t k = 0; k < nb; ++k) {
+        const auto b = up.get<std::uint32_t>();
+        bridges_[b] = up.get<SinterBridge>();
+      }
+    } else if (r == 0) {
+      continue;
+    }
+    while (!up.done()) {
+      const auto i = up.get<std::uint32_t>();
+      x_[i] = up.get<Vec3>();
+      v_[i] = up.get<Vec3>();
+      if (!full) continue;
+      w_[i] = up.get<Vec3>();
+      f_[i] = up.get<Vec3>();
+      t_[i] = up.get<Vec3>();
+      x_at_build_[i] = up.get<Vec3>();
+      if (walls) {
+        wall_hist_lo_[i] = up.get<WallHistory>();
+        wall_hist_hi_[i] = up.get<WallHistory>();
+        wall_fn_lo_[i] = up.get<double>();
+        wall_fn_hi_[i] = up.get<double>();
+      }
+    }
+  }
+  if (!full) return;
+  // Contact rows sorted by (i, j), as one process writes them.
+  const std::size_t nrows = rows.size() / 6;
+  std::vector<std::size_t> order(nrows);
+  for (std::size_t k = 0; k < nrows; ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::make_pair(rows[6 * a], rows[6 * a + 1]) <
+           std::make_pair(rows[6 * b], rows[6 * b + 1]);
+  });
+  gathered_rows_.resize(rows.size());
+  for (std::size_t k = 0; k < nrows; ++k)
+    std::copy_n(rows.begin() + static_cast<std::ptrdiff_t>(6 * order[k]), 6,
+                gathered_rows_.begin() + static_cast<std::ptrdiff_t>(6 * k));
+}
+
+std::string Engine::parallel_report() const {
+  if (!comm_) return {};
+  double ghosts = 0, owned = 0, cross_bridges = 0, cross_pairs = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    owned += owned_[i];
+    ghosts += local_[i] && !owned_[i];
+  }
+  for (const auto& b : bridges_)
+    if (b.status == BridgeStatus::intact && owned_[static_cast<std::size_t>(b.i)] &&
+        !owned_[static_cast<std::size_t>(b.j)])
+      cross_bridges += 1;
+  for (std::size_t i = 0; i < n_; ++i)
+    if (owned_[i])
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) cross_pairs += !owned_[nl_[k]];
+  const double steps = static_cast<double>(std::max(1L, step_ - steps_at_start_));
+  std::vector<double> v = {ghosts,       owned, cross_bridges, cross_pairs,
+                           comm_->bytes_exchanged() / steps,  static_cast<double>(migrated_)};
+  comm_->sum(v);
+  const double most = comm_->max(owned), fewest = -comm_->max(-owned);
+  const int P = comm_->size();
+  std::ostringstream o;
+  o.precision(3);
+  o << P << " ranks (" << decomp_.px() << " x " << decomp_.py() << " columns, ghost layer "
+    << decomp_.ghost_width() * 1e9 << " nm): owned " << fewest << "-" << most << " per rank, "
+    << v[0] / v[1] << " ghosts per owned, " << v[3] << " pairs and " << v[2]
+    << " bridges across ranks, " << v[5] << " migrations, exchange " << v[4] / P / 1e3
+    << " kB per step and rank; work imbalance (busiest / mean) "
+    << (redistributions_ > 1 ? imbalance_sum_ / static_cast<double>(redistributions_ - 1) : 1.0)
+    << " mean, " << std::max(1.0, imbalance_max_) << " max over " << redistributions_ - 1
+    << " builds, " << rebalances_ << " rebalances (threshold " << rebalance_threshold_ << ")";
+  return o.str();
+}
+
+}  // namespace filmdem::dem
