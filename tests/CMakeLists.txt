@@ -27,3 +27,11 @@ foreach(script ${FILMDEM_TOOL_TESTS})
   set_tests_properties(tools.${name} PROPERTIES LABELS tools
     ENVIRONMENT "FILMDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=2")
 endforeach()
+
+# Distributed runs (built with -DFILMDEM_MPI=ON): dem-run under mpirun against one process.
+if(FILMDEM_MPI)
+  add_test(NAME mpi.distributed_runs COMMAND ${FILMDEM_SYSTEM_PYTHON}
+    ${CMAKE_CURRENT_SOURCE_DIR}/tools/distributed_runs.py $<TARGET_FILE_DIR:convert>)
+  set_tests_properties(mpi.distributed_runs PROPERTIES LABELS mpi
+    ENVIRONMENT "FILMDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR};FILMDEM_MPIEXEC=${MPIEXEC_EXECUTABLE}")
+endif()

@@ -1,0 +1,181 @@
+"""dem-run on several MPI ranks against one process (built with -DFILMDEM_MPI=ON; CTest label mpi).
+
+Every owned primary's force is summed in the same order as in one process, so the elastic and the
+single-primary variants give the same bits on 2 ranks; only the observables (sums over ranks) may
+differ, by round-off (tolerance 1e-12 relative). The rigid variant sums body loads over ranks: its
+trajectory agrees to 1e-9 relative over 3000 steps (measured: 3e-16 in positions, 1e-13 in angular
+velocities)."""
+import os
+import re
+import shutil
+
+import h5py
+import numpy as np
+
+from common import finish, run, same_h5, test, tmpdir, tool
+
+MPIEXEC = os.environ.get("FILMDEM_MPIEXEC", "mpirun")
+ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMP_NUM_THREADS": "1"}
+os.environ.update(ENV)
+D = tmpdir()
+FILM = os.path.join(D, "film.h5")
+run([tool("gen-aggregates"), "--primaries", "1500", "--seed", "3", "-q", "-o", D + "/agg.h5"])
+run([tool("deposit"), D + "/agg.h5", "--primaries", "1500", "--box", "2.5e-7,2.5e-7", "--seed", "3",
+     "-q", "-o", FILM])
+COMPACT = ["compact", "--target-pressure", "2e6", "--wall-speed", "100", "--observe-every", "200"]
+
+
+def dem(args, ranks=None, expect=0):
+    cmd = [tool("dem-run")] + args
+    if ranks:
+        cmd = [MPIEXEC, "--oversubscribe", "-np", str(ranks)] + cmd
+    return run(cmd, expect=expect)[1]
+
+
+def report_numbers(err):
+    m = re.search(r"(\S+) pairs and (\S+) bridges across ranks, (\S+) migrations", err)
+    assert m, err
+    r = re.search(r"(\S+) rebalances", err)
+    return float(m.group(1)), float(m.group(2)), float(m.group(3)), float(r.group(1))
+
+
+def compare(a, b, rel_observables=1e-12, rel_state=0.0):
+    """Datasets outside /observables must be equal (or within rel_state); observables to round-off."""
+    diffs = [d for d in same_h5(a, b, skip=("/parameters", "/observables"))]
+    with h5py.File(a) as fa, h5py.File(b) as fb:
+        for name in fa["observables"]:
+            for part in ("step", "time", "value"):
+                x, y = fa[f"observables/{name}/{part}"][()], fb[f"observables/{name}/{part}"][()]
+                assert x.shape == y.shape, f"{name}/{part}: {x.shape} vs {y.shape}"
+                scale = max(np.abs(x).max(), 1e-300)
+                assert np.abs(x - y).max() <= rel_observables * scale, f"observables/{name}/{part}"
+        if rel_state > 0:
+            keep = []
+            for d in diffs:
+                path = d.split()[0]
+                if path in fa and isinstance(fa[path], h5py.Dataset) and fa[path].shape == fb[path].shape:
+                    x, y = fa[path][()].astype(float), fb[path][()].astype(float)
+                    if np.abs(x - y).max() <= rel_state * max(np.abs(x).max(), 1e-300):
+                        continue
+                keep.append(d)
+            diffs = keep
+    assert not diffs, diffs[:5]
+
+
+@test
+def elastic_compaction_on_two_ranks_matches_one_process():
+    one, two = D + "/c1.h5", D + "/c2.h5"
+    dem(COMPACT + [FILM, "-o", one])
+    err = dem(COMPACT + [FILM, "-o", two], ranks=2)
+    compare(one, two)
+    pairs, bridges, migrations, _ = report_numbers(err)
+    assert pairs > 0 and bridges > 0, err
+    # Bridges across the periodic seam as well as across the rank boundary.
+    with h5py.File(FILM) as f:
+        x = f["particles/all/position/value"][0]
+        L = f["particles/all/box/edges"][()]
+    with h5py.File(one) as f:
+        b = f["connectivity/sinter_bridges"][()]
+        steps = f["observables/pressure_upper/step"][()]
+    d = np.abs(x[b[:, 0]] - x[b[:, 1]])
+    assert ((d[:, 0] > L[0] / 2) | (d[:, 1] > L[1] / 2)).sum() > 0
+    assert steps[-1] > 1000  # the stop criterion (target pressure) ended it on both at this step
+
+
+@test
+def single_primaries_on_two_ranks_match_one_process():
+    one, two = D + "/s1.h5", D + "/s2.h5"
+    dem(COMPACT + ["--bridges.model", "none", FILM, "-o", one])
+    dem(COMPACT + ["--bridges.model", "none", FILM, "-o", two], ranks=2)
+    compare(one, two)
+
+
+@test
+def rigid_aggregates_on_two_ranks_match_one_process_to_round_off():
+    one, two = D + "/r1.h5", D + "/r2.h5"
+    args = ["run", "--steps", "3000", "--bridges.model", "rigid", FILM]
+    dem(args + ["-o", one])
+    dem(args + ["-o", two], ranks=2)
+    compare(one, two, rel_state=1e-9)
+
+
+@test
+def migration_many_times_loses_nothing():
+    # The whole film drifts at 60 m/s in x and 150 m/s in y (Galilean: the same physics): every
+    # primary crosses rank boundaries several times in 6000 steps; columns re-cut at every build.
+    moving = D + "/moving.h5"
+    shutil.copy(FILM, moving)
+    with h5py.File(moving, "a") as f:
+        n = f["particles/all/position/value"].shape[1]
+        g = f.create_group("particles/all/velocity")
+        g.create_dataset("step", data=np.array([0]))
+        g.create_dataset("time", data=np.array([0.0])).attrs["unit"] = "s"
+        v = np.tile([60.0, 150.0, 0.0], (n, 1))[None, ...]
+        g.create_dataset("value", data=v).attrs["unit"] = "m s-1"
+    one, two = D + "/m1.h5", D + "/m2.h5"
+    args = ["run", "--steps", "6000", moving]
+    dem(args + ["-o", one])
+    err = dem(args + ["-o", two, "--rebalance-threshold", "1.0"], ranks=2)
+    compare(one, two)
+    _, _, migrations, rebalances = report_numbers(err)
+    assert migrations > 3 * n and rebalances > 10, err
+    with h5py.File(one) as a, h5py.File(two) as b:
+        assert a["particles/all/radius"].shape == (n,) and b["particles/all/radius"].shape == (n,)
+        st = b["connectivity/sinter_bridge_state/status"][()]
+        assert (st == 0).all() and len(st) > n / 2  # every bridge still there and intact
+        assert len(b["filmdem/contact_history"]) > 0
+
+
+@test
+def state_written_on_two_ranks_continues_on_one_and_back():
+    whole, half2, half1 = D + "/w.h5", D + "/h2.h5", D + "/h1.h5"
+    args = ["run", "--steps", "3000", FILM, "-o", whole]
+    dem(args)
+    dem(["run", "--steps", "1500", FILM, "-o", half2], ranks=2)
+    dem(["run", "--steps", "1500", FILM, "-o", half1])
+    on1, on2 = D + "/on1.h5", D + "/on2.h5"
+    dem(["run", "--steps", "1500", half2, "-o", on1])
+    dem(["run", "--steps", "1500", half1, "-o", on2], ranks=2)
+    for out in (on1, on2):
+        # (stage_state differs: it records the step at which the second stage began)
+        diffs = same_h5(whole, out, skip=("/parameters", "/observables", "/filmdem/stage_state"))
+        assert not diffs, (out, diffs[:5])
+
+
+@test
+def interrupted_on_two_ranks_resumes_on_one():
+    import signal
+    import subprocess
+    import time
+    out, ck = D + "/int.h5", D + "/int.ck.h5"
+    args = ["run", "--steps", "400000", FILM, "-o", out, "--checkpoint", ck]
+    p = subprocess.Popen([MPIEXEC, "--oversubscribe", "-np", "2", tool("dem-run")] + args,
+                         stderr=subprocess.PIPE)
+    time.sleep(4)
+    p.send_signal(signal.SIGTERM)
+    err = p.communicate(timeout=60)[1].decode(errors="replace")
+    # (mpirun, signalled itself, reports its own status, not the ranks' 128 + 15)
+    assert p.returncode != 0 and "stopped by signal 15" in err, (p.returncode, err)
+    assert os.path.exists(ck) and not os.path.exists(out), err
+    with h5py.File(ck) as f:
+        at = int(f["particles/all/position/step"][-1])
+    assert 0 < at < 400000
+    # The checkpoint continued on one rank, against one process run straight to the same step.
+    resumed, straight = D + "/res.h5", D + "/straight.h5"
+    dem(["run", "--steps", "500", ck, "-o", resumed])
+    dem(["run", "--steps", str(at + 500), FILM, "-o", straight])
+    diffs = same_h5(straight, resumed, skip=("/parameters", "/observables", "/filmdem/stage_state"))
+    assert not diffs, diffs[:5]
+
+
+@test
+def missing_input_fails_cleanly_on_every_rank():
+    import subprocess
+    p = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", tool("dem-run"), "run", "--steps",
+                        "10", D + "/nothing.h5", "-o", D + "/never.h5"], capture_output=True,
+                       timeout=60)
+    err = p.stderr.decode(errors="replace")
+    assert p.returncode != 0 and "nothing.h5" in err and not os.path.exists(D + "/never.h5"), err
+
+
+finish()
