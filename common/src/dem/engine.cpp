@@ -784,6 +784,7 @@ void Engine::wall_forces() {
   };
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
+      if (!owned_[i]) continue;
       const double R = contact_radius_[i];
       one_wall(i, R - (x_[i].z() - wall_lo_), Vec3::UnitZ(), 0.0, wall_hist_lo_[i], wall_fn_lo_[i]);
       one_wall(i, R - (wall_hi_ - x_[i].z()), -Vec3::UnitZ(), wall_velocity_, wall_hist_hi_[i],
@@ -797,6 +798,7 @@ void Engine::compute_forces() {
   if (scene_.effects & effect::bridges) bridge_forces();
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
+      if (!owned_[i]) continue;  // a ghost's force is its owner's business
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
         f += pair_force_[k];
@@ -826,7 +828,8 @@ void Engine::compute_forces() {
     }
   });
   if (scene_.effects & effect::walls) wall_forces();
-  for (const auto& [i, fe] : external_) f_[i] += fe;
+  for (const auto& [i, fe] : external_)
+    if (owned_[i]) f_[i] += fe;
 }
 
 void Engine::set_external_force(std::size_t i, const Vec3& f) {
@@ -905,13 +908,15 @@ void Engine::step() {
   } else {
     for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
       double m = thread_moved_[t];
+      // Ghosts are skipped: their owners send their new state.
       for (std::size_t i = lo; i < hi; ++i) {
+        if (!owned_[i]) continue;
         if (!frozen_[i]) {
           v_[i] += 0.5 * dt / mass_[i] * f_[i];
           w_[i] += 0.5 * dt / inertia_[i] * t_[i];
         }
         x_[i] += dt * v_[i];
-        if (owned_[i]) m = std::max(m, moved_since_build(i));
+        m = std::max(m, moved_since_build(i));
       }
       thread_moved_[t] = m;
     });
@@ -933,7 +938,7 @@ void Engine::step() {
   } else {
     for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
       for (std::size_t i = lo; i < hi; ++i) {
-        if (frozen_[i]) continue;
+        if (frozen_[i] || !owned_[i]) continue;
         v_[i] += 0.5 * dt / mass_[i] * f_[i];
         w_[i] += 0.5 * dt / inertia_[i] * t_[i];
       }

@@ -4,6 +4,8 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 
@@ -357,6 +359,12 @@ std::string Engine::parallel_report() const {
     if (owned_[i])
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) cross_pairs += !owned_[nl_[k]];
   const double steps = static_cast<double>(std::max(1L, step_ - steps_at_start_));
+  if (std::getenv("FILMDEM_DEBUG")) {
+    std::size_t chunk_particles = 0;
+    for (std::size_t c = 0; c < chunk_lo_.size(); ++c) chunk_particles += chunk_hi_[c] - chunk_lo_[c];
+    std::fprintf(stderr, "rank %d: list %zu, chunks %zu (%zu particles), local %zu, in mpi %.3f s\n",
+                 comm_->rank(), nl_.size(), chunk_lo_.size(), chunk_particles, local_count_, comm_->seconds_waiting());
+  }
   std::vector<double> v = {ghosts,       owned, cross_bridges, cross_pairs,
                            comm_->bytes_exchanged() / steps,  static_cast<double>(migrated_)};
   comm_->sum(v);

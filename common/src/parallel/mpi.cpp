@@ -22,7 +22,9 @@ class MpiCommunicator final : public Communicator {
   int rank() const override { return rank_; }
   double max(double x) const override {
     double out = x;
+    const double t0 = MPI_Wtime();
     MPI_Allreduce(&x, &out, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    wait_ += MPI_Wtime() - t0;
     return out;
   }
   void sum(std::vector<double>& v) const override {
@@ -44,7 +46,9 @@ class MpiCommunicator final : public Communicator {
   }
   void exchange_known(const std::vector<std::vector<char>>& send,
                       std::vector<std::vector<char>>& recv) const override {
+    const double t0 = MPI_Wtime();
     transfer(send, recv);
+    wait_ += MPI_Wtime() - t0;
     for (const auto& s : send) bytes_ += static_cast<double>(s.size());
   }
   void broadcast(std::vector<char>& bytes) const override {
@@ -77,6 +81,7 @@ class MpiCommunicator final : public Communicator {
     return all;
   }
   double bytes_exchanged() const override { return bytes_; }
+  double seconds_waiting() const override { return wait_; }
 
  private:
   // MPI counts are int: messages over 1 GiB go in pieces.
@@ -109,7 +114,7 @@ class MpiCommunicator final : public Communicator {
     MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
   }
   int size_ = 1, rank_ = 0;
-  mutable double bytes_ = 0;
+  mutable double bytes_ = 0, wait_ = 0;
 };
 
 }  // namespace

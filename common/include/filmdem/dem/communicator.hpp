@@ -30,6 +30,8 @@ class Communicator {
   virtual std::vector<std::vector<char>> gather(const std::vector<char>& mine) const = 0;
   // Bytes moved by exchange_known since construction (for the scaling report).
   virtual double bytes_exchanged() const = 0;
+  // Seconds spent in the per-step calls (ghost updates, maxima), waiting included.
+  virtual double seconds_waiting() const = 0;
 };
 
 // Starts the parallel runtime when the program runs under mpirun/srun with more than one rank
