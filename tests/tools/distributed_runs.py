@@ -1,10 +1,9 @@
 """dem-run on several MPI ranks against one process (built with -DFILMDEM_MPI=ON; CTest label mpi).
 
-Every owned primary's force is summed in the same order as in one process, so the elastic and the
-single-primary variants give the same bits on 2 ranks; only the observables (sums over ranks) may
-differ, by round-off (tolerance 1e-12 relative). The rigid variant sums body loads over ranks: its
-trajectory agrees to 1e-9 relative over 3000 steps (measured: 3e-16 in positions, 1e-13 in angular
-velocities)."""
+Every owned primary's force is summed in the same order as in one process, and the observables are
+summed in film order on rank 0, so the elastic and the single-primary variants give the same bits
+on 2 ranks, in every dataset. The rigid variant sums body loads over ranks: its trajectory agrees
+to 1e-9 relative over 3000 steps (measured: 3e-16 in positions, 1e-13 in angular velocities)."""
 import os
 import re
 import shutil
@@ -39,7 +38,7 @@ def report_numbers(err):
     return float(m.group(1)), float(m.group(2)), float(m.group(3)), float(r.group(1))
 
 
-def compare(a, b, rel_observables=1e-12, rel_state=0.0):
+def compare(a, b, rel_observables=0.0, rel_state=0.0):
     """Datasets outside /observables must be equal (or within rel_state); observables to round-off."""
     diffs = [d for d in same_h5(a, b, skip=("/parameters", "/observables"))]
     with h5py.File(a) as fa, h5py.File(b) as fb:
@@ -96,7 +95,7 @@ def rigid_aggregates_on_two_ranks_match_one_process_to_round_off():
     args = ["run", "--steps", "3000", "--bridges.model", "rigid", FILM]
     dem(args + ["-o", one])
     dem(args + ["-o", two], ranks=2)
-    compare(one, two, rel_state=1e-9)
+    compare(one, two, rel_observables=1e-9, rel_state=1e-9)
 
 
 @test
@@ -137,7 +136,8 @@ def state_written_on_two_ranks_continues_on_one_and_back():
     dem(["run", "--steps", "1500", half2, "-o", on1])
     dem(["run", "--steps", "1500", half1, "-o", on2], ranks=2)
     for out in (on1, on2):
-        # (stage_state differs: it records the step at which the second stage began)
+        # (the observables rows follow each stage's own schedule; stage_state records where the
+        # second stage began)
         diffs = same_h5(whole, out, skip=("/parameters", "/observables", "/filmdem/stage_state"))
         assert not diffs, (out, diffs[:5])
 

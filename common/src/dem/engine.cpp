@@ -210,25 +210,7 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     for (std::size_t b = 0; b < bridges_.size(); ++b)
       bridge_k_[b] =
           bridge_stiffness(scene_.bridge, bridges_[b].bridge_radius, bridges_[b].rest_length);
-    // Incidence lists: bridges where a particle is first (own) or second (transposed).
-    br_start_.assign(n_ + 1, 0);
-    brt_start_.assign(n_ + 1, 0);
-    for (const auto& b : bridges_) {
-      ++br_start_[b.i + 1];
-      ++brt_start_[b.j + 1];
-    }
-    for (std::size_t i = 0; i < n_; ++i) {
-      br_start_[i + 1] += br_start_[i];
-      brt_start_[i + 1] += brt_start_[i];
-    }
-    br_.resize(bridges_.size());
-    brt_.resize(bridges_.size());
-    std::vector<std::uint32_t> fa(br_start_.begin(), br_start_.end() - 1),
-        fb(brt_start_.begin(), brt_start_.end() - 1);
-    for (std::size_t b = 0; b < bridges_.size(); ++b) {
-      br_[fa[bridges_[b].i]++] = static_cast<std::uint32_t>(b);
-      brt_[fb[bridges_[b].j]++] = static_cast<std::uint32_t>(b);
-    }
+    build_bridge_incidence();
     br_force_.assign(bridges_.size(), Vec3::Zero());
     br_torque_i_.assign(bridges_.size(), Vec3::Zero());
     br_torque_j_.assign(bridges_.size(), Vec3::Zero());
@@ -289,8 +271,9 @@ void Engine::load_contact_history(const Film& film) {
 
 void Engine::apply_contact_rows(const std::vector<double>& v, std::size_t cols) {
   for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
-    const auto i = static_cast<std::uint32_t>(v[r]), j = static_cast<std::uint32_t>(v[r + 1]);
-    if (i >= n_) continue;
+    const auto gi = static_cast<std::size_t>(v[r]), gj = static_cast<std::size_t>(v[r + 1]);
+    if (gi >= n_ || gj >= n_) continue;
+    const auto i = static_cast<std::uint32_t>(iid(gi)), j = static_cast<std::uint32_t>(iid(gj));
     auto first = nl_.begin() + nl_start_[i], last = nl_.begin() + nl_start_[i + 1];
     auto it = std::lower_bound(first, last, j);
     if (it == last || *it != j) continue;
@@ -349,13 +332,13 @@ bool Engine::restore(const Film& film) {
     t_[i] = Vec3(tx->values[3 * i], tx->values[3 * i + 1], tx->values[3 * i + 2]);
   }
   build_neighbours();
-  x_ = std::move(now);
+  for (std::size_t k = 0; k < n_; ++k) x_[k] = now[gid(k)];
   load_contact_history(film);
   if ((scene_.effects & effect::walls) && wx) {
     const auto& v = wx->values;
     for (std::size_t r = 0; r + 9 <= v.size(); r += 9) {
-      const auto i = static_cast<std::size_t>(v[r]);
-      if (i >= n_) continue;
+      if (static_cast<std::size_t>(v[r]) >= n_) continue;
+      const std::size_t i = iid(static_cast<std::size_t>(v[r]));
       auto& h = v[r + 1] == 0 ? wall_hist_lo_[i] : wall_hist_hi_[i];
       (v[r + 1] == 0 ? wall_fn_lo_[i] : wall_fn_hi_[i]) = v[r + 2];
       h.slip = Vec3(v[r + 3], v[r + 4], v[r + 5]);
@@ -378,6 +361,36 @@ bool Engine::restore(const Film& film) {
 }
 
 Engine::~Engine() = default;
+
+void Engine::build_bridge_incidence() {
+  // Incidence lists: bridges where a particle is first (own) or second (transposed), each in
+  // bridge order.
+  br_start_.assign(n_ + 1, 0);
+  brt_start_.assign(n_ + 1, 0);
+  for (const auto& b : bridges_) {
+    ++br_start_[b.i + 1];
+    ++brt_start_[b.j + 1];
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    br_start_[i + 1] += br_start_[i];
+    brt_start_[i + 1] += brt_start_[i];
+  }
+  br_.resize(bridges_.size());
+  brt_.resize(bridges_.size());
+  std::vector<std::uint32_t> fa(br_start_.begin(), br_start_.end() - 1),
+      fb(brt_start_.begin(), brt_start_.end() - 1);
+  for (std::size_t b = 0; b < bridges_.size(); ++b) {
+    br_[fa[bridges_[b].i]++] = static_cast<std::uint32_t>(b);
+    brt_[fb[bridges_[b].j]++] = static_cast<std::uint32_t>(b);
+  }
+}
+
+std::vector<Vec3> Engine::film_order(const std::vector<Vec3>& a) const {
+  if (perm_.empty()) return a;
+  std::vector<Vec3> out(a.size());
+  for (std::size_t k = 0; k < a.size(); ++k) out[perm_[k]] = a[k];
+  return out;
+}
 
 void Engine::create_bridges() {
   double rmax = 0;
@@ -638,7 +651,7 @@ void Engine::pair_forces() {
           const double r = std::sqrt(r2);
           if (r < 1e-3 * contact) {  // reported after the loop: no exceptions inside OpenMP
 #pragma omp critical
-            bad_pair_ = (static_cast<long long>(i) << 32) | j;
+            bad_pair_ = (static_cast<long long>(gid(i)) << 32) | gid(j);
             continue;
           }
           const Vec3 n = d / r;
@@ -649,7 +662,7 @@ void Engine::pair_forces() {
           const double overlap = contact - r;
           if (overlap > 0 && s == no_slot) {  // cannot happen while the list is rebuilt in time
 #pragma omp critical
-            bad_slot_ = (static_cast<long long>(i) << 32) | j;
+            bad_slot_ = (static_cast<long long>(gid(i)) << 32) | gid(j);
             continue;
           }
           if (overlap > 0) {
@@ -828,8 +841,8 @@ void Engine::compute_forces() {
     }
   });
   if (scene_.effects & effect::walls) wall_forces();
-  for (const auto& [i, fe] : external_)
-    if (owned_[i]) f_[i] += fe;
+  for (const auto& [g, fe] : external_)
+    if (owned_[iid(g)]) f_[iid(g)] += fe;
 }
 
 void Engine::set_external_force(std::size_t i, const Vec3& f) {
@@ -861,11 +874,11 @@ double Engine::bridge_energy() const {
 void Engine::check_state() const {
   for (std::size_t i = 0; i < n_; ++i)
     if (owned_[i] && (!x_[i].allFinite() || !v_[i].allFinite() || !w_[i].allFinite()))
-      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(i) +
+      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(gid(i)) +
                       " has a non-finite position or velocity (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
     if (owned_[i] && v_[i].norm() > scene_.max_speed)
-      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(i) +
+      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(gid(i)) +
                       " moves at " + std::to_string(v_[i].norm()) +
                       " m/s, beyond max-speed (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
@@ -877,8 +890,8 @@ void Engine::check_state() const {
       const double overlap = contact_radius_[i] + contact_radius_[j] - d.norm();
       const double limit = scene_.max_overlap * std::min(contact_radius_[i], contact_radius_[j]);
       if (overlap > limit)
-        throw DataError("step " + std::to_string(step_) + ": particles " + std::to_string(i) +
-                        " and " + std::to_string(j) + " overlap by " +
+        throw DataError("step " + std::to_string(step_) + ": particles " +
+                        std::to_string(gid(i)) + " and " + std::to_string(gid(j)) + " overlap by " +
                         std::to_string(overlap * 1e9) + " nm, beyond max-overlap " +
                         std::to_string(limit * 1e9) + " nm (unstable?)");
     }
@@ -986,25 +999,33 @@ Observables Engine::observe() const {
       o.force_upper += wall_fn_hi_[i];
     }
   if (comm_) {
-    std::vector<double> sums = {ke,
-                                vp,
-                                static_cast<double>(contacts),
-                                o.force_lower,
-                                o.force_upper,
-                                static_cast<double>(o.bridges_intact),
-                                static_cast<double>(o.bridges_broken_normal),
-                                static_cast<double>(o.bridges_broken_tangential)};
-    comm_->sum(sums);
-    ke = sums[0];
-    vp = sums[1];
-    contacts = std::lround(sums[2]);
-    o.force_lower = sums[3];
-    o.force_upper = sums[4];
-    o.bridges_intact = std::lround(sums[5]);
-    o.bridges_broken_normal = std::lround(sums[6]);
-    o.bridges_broken_tangential = std::lround(sums[7]);
+    // Counts and extremes are exact in any order; the sums are taken over the particles in film
+    // order, as in one process, so that the stop criteria see the same bits.
+    std::vector<double> counts = {static_cast<double>(contacts),
+                                  static_cast<double>(o.bridges_intact),
+                                  static_cast<double>(o.bridges_broken_normal),
+                                  static_cast<double>(o.bridges_broken_tangential)};
+    comm_->sum(counts);
+    contacts = std::lround(counts[0]);
+    o.bridges_intact = std::lround(counts[1]);
+    o.bridges_broken_normal = std::lround(counts[2]);
+    o.bridges_broken_tangential = std::lround(counts[3]);
     top = comm_->max(top);
     bottom = -comm_->max(-bottom);
+    const bool walls = (scene_.effects & effect::walls) != 0;
+    std::vector<double> terms;
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (!owned_[i]) continue;
+      terms.insert(terms.end(), {0.5 * mass_[i] * v_[i].squaredNorm() +
+                                     0.5 * inertia_[i] * w_[i].squaredNorm(),
+                                 4.0 / 3.0 * M_PI * std::pow(radius_[i], 3),
+                                 walls ? wall_fn_lo_[i] : 0.0, walls ? wall_fn_hi_[i] : 0.0});
+    }
+    const std::vector<double> s = sums_in_film_order(terms, 4);
+    ke = s[0];
+    vp = s[1];
+    o.force_lower = s[2];
+    o.force_upper = s[3];
   }
   o.kinetic_energy = ke;
   o.film_height = top;
@@ -1025,16 +1046,20 @@ Observables Engine::observe() const {
 
 Film Engine::state() const {
   Film f = film_;
-  f.position = x_;
-  f.velocity = v_;
-  f.angular_velocity = w_;
+  f.position = film_order(x_);
+  f.velocity = film_order(v_);
+  f.angular_velocity = film_order(w_);
   f.bridges = bridges_;
+  for (auto& b : f.bridges) {
+    b.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(b.i)));
+    b.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(b.j)));
+  }
   f.step = step_;
   f.time = time_;
   if (rigid_) {  // each primary turns with its body: the body's principal frame -> world
     f.orientation.resize(n_);
     for (std::size_t i = 0; i < n_; ++i) {
-      const auto& q = bodies_.state[bodies_.body_of[i]].orientation;
+      const auto& q = bodies_.state[bodies_.body_of[iid(i)]].orientation;
       f.orientation[i] = {q.w(), q.x(), q.y(), q.z()};
     }
   }
@@ -1083,11 +1108,11 @@ Film Engine::checkpoint_state() const {
     for (const Vec3& p : a) x.values.insert(x.values.end(), {p.x(), p.y(), p.z()});
     return x;
   };
-  f.extras["engine_force"] = vec3s(f_);
+  f.extras["engine_force"] = vec3s(film_order(f_));
   f.extras["engine_force"].unit = "N";
-  f.extras["engine_torque"] = vec3s(t_);
+  f.extras["engine_torque"] = vec3s(film_order(t_));
   f.extras["engine_torque"].unit = "N m";
-  f.extras["engine_position_at_build"] = vec3s(x_at_build_);
+  f.extras["engine_position_at_build"] = vec3s(film_order(x_at_build_));
   f.extras["engine_position_at_build"].unit = "m";
   if (rigid_) {
     Film::Extra b;
@@ -1113,13 +1138,14 @@ Film Engine::checkpoint_state() const {
     // Rows (i, side 0 lower / 1 upper, normal force, slip xyz, rolling xyz) for touching walls.
     Film::Extra w;
     long rows = 0;
-    for (std::size_t i = 0; i < n_; ++i)
+    for (std::size_t g = 0; g < n_; ++g)
       for (int side = 0; side < 2; ++side) {
+        const std::size_t i = iid(g);
         const WallHistory& h = side == 0 ? wall_hist_lo_[i] : wall_hist_hi_[i];
         const double fn = side == 0 ? wall_fn_lo_[i] : wall_fn_hi_[i];
         if (fn == 0 && h.slip.squaredNorm() == 0 && h.rolling.squaredNorm() == 0) continue;
         w.values.insert(w.values.end(),
-                        {static_cast<double>(i), static_cast<double>(side), fn, h.slip.x(),
+                        {static_cast<double>(g), static_cast<double>(side), fn, h.slip.x(),
                          h.slip.y(), h.slip.z(), h.rolling.x(), h.rolling.y(), h.rolling.z()});
         ++rows;
       }

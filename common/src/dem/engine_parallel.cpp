@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -47,43 +48,63 @@ double Engine::particle_work(std::size_t i) const {
   return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
 }
 
-void Engine::rebalance() {
+void Engine::rebalance(double seconds_per_work) {
+  // Each primary weighs its list work times what a unit of work costs on its rank (1 when not
+  // measured): the new columns take equal time, not only equal pairs.
+  const double c = seconds_per_work > 0 ? seconds_per_work : 1.0;
   std::vector<double> hx(decomp_.x_bins(), 0.0);
   for (std::size_t i = 0; i < n_; ++i)
-    if (owned_[i]) hx[decomp_.x_bin(x_[i].x())] += particle_work(i);
+    if (owned_[i]) hx[decomp_.x_bin(x_[i].x())] += c * particle_work(i);
   comm_->sum(hx);
   decomp_.balance_x(hx);
   const auto yb = static_cast<std::size_t>(decomp_.y_bins());
   std::vector<double> hy(static_cast<std::size_t>(decomp_.px()) * yb, 0.0);
   for (std::size_t i = 0; i < n_; ++i)
     if (owned_[i])
-      hy[decomp_.slab(x_[i].x()) * yb + decomp_.y_bin(x_[i].y())] += particle_work(i);
+      hy[decomp_.slab(x_[i].x()) * yb + decomp_.y_bin(x_[i].y())] += c * particle_work(i);
   comm_->sum(hy);
   decomp_.balance_y(hy);
 }
 
 void Engine::redistribute() {
   const int P = comm_->size(), me = comm_->rank();
-  // Load balance: the work each rank did since the last build (as its lists measure it).
+  // Load balance, from the list work of each rank (the steps since the last build) and, once
+  // a tenth of a second has passed since the last re-cut, from the compute time it took.
   {
-    std::vector<double> work(P, 0.0);
+    const double clock =
+        std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    double work = 0;
     for (std::size_t i = 0; i < n_; ++i)
-      if (owned_[i]) work[me] += particle_work(i);
-    comm_->sum(work);
-    double total = 0, busiest = 0;
-    for (double w : work) {
-      total += w;
-      busiest = std::max(busiest, w);
-    }
-    const double imbalance = total > 0 ? busiest * P / total : 1.0;
+      if (owned_[i]) work += particle_work(i);
     const bool first = redistributions_ == 0;
+    if (!first) work_since_cut_ += work;
+    const double busy = first ? 0.0 : (clock - clock_at_cut_) - (comm_->seconds_waiting() - wait_at_cut_);
+    std::vector<double> v(2 * static_cast<std::size_t>(P), 0.0);
+    v[me] = work;
+    v[P + me] = busy;
+    comm_->sum(v);
+    auto ratio = [&](std::size_t at) {
+      double total = 0, top = 0;
+      for (int r = 0; r < P; ++r) {
+        total += v[at + r];
+        top = std::max(top, v[at + r]);
+      }
+      return total > 0 ? top * P / total : 1.0;
+    };
+    const bool timed = !first && comm_->max(busy) >= 0.1;
+    const double imbalance = timed ? ratio(P) : ratio(0);
     if (!first) {  // the first build only balances the initial columns
       imbalance_sum_ += imbalance;
       imbalance_max_ = std::max(imbalance_max_, imbalance);
     }
     if (first || imbalance > rebalance_threshold_) {
-      rebalance();
+      rebalance(timed && work_since_cut_ > 0 ? busy / work_since_cut_ : 0.0);
       if (!first) ++rebalances_;
+    }
+    if (first || timed || imbalance > rebalance_threshold_) {
+      clock_at_cut_ = clock;
+      wait_at_cut_ = comm_->seconds_waiting();
+      work_since_cut_ = 0;
     }
     ++redistributions_;
   }
@@ -92,6 +113,21 @@ void Engine::redistribute() {
   std::vector<std::vector<char>> out(P), in;
   const bool walls = (scene_.effects & effect::walls) != 0;
   const bool bridges = (scene_.effects & effect::bridges) != 0 && !bridges_.empty();
+  // A bridge travels with its ends as film indices.
+  auto put_bridge = [&](Packer& pk, std::uint32_t b) {
+    SinterBridge x = bridges_[b];
+    x.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.i)));
+    x.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.j)));
+    pk.put(b);
+    pk.put(x);
+  };
+  auto get_bridge = [&](Unpacker& up) {
+    const auto b = up.get<std::uint32_t>();
+    SinterBridge x = up.get<SinterBridge>();
+    x.i = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.i)));
+    x.j = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.j)));
+    bridges_[b] = x;
+  };
   for (std::size_t i = 0; i < n_; ++i) {
     if (!owned_[i]) continue;
     const int r = decomp_.owner(x_[i]);
@@ -99,7 +135,7 @@ void Engine::redistribute() {
     owned_[i] = 0;
     ++migrated_;
     Packer pk{out[r]};
-    pk.put(static_cast<std::uint32_t>(i));
+    pk.put(static_cast<std::uint32_t>(gid(i)));
     pk.put(x_[i]);
     pk.put(v_[i]);
     pk.put(w_[i]);
@@ -112,8 +148,9 @@ void Engine::redistribute() {
     std::vector<double> rows;
     auto row = [&](std::size_t a, std::size_t b, std::uint32_t c) {
       if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) return;
-      rows.insert(rows.end(), {static_cast<double>(a), static_cast<double>(b), slip_[c].x(),
-                               slip_[c].y(), slip_[c].z(), static_cast<double>(in_contact_[c])});
+      rows.insert(rows.end(),
+                  {static_cast<double>(gid(a)), static_cast<double>(gid(b)), slip_[c].x(),
+                   slip_[c].y(), slip_[c].z(), static_cast<double>(in_contact_[c])});
     };
     if (nl_start_.size() == n_ + 1) {
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) row(i, nl_[k], slot_[k]);
@@ -130,21 +167,15 @@ void Engine::redistribute() {
     if (bridges) nb = (br_start_[i + 1] - br_start_[i]) + (brt_start_[i + 1] - brt_start_[i]);
     pk.put(nb);
     if (bridges) {
-      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
-        pk.put(br_[q]);
-        pk.put(bridges_[br_[q]]);
-      }
-      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) {
-        pk.put(brt_[q]);
-        pk.put(bridges_[brt_[q]]);
-      }
+      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) put_bridge(pk, br_[q]);
+      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) put_bridge(pk, brt_[q]);
     }
   }
   comm_->exchange(out, in);
   for (int r = 0; r < P; ++r) {
     Unpacker up{in[r]};
     while (!up.done()) {
-      const auto i = up.get<std::uint32_t>();
+      const std::size_t i = iid(up.get<std::uint32_t>());
       owned_[i] = 1;
       x_[i] = up.get<Vec3>();
       v_[i] = up.get<Vec3>();
@@ -158,10 +189,7 @@ void Engine::redistribute() {
       const auto nrows = up.get<std::uint32_t>();
       for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
       const auto nb = up.get<std::uint32_t>();
-      for (std::uint32_t k = 0; k < nb; ++k) {
-        const auto b = up.get<std::uint32_t>();
-        bridges_[b] = up.get<SinterBridge>();
-      }
+      for (std::uint32_t k = 0; k < nb; ++k) get_bridge(up);
     }
   }
   // Ghosts: every owned primary within the ghost width of another column is sent there.
@@ -170,7 +198,7 @@ void Engine::redistribute() {
   for (std::size_t i = 0; i < n_; ++i) {
     if (!owned_[i]) continue;
     decomp_.ghost_ranks(x_[i], me, ranks);
-    for (int r : ranks) ghost_send_[r].push_back(static_cast<std::uint32_t>(i));
+    for (int r : ranks) ghost_send_[r].push_back(static_cast<std::uint32_t>(gid(i)));
   }
   for (int r = 0; r < P; ++r) {
     out[r].resize(ghost_send_[r].size() * sizeof(std::uint32_t));
@@ -183,9 +211,25 @@ void Engine::redistribute() {
   for (int r = 0; r < P; ++r) {
     ghost_recv_[r].resize(in[r].size() / sizeof(std::uint32_t));
     if (!in[r].empty()) std::memcpy(ghost_recv_[r].data(), in[r].data(), in[r].size());
-    for (std::uint32_t i : ghost_recv_[r]) local_[i] = 1;
+    for (std::uint32_t g : ghost_recv_[r]) local_[iid(g)] = 1;
   }
   local_count_ = static_cast<std::size_t>(std::count(local_.begin(), local_.end(), 1));
+  // The held primaries first, each group in film order.
+  {
+    std::vector<std::uint8_t> held(n_);
+    for (std::size_t k = 0; k < n_; ++k) held[gid(k)] = local_[k];
+    std::vector<std::uint32_t> order;
+    order.reserve(n_);
+    for (std::size_t g = 0; g < n_; ++g)
+      if (held[g]) order.push_back(static_cast<std::uint32_t>(g));
+    for (std::size_t g = 0; g < n_; ++g)
+      if (!held[g]) order.push_back(static_cast<std::uint32_t>(g));
+    if (order != perm_) permute_particles(order);
+  }
+  for (int r = 0; r < P; ++r) {
+    for (auto& g : ghost_send_[r]) g = static_cast<std::uint32_t>(iid(g));
+    for (auto& g : ghost_recv_[r]) g = static_cast<std::uint32_t>(iid(g));
+  }
   exchange_ghosts();
   // A bridge's partner must be held here: it is, unless the bridge outgrew the ghost layer.
   if (bridges)
@@ -217,6 +261,105 @@ void Engine::redistribute() {
           break;
         }
   }
+}
+
+std::vector<double> Engine::sums_in_film_order(const std::vector<double>& terms,
+                                               int width) const {
+  const auto w = static_cast<std::size_t>(width);
+  std::vector<char> mine;
+  Packer pk{mine};
+  std::size_t t = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!owned_[i]) continue;
+    pk.put(static_cast<std::uint32_t>(gid(i)));
+    for (std::size_t c = 0; c < w; ++c) pk.put(terms[t++]);
+  }
+  const auto all = comm_->gather(mine);
+  std::vector<char> result(w * sizeof(double));
+  if (comm_->root()) {
+    std::vector<double> by_film(w * n_, 0.0);
+    for (const auto& part : all) {
+      Unpacker up{part};
+      while (!up.done()) {
+        const auto g = up.get<std::uint32_t>();
+        for (std::size_t c = 0; c < w; ++c) by_film[w * g + c] = up.get<double>();
+      }
+    }
+    std::vector<double> s(w, 0.0);
+    for (std::size_t g = 0; g < n_; ++g)
+      for (std::size_t c = 0; c < w; ++c) s[c] += by_film[w * g + c];
+    std::memcpy(result.data(), s.data(), result.size());
+  }
+  comm_->broadcast(result);
+  std::vector<double> s(w);
+  std::memcpy(s.data(), result.data(), result.size());
+  return s;
+}
+
+void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
+  // order[k]: film index of the particle that goes to engine index k.
+  std::vector<std::uint32_t> from(n_), to(n_);  // engine index now -> new, and back
+  for (std::size_t k = 0; k < n_; ++k) {
+    from[k] = static_cast<std::uint32_t>(iid(order[k]));
+    to[from[k]] = static_cast<std::uint32_t>(k);
+  }
+  auto apply = [&](auto& a) {
+    if (a.size() != n_) return;
+    auto old = a;
+    for (std::size_t k = 0; k < n_; ++k) a[k] = old[from[k]];
+  };
+  apply(x_);
+  apply(v_);
+  apply(w_);
+  apply(f_);
+  apply(t_);
+  apply(x_at_build_);
+  apply(radius_);
+  apply(contact_radius_);
+  apply(mass_);
+  apply(inertia_);
+  apply(class_);
+  apply(frozen_);
+  apply(owned_);
+  apply(local_);
+  apply(wall_hist_lo_);
+  apply(wall_hist_hi_);
+  apply(wall_fn_lo_);
+  apply(wall_fn_hi_);
+  for (auto& b : bridges_) {
+    b.i = to[static_cast<std::size_t>(b.i)];
+    b.j = to[static_cast<std::size_t>(b.j)];
+  }
+  if (!br_start_.empty()) build_bridge_incidence();
+  if (rigid_) {
+    apply(bodies_.body_of);
+    for (auto& m : bodies_.member) m = to[m];
+  }
+  // The last list in the new indices (rows of primaries still held, entries still held: both
+  // stay in film order, so the rows stay sorted), for the history carried over at this build.
+  if (nl_start_.size() == n_ + 1) {
+    std::vector<std::uint32_t> start(n_ + 1, 0), nl, slot;
+    nl.reserve(nl_.size());
+    slot.reserve(nl_.size());
+    for (std::size_t k = 0; k < n_; ++k) {
+      const std::uint32_t i = from[k];
+      if (local_[k])
+        for (std::uint32_t e = nl_start_[i]; e < nl_start_[i + 1]; ++e)
+          if (local_[to[nl_[e]]]) {
+            nl.push_back(to[nl_[e]]);
+            slot.push_back(slot_[e]);
+          }
+      start[k + 1] = static_cast<std::uint32_t>(nl.size());
+    }
+    nl_start_ = std::move(start);
+    nl_ = std::move(nl);
+    slot_ = std::move(slot);
+    tr_start_.assign(n_ + 1, 0);  // rebuilt at the build that follows
+    tr_.clear();
+  }
+  perm_ = order;
+  inv_.resize(n_);
+  for (std::size_t k = 0; k < n_; ++k) inv_[perm_[k]] = static_cast<std::uint32_t>(k);
 }
 
 void Engine::exchange_ghosts() {
@@ -262,7 +405,7 @@ void Engine::gather_to_root(bool full) {
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
         const std::uint32_t c = slot_[k];
         if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) continue;
-        rows.insert(rows.end(), {static_cast<double>(i), static_cast<double>(nl_[k]),
+        rows.insert(rows.end(), {static_cast<double>(gid(i)), static_cast<double>(gid(nl_[k])),
                                  slip_[c].x(), slip_[c].y(), slip_[c].z(),
                                  static_cast<double>(in_contact_[c])});
       }
@@ -274,13 +417,16 @@ void Engine::gather_to_root(bool full) {
     pk.put(nb);
     for (std::size_t b = 0; b < bridges_.size(); ++b)
       if (owned_[static_cast<std::size_t>(bridges_[b].i)]) {
+        SinterBridge x = bridges_[b];
+        x.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.i)));
+        x.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.j)));
         pk.put(static_cast<std::uint32_t>(b));
-        pk.put(bridges_[b]);
+        pk.put(x);
       }
   }
   for (std::size_t i = 0; i < n_; ++i) {
     if (!owned_[i]) continue;
-    pk.put(static_cast<std::uint32_t>(i));
+    pk.put(static_cast<std::uint32_t>(gid(i)));
     pk.put(x_[i]);
     pk.put(v_[i]);
     if (!full) continue;
@@ -307,13 +453,16 @@ void Engine::gather_to_root(bool full) {
       const auto nb = up.get<std::uint32_t>();
       for (std::uint32_t k = 0; k < nb; ++k) {
         const auto b = up.get<std::uint32_t>();
-        bridges_[b] = up.get<SinterBridge>();
+        SinterBridge x = up.get<SinterBridge>();
+        x.i = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.i)));
+        x.j = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.j)));
+        bridges_[b] = x;
       }
     } else if (r == 0) {
       continue;
     }
     while (!up.done()) {
-      const auto i = up.get<std::uint32_t>();
+      const std::size_t i = iid(up.get<std::uint32_t>());
       x_[i] = up.get<Vec3>();
       v_[i] = up.get<Vec3>();
       if (!full) continue;

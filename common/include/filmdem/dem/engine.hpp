@@ -88,6 +88,8 @@ class Engine {
     wall_lo_ = lo;
     wall_hi_ = hi;
   }
+  // The arrays below are in the engine's order, which in a distributed run puts the primaries
+  // held on this rank first (see film_order()); in one process it is the film's order.
   std::vector<Vec3>& positions() { return x_; }
   std::vector<Vec3>& velocities() { return v_; }
   std::vector<Vec3>& angular_velocities() { return w_; }
@@ -97,10 +99,13 @@ class Engine {
   const std::vector<Vec3>& forces() const { return f_; }
   const std::vector<Vec3>& torques() const { return t_; }
   const std::vector<SinterBridge>& bridge_state() const { return bridges_; }
-  double mass(std::size_t i) const { return mass_[i]; }
-  double inertia(std::size_t i) const { return inertia_[i]; }
+  // A per-particle array of the engine in the film's order (a copy).
+  std::vector<Vec3> film_order(const std::vector<Vec3>& a) const;
+  // Particle i of the film from here on.
+  double mass(std::size_t i) const { return mass_[iid(i)]; }
+  double inertia(std::size_t i) const { return inertia_[iid(i)]; }
   // A frozen particle keeps its velocity and angular velocity (clamped supports, driven parts).
-  void freeze(std::size_t i) { frozen_[i] = 1; }
+  void freeze(std::size_t i) { frozen_[iid(i)] = 1; }
   // A constant external force on particle i (loads in tests and user scenes), N.
   void set_external_force(std::size_t i, const Vec3& f);
   // Elastic energy stored in the intact bridges, J (for energy-conservation checks).
@@ -143,10 +148,21 @@ class Engine {
   // Distributed runs: at a list build, rebalance if needed, hand primaries that left the column
   // to their new owners with their history, and set up the ghosts.
   void redistribute();
-  void rebalance();
+  void rebalance(double seconds_per_work);
   double particle_work(std::size_t i) const;
   void exchange_ghosts();  // every step: the owners' x, v, w to the ranks holding ghosts
   int block_count() const;
+  // Distributed runs keep the primaries held here (owned and ghosts) in the first places of every
+  // per-particle array, in film order: the passes stream through one compact range (interleaved
+  // with the others they ran 20-30% slower), and pair and bridge sums keep the film's order.
+  // perm_[k] is the film index at engine index k; inv_ the reverse (both empty in one process).
+  std::size_t gid(std::size_t i) const { return perm_.empty() ? i : perm_[i]; }
+  std::size_t iid(std::size_t g) const { return inv_.empty() ? g : inv_[g]; }
+  void permute_particles(const std::vector<std::uint32_t>& order);
+  void build_bridge_incidence();
+  // Distributed runs: `terms` holds `width` values for each owned particle in engine order; the
+  // column sums over all particles in film order, the same on every rank.
+  std::vector<double> sums_in_film_order(const std::vector<double>& terms, int width) const;
 
   Film film_;  // static data and provenance; positions are taken from the arrays below
   Scene scene_;
@@ -199,6 +215,7 @@ class Engine {
   std::shared_ptr<Communicator> comm_;
   ColumnDecomposition decomp_;
   std::vector<std::uint8_t> owned_, local_;  // owned: integrated here; local: owned or ghost
+  std::vector<std::uint32_t> perm_, inv_;
   std::size_t local_count_ = 0;
   std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;  // per rank
   std::vector<std::vector<char>> ghost_out_, ghost_in_;
@@ -207,6 +224,9 @@ class Engine {
   double rebalance_threshold_ = 1.1;
   long redistributions_ = 0, rebalances_ = 0, migrated_ = 0;
   double imbalance_sum_ = 0, imbalance_max_ = 0;
+  // Compute time (waiting excluded) and list work of this rank since the last re-cut: the
+  // imbalance is measured in time once enough has passed (a slow core counts), else in work.
+  double clock_at_cut_ = -1, wait_at_cut_ = 0, work_since_cut_ = 0, seconds_per_work_ = 0;
   long steps_at_start_ = 0;
 };
 
