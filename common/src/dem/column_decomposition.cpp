@@ -97,6 +97,14 @@ void ColumnDecomposition::column(int r, double& x0, double& x1, double& y0, doub
 
 void ColumnDecomposition::ghost_ranks(const Vec3& p, int owner, std::vector<int>& out) const {
   out.clear();
+  // Deep inside its own column a point is farther than that from every other column.
+  {
+    double x0, x1, y0, y1;
+    column(owner, x0, x1, y0, y1);
+    if (p.x() - x0 >= ghost_width_ && x1 - p.x() >= ghost_width_ && p.y() - y0 >= ghost_width_ &&
+        y1 - p.y() >= ghost_width_)
+      return;
+  }
   const double w2 = ghost_width_ * ghost_width_;
   for (int s = 0; s < px_; ++s) {
     const double gx = gap(p.x(), xcut_[s], xcut_[s + 1], len_[0], periodic_[0]);

@@ -5,8 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <sstream>
 
@@ -48,10 +46,10 @@ double Engine::particle_work(std::size_t i) const {
   return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
 }
 
-void Engine::rebalance(double seconds_per_work) {
-  // Each primary weighs its list work times what a unit of work costs on its rank (1 when not
-  // measured): the new columns take equal time, not only equal pairs.
-  const double c = seconds_per_work > 0 ? seconds_per_work : 1.0;
+void Engine::rebalance(double relative_cost) {
+  // Each primary weighs its list work times what a unit of work costs on its rank relative to the
+  // others (1 when not measured): the new columns take equal time, not only equal pairs.
+  const double c = relative_cost;
   std::vector<double> hx(decomp_.x_bins(), 0.0);
   for (std::size_t i = 0; i < n_; ++i)
     if (owned_[i]) hx[decomp_.x_bin(x_[i].x())] += c * particle_work(i);
@@ -67,9 +65,10 @@ void Engine::rebalance(double seconds_per_work) {
 }
 
 void Engine::redistribute() {
+  const auto started = std::chrono::steady_clock::now();
   const int P = comm_->size(), me = comm_->rank();
   // Load balance, from the list work of each rank (the steps since the last build) and, once
-  // a tenth of a second has passed since the last re-cut, from the compute time it took.
+  // half a second has passed since the last measurement, from the compute time it took.
   {
     const double clock =
         std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -79,9 +78,10 @@ void Engine::redistribute() {
     const bool first = redistributions_ == 0;
     if (!first) work_since_cut_ += work;
     const double busy = first ? 0.0 : (clock - clock_at_cut_) - (comm_->seconds_waiting() - wait_at_cut_);
-    std::vector<double> v(2 * static_cast<std::size_t>(P), 0.0);
+    std::vector<double> v(3 * static_cast<std::size_t>(P), 0.0);
     v[me] = work;
     v[P + me] = busy;
+    v[2 * P + me] = work_since_cut_;
     comm_->sum(v);
     auto ratio = [&](std::size_t at) {
       double total = 0, top = 0;
@@ -91,14 +91,26 @@ void Engine::redistribute() {
       }
       return total > 0 ? top * P / total : 1.0;
     };
-    const bool timed = !first && comm_->max(busy) >= 0.1;
+    const bool timed = !first && comm_->max(busy) >= 0.5;
     const double imbalance = timed ? ratio(P) : ratio(0);
     if (!first) {  // the first build only balances the initial columns
       imbalance_sum_ += imbalance;
       imbalance_max_ = std::max(imbalance_max_, imbalance);
     }
     if (first || imbalance > rebalance_threshold_) {
-      rebalance(timed && work_since_cut_ > 0 ? busy / work_since_cut_ : 0.0);
+      // A rank's cost per unit of work relative to the mean, corrected by half: a core slowed for
+      // a moment (another process, the hypervisor) must not swing the cut back and forth.
+      double relative = 1.0;
+      if (timed) {
+        double busy_all = 0, work_all = 0;
+        for (int r = 0; r < P; ++r) {
+          busy_all += v[P + r];
+          work_all += v[2 * P + r];
+        }
+        if (busy_all > 0 && work_all > 0 && work_since_cut_ > 0)
+          relative = 0.5 + 0.5 * (busy / work_since_cut_) / (busy_all / work_all);
+      }
+      rebalance(relative);
       if (!first) ++rebalances_;
     }
     if (first || timed || imbalance > rebalance_threshold_) {
@@ -252,6 +264,8 @@ void Engine::redistribute() {
                           std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
       }
     }
+  redistribute_seconds_ +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (rigid_) {
     local_bodies_.clear();
     for (std::size_t b = 0; b < bodies_.size(); ++b)
@@ -508,14 +522,14 @@ std::string Engine::parallel_report() const {
     if (owned_[i])
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) cross_pairs += !owned_[nl_[k]];
   const double steps = static_cast<double>(std::max(1L, step_ - steps_at_start_));
-  if (std::getenv("FILMDEM_DEBUG")) {
-    std::size_t chunk_particles = 0;
-    for (std::size_t c = 0; c < chunk_lo_.size(); ++c) chunk_particles += chunk_hi_[c] - chunk_lo_[c];
-    std::fprintf(stderr, "rank %d: list %zu, chunks %zu (%zu particles), local %zu, in mpi %.3f s\n",
-                 comm_->rank(), nl_.size(), chunk_lo_.size(), chunk_particles, local_count_, comm_->seconds_waiting());
-  }
-  std::vector<double> v = {ghosts,       owned, cross_bridges, cross_pairs,
-                           comm_->bytes_exchanged() / steps,  static_cast<double>(migrated_)};
+  std::vector<double> v = {ghosts,
+                           owned,
+                           cross_bridges,
+                           cross_pairs,
+                           comm_->bytes_exchanged() / steps,
+                           static_cast<double>(migrated_),
+                           redistribute_seconds_,
+                           comm_->seconds_waiting()};
   comm_->sum(v);
   const double most = comm_->max(owned), fewest = -comm_->max(-owned);
   const int P = comm_->size();
@@ -528,7 +542,9 @@ std::string Engine::parallel_report() const {
     << " kB per step and rank; work imbalance (busiest / mean) "
     << (redistributions_ > 1 ? imbalance_sum_ / static_cast<double>(redistributions_ - 1) : 1.0)
     << " mean, " << std::max(1.0, imbalance_max_) << " max over " << redistributions_ - 1
-    << " builds, " << rebalances_ << " rebalances (threshold " << rebalance_threshold_ << ")";
+    << " builds, " << rebalances_ << " rebalances (threshold " << rebalance_threshold_
+    << "); per rank " << 1e3 * v[6] / P / static_cast<double>(std::max(1L, redistributions_)) << " ms per build in "
+    << "redistribution, " << v[7] / P << " s waiting for other ranks";
   return o.str();
 }
 

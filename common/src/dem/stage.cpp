@@ -197,7 +197,9 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
       }
       if (finished) break;
       if (opt.checkpoint_every > 0 && done % opt.checkpoint_every == 0) write_checkpoint();
-      if (e.any_rank(pending_signal != 0)) {  // every rank stops at the same step
+      // Every rank stops at the same step; across ranks the flag is compared every 64 steps
+      // (one collective fewer per step).
+      if ((!e.distributed() || done % 64 == 0) && e.any_rank(pending_signal != 0)) {
         const int sig = pending_signal != 0 ? static_cast<int>(pending_signal) : SIGTERM;
         bar.finish();
         write_checkpoint();

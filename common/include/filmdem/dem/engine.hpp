@@ -148,7 +148,7 @@ class Engine {
   // Distributed runs: at a list build, rebalance if needed, hand primaries that left the column
   // to their new owners with their history, and set up the ghosts.
   void redistribute();
-  void rebalance(double seconds_per_work);
+  void rebalance(double relative_cost);
   double particle_work(std::size_t i) const;
   void exchange_ghosts();  // every step: the owners' x, v, w to the ranks holding ghosts
   int block_count() const;
@@ -226,7 +226,8 @@ class Engine {
   double imbalance_sum_ = 0, imbalance_max_ = 0;
   // Compute time (waiting excluded) and list work of this rank since the last re-cut: the
   // imbalance is measured in time once enough has passed (a slow core counts), else in work.
-  double clock_at_cut_ = -1, wait_at_cut_ = 0, work_since_cut_ = 0, seconds_per_work_ = 0;
+  double redistribute_seconds_ = 0;  // spent in redistribute() (the per-build O(N) passes)
+  double clock_at_cut_ = -1, wait_at_cut_ = 0, work_since_cut_ = 0;
   long steps_at_start_ = 0;
 };
 
