@@ -80,7 +80,8 @@ TEST(balancing_cuts_give_each_rank_its_share_of_the_weight) {
   for (const auto& q : p) hx[d.x_bin(q.x())] += 1;
   d.balance_x(hx);
   std::vector<double> hy(static_cast<std::size_t>(d.px()) * d.y_bins(), 0.0);
-  for (const auto& q : p) hy[d.slab(q.x()) * static_cast<std::size_t>(d.y_bins()) + d.y_bin(q.y())] += 1;
+  for (const auto& q : p)
+    hy[d.slab(q.x()) * static_cast<std::size_t>(d.y_bins()) + d.y_bin(q.y())] += 1;
   d.balance_y(hy);
   std::vector<double> count(d.ranks(), 0.0);
   for (const auto& q : p) count[d.owner(q)] += 1;

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
     StageCommand c;
     FilmReadOptions in;
     bool list = false;
+    std::string balance;
     auto& so = c.stage;
     cli.options().add_options()("list-effects", po::bool_switch(&list),
                                 "print the effects a scene can name and exit")(
@@ -39,7 +40,9 @@ int main(int argc, char** argv) {
         "checkpoint interval (steps); 0: only on SIGINT/SIGTERM")(
         "resume", po::value(&c.resume), "continue the interrupted stage from this checkpoint")(
         "rebalance-threshold", po::value(&c.rebalance_threshold)->default_value(1.1),
-        "distributed runs: re-cut the columns when the busiest rank has this times the mean");
+        "distributed runs: re-cut the columns when the busiest rank has this times the mean")(
+        "rebalance-by", po::value(&balance)->default_value("work"),
+        "distributed runs: measure the imbalance in list work or compute time (work, time)");
     c.scene.add_options(cli.options());
     c.protocol.add_options(cli.options());
     in.add_to(cli.options());
@@ -57,6 +60,8 @@ int main(int argc, char** argv) {
     if (cli.common().output.empty()) throw UsageError("missing -o/--output");
     if (c.run_steps < 0) throw UsageError("--steps must be >= 0");
     if (!(c.rebalance_threshold >= 1)) throw UsageError("--rebalance-threshold must be >= 1");
+    if (balance != "work" && balance != "time") throw UsageError("--rebalance-by: work or time");
+    c.rebalance_by_time = balance == "time";
     if (so.observe_every < 1 || so.trajectory_every < 0 || so.checkpoint_every < 0)
       throw UsageError("--observe-every >= 1, --trajectory-every and --checkpoint-every >= 0");
     c.scene.resolve(vm);

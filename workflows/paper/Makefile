@@ -10,6 +10,8 @@
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
 #        EQ_MAX_TIME=5e-6 KE_WINDOW=20e-9 RELEASE_HEIGHT=250e-9 STEADY_TIME=200e-9 POROSITY_TOL=1e-4 \
 #        REGION=bulk -j64
+# On a cluster each dem-run stage can itself run on many ranks (the MPI build, docs/scaling.md):
+#   make -C workflows/paper BIN=$PWD/build DEMRUN="srun --ntasks=64 $PWD/build-mpi/dem-run" ...
 # `make -j` runs the independent variants and pressures in parallel; each rule writes its target
 # atomically and an interrupted stage resumes from its checkpoint, so an interrupted make resumes.
 BIN ?= ../../build
@@ -37,7 +39,8 @@ PSD_TOL ?= 0.01
 REGION ?= all
 PYTHON ?= $(firstword $(wildcard /usr/bin/python3) python3)
 Q = -q --threads $(THREADS)
-STAGE = $(BIN)/dem-run --observe-every 500 --wall-speed $(WALL_SPEED) --ke-window $(KE_WINDOW) \
+DEMRUN ?= $(BIN)/dem-run
+STAGE = $(DEMRUN) --observe-every 500 --wall-speed $(WALL_SPEED) --ke-window $(KE_WINDOW) \
   --release-height $(RELEASE_HEIGHT) --steady-time $(STEADY_TIME) \
   --porosity-tolerance $(POROSITY_TOL) --checkpoint-every $(CHECKPOINT_EVERY) $(Q)
 RESUME = $(if $(wildcard $@.checkpoint.h5),--resume $@.checkpoint.h5)

@@ -890,8 +890,8 @@ void Engine::check_state() const {
       const double overlap = contact_radius_[i] + contact_radius_[j] - d.norm();
       const double limit = scene_.max_overlap * std::min(contact_radius_[i], contact_radius_[j]);
       if (overlap > limit)
-        throw DataError("step " + std::to_string(step_) + ": particles " +
-                        std::to_string(gid(i)) + " and " + std::to_string(gid(j)) + " overlap by " +
+        throw DataError("step " + std::to_string(step_) + ": particles " + std::to_string(gid(i)) +
+                        " and " + std::to_string(gid(j)) + " overlap by " +
                         std::to_string(overlap * 1e9) + " nm, beyond max-overlap " +
                         std::to_string(limit * 1e9) + " nm (unstable?)");
     }
@@ -1016,10 +1016,10 @@ Observables Engine::observe() const {
     std::vector<double> terms;
     for (std::size_t i = 0; i < n_; ++i) {
       if (!owned_[i]) continue;
-      terms.insert(terms.end(), {0.5 * mass_[i] * v_[i].squaredNorm() +
-                                     0.5 * inertia_[i] * w_[i].squaredNorm(),
-                                 4.0 / 3.0 * M_PI * std::pow(radius_[i], 3),
-                                 walls ? wall_fn_lo_[i] : 0.0, walls ? wall_fn_hi_[i] : 0.0});
+      terms.insert(terms.end(),
+                   {0.5 * mass_[i] * v_[i].squaredNorm() + 0.5 * inertia_[i] * w_[i].squaredNorm(),
+                    4.0 / 3.0 * M_PI * std::pow(radius_[i], 3), walls ? wall_fn_lo_[i] : 0.0,
+                    walls ? wall_fn_hi_[i] : 0.0});
     }
     const std::vector<double> s = sums_in_film_order(terms, 4);
     ke = s[0];
@@ -1050,7 +1050,9 @@ Film Engine::state() const {
   f.velocity = film_order(v_);
   f.angular_velocity = film_order(w_);
   f.bridges = bridges_;
-  for (auto& b : f.bridges) {
+  for (std::size_t k = 0; k < bridges_.size(); ++k) {
+    SinterBridge& b = f.bridges[bgid(k)];
+    b = bridges_[k];
     b.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(b.i)));
     b.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(b.j)));
   }

@@ -77,7 +77,8 @@ void Engine::redistribute() {
       if (owned_[i]) work += particle_work(i);
     const bool first = redistributions_ == 0;
     if (!first) work_since_cut_ += work;
-    const double busy = first ? 0.0 : (clock - clock_at_cut_) - (comm_->seconds_waiting() - wait_at_cut_);
+    const double busy =
+        first ? 0.0 : (clock - clock_at_cut_) - (comm_->seconds_waiting() - wait_at_cut_);
     std::vector<double> v(3 * static_cast<std::size_t>(P), 0.0);
     v[me] = work;
     v[P + me] = busy;
@@ -91,7 +92,7 @@ void Engine::redistribute() {
       }
       return total > 0 ? top * P / total : 1.0;
     };
-    const bool timed = !first && comm_->max(busy) >= 0.5;
+    const bool timed = rebalance_by_time_ && !first && comm_->max(busy) >= 0.5;
     const double imbalance = timed ? ratio(P) : ratio(0);
     if (!first) {  // the first build only balances the initial columns
       imbalance_sum_ += imbalance;
@@ -130,7 +131,7 @@ void Engine::redistribute() {
     SinterBridge x = bridges_[b];
     x.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.i)));
     x.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.j)));
-    pk.put(b);
+    pk.put(static_cast<std::uint32_t>(bgid(b)));
     pk.put(x);
   };
   auto get_bridge = [&](Unpacker& up) {
@@ -138,7 +139,7 @@ void Engine::redistribute() {
     SinterBridge x = up.get<SinterBridge>();
     x.i = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.i)));
     x.j = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.j)));
-    bridges_[b] = x;
+    bridges_[biid(b)] = x;
   };
   for (std::size_t i = 0; i < n_; ++i) {
     if (!owned_[i]) continue;
@@ -214,8 +215,7 @@ void Engine::redistribute() {
   }
   for (int r = 0; r < P; ++r) {
     out[r].resize(ghost_send_[r].size() * sizeof(std::uint32_t));
-    if (!ghost_send_[r].empty())
-      std::memcpy(out[r].data(), ghost_send_[r].data(), out[r].size());
+    if (!ghost_send_[r].empty()) std::memcpy(out[r].data(), ghost_send_[r].data(), out[r].size());
   }
   comm_->exchange(out, in);
   ghost_recv_.assign(P, {});
@@ -277,8 +277,7 @@ void Engine::redistribute() {
   }
 }
 
-std::vector<double> Engine::sums_in_film_order(const std::vector<double>& terms,
-                                               int width) const {
+std::vector<double> Engine::sums_in_film_order(const std::vector<double>& terms, int width) const {
   const auto w = static_cast<std::size_t>(width);
   std::vector<char> mine;
   Packer pk{mine};
@@ -344,7 +343,37 @@ void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
     b.i = to[static_cast<std::size_t>(b.i)];
     b.j = to[static_cast<std::size_t>(b.j)];
   }
-  if (!br_start_.empty()) build_bridge_incidence();
+  if (!br_start_.empty()) {
+    // Bridges of held primaries first, each group in film order (the per-primary bridge sums
+    // keep their order), for the same reason as the primaries.
+    const std::size_t nb = bridges_.size();
+    if (bperm_.empty()) {
+      bperm_.resize(nb);
+      binv_.resize(nb);
+      for (std::size_t b = 0; b < nb; ++b) bperm_[b] = binv_[b] = static_cast<std::uint32_t>(b);
+    }
+    std::vector<std::uint32_t> border;  // film bridge index at each new place
+    border.reserve(nb);
+    for (int pass = 0; pass < 2; ++pass)
+      for (std::size_t g = 0; g < nb; ++g) {
+        const bool held = local_[static_cast<std::size_t>(bridges_[binv_[g]].i)] != 0;
+        if (held == (pass == 0)) border.push_back(static_cast<std::uint32_t>(g));
+      }
+    if (border != bperm_) {
+      std::vector<std::uint32_t> bfrom(nb);
+      for (std::size_t k = 0; k < nb; ++k) bfrom[k] = binv_[border[k]];
+      auto bapply = [&](auto& a) {
+        if (a.size() != nb) return;
+        auto old = a;
+        for (std::size_t k = 0; k < nb; ++k) a[k] = old[bfrom[k]];
+      };
+      bapply(bridges_);
+      bapply(bridge_k_);
+      bperm_ = std::move(border);
+      for (std::size_t k = 0; k < nb; ++k) binv_[bperm_[k]] = static_cast<std::uint32_t>(k);
+    }
+    build_bridge_incidence();
+  }
   if (rigid_) {
     apply(bodies_.body_of);
     for (auto& m : bodies_.member) m = to[m];
@@ -419,9 +448,9 @@ void Engine::gather_to_root(bool full) {
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
         const std::uint32_t c = slot_[k];
         if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) continue;
-        rows.insert(rows.end(), {static_cast<double>(gid(i)), static_cast<double>(gid(nl_[k])),
-                                 slip_[c].x(), slip_[c].y(), slip_[c].z(),
-                                 static_cast<double>(in_contact_[c])});
+        rows.insert(rows.end(),
+                    {static_cast<double>(gid(i)), static_cast<double>(gid(nl_[k])), slip_[c].x(),
+                     slip_[c].y(), slip_[c].z(), static_cast<double>(in_contact_[c])});
       }
     }
     pk.put(static_cast<std::uint64_t>(rows.size()));
@@ -434,7 +463,7 @@ void Engine::gather_to_root(bool full) {
         SinterBridge x = bridges_[b];
         x.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.i)));
         x.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.j)));
-        pk.put(static_cast<std::uint32_t>(b));
+        pk.put(static_cast<std::uint32_t>(bgid(b)));
         pk.put(x);
       }
   }
@@ -470,7 +499,7 @@ void Engine::gather_to_root(bool full) {
         SinterBridge x = up.get<SinterBridge>();
         x.i = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.i)));
         x.j = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.j)));
-        bridges_[b] = x;
+        bridges_[biid(b)] = x;
       }
     } else if (r == 0) {
       continue;
@@ -520,7 +549,8 @@ std::string Engine::parallel_report() const {
       cross_bridges += 1;
   for (std::size_t i = 0; i < n_; ++i)
     if (owned_[i])
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) cross_pairs += !owned_[nl_[k]];
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
+        cross_pairs += !owned_[nl_[k]];
   const double steps = static_cast<double>(std::max(1L, step_ - steps_at_start_));
   std::vector<double> v = {ghosts,
                            owned,
@@ -543,7 +573,8 @@ std::string Engine::parallel_report() const {
     << (redistributions_ > 1 ? imbalance_sum_ / static_cast<double>(redistributions_ - 1) : 1.0)
     << " mean, " << std::max(1.0, imbalance_max_) << " max over " << redistributions_ - 1
     << " builds, " << rebalances_ << " rebalances (threshold " << rebalance_threshold_
-    << "); per rank " << 1e3 * v[6] / P / static_cast<double>(std::max(1L, redistributions_)) << " ms per build in "
+    << "); per rank " << 1e3 * v[6] / P / static_cast<double>(std::max(1L, redistributions_))
+    << " ms per build in "
     << "redistribution, " << v[7] / P << " s waiting for other ranks";
   return o.str();
 }

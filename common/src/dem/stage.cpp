@@ -146,7 +146,7 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
                                                 e.state());
     if (traj && segments == 0)
       traj->append(e.step_count(), e.time(), e.film_order(e.positions()),
-                     e.film_order(e.velocities()));
+                   e.film_order(e.velocities()));
   }
   auto write_checkpoint = [&] {
     if (opt.checkpoint_path.empty()) return;
@@ -181,8 +181,9 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
       ++done;
       if (want_traj && done % opt.trajectory_every == 0) {
         e.gather_to_root(false);
-        if (traj) traj->append(e.step_count(), e.time(), e.film_order(e.positions()),
-                     e.film_order(e.velocities()));
+        if (traj)
+          traj->append(e.step_count(), e.time(), e.film_order(e.positions()),
+                       e.film_order(e.velocities()));
       }
       bool finished = false;
       if (done % opt.observe_every == 0 || done == opt.steps) {

@@ -25,9 +25,10 @@ namespace {
 
 // Settings that may differ between an interrupted run and its continuation.
 const std::set<std::string> free_settings = {
-    "resume",          "threads", "checkpoint",          "checkpoint-every",
-    "config",          "table",   "trajectory",          "trajectory-every",
-    "seed",            "stage_converged", "rebalance-threshold", "mpi_ranks"};
+    "resume",   "threads",         "checkpoint",          "checkpoint-every",
+    "config",   "table",           "trajectory",          "trajectory-every",
+    "seed",     "stage_converged", "rebalance-threshold", "rebalance-by",
+    "mpi_ranks"};
 
 // A film read on rank 0 (a file or stdin) and broadcast as its bytes: every rank parses the same
 // film, and a pipe works as in one process.
@@ -76,7 +77,7 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   if (checkpoint.empty() && output != "-") checkpoint = output + ".checkpoint.h5";
   const Scene scene = stage_scene(c.scene, c.kind);
   Engine e(film, scene, c.comm);
-  e.set_rebalance_threshold(c.rebalance_threshold);
+  e.set_rebalance_threshold(c.rebalance_threshold, c.rebalance_by_time);
   const bool root = e.is_root();
   if (resumed && !e.restored())
     throw DataError(c.resume +
@@ -114,7 +115,8 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Observables o = e.observe();
   if (!so.quiet) {
-    if (!report.empty()) std::fprintf(stderr, "dem-run %s: %s\n", stage_name(c.kind), report.c_str());
+    if (!report.empty())
+      std::fprintf(stderr, "dem-run %s: %s\n", stage_name(c.kind), report.c_str());
     const long steps = e.step_count() - step0;
     std::fprintf(
         stderr,

@@ -55,9 +55,8 @@ class MpiCommunicator final : public Communicator {
     long long n = static_cast<long long>(bytes.size());
     MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
     bytes.resize(static_cast<std::size_t>(n));
-    chunked(bytes.data(), bytes.size(), [](char* p, int c) {
-      MPI_Bcast(p, c, MPI_BYTE, 0, MPI_COMM_WORLD);
-    });
+    chunked(bytes.data(), bytes.size(),
+            [](char* p, int c) { MPI_Bcast(p, c, MPI_BYTE, 0, MPI_COMM_WORLD); });
   }
   std::vector<std::vector<char>> gather(const std::vector<char>& mine) const override {
     std::vector<std::vector<char>> all;
@@ -101,14 +100,14 @@ class MpiCommunicator final : public Communicator {
     for (int r = 0; r < size_; ++r)
       if (r != rank_ && !recv[r].empty()) {
         req.emplace_back();
-        MPI_Irecv(recv[r].data(), static_cast<int>(recv[r].size()), MPI_BYTE, r, 3,
-                  MPI_COMM_WORLD, &req.back());
+        MPI_Irecv(recv[r].data(), static_cast<int>(recv[r].size()), MPI_BYTE, r, 3, MPI_COMM_WORLD,
+                  &req.back());
       }
     for (int r = 0; r < size_; ++r)
       if (r != rank_ && !send[r].empty()) {
         req.emplace_back();
-        MPI_Isend(send[r].data(), static_cast<int>(send[r].size()), MPI_BYTE, r, 3,
-                  MPI_COMM_WORLD, &req.back());
+        MPI_Isend(send[r].data(), static_cast<int>(send[r].size()), MPI_BYTE, r, 3, MPI_COMM_WORLD,
+                  &req.back());
       }
     if (!send[rank_].empty()) recv[rank_] = send[rank_];
     MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);

@@ -61,7 +61,13 @@ class Engine {
   // output. Collective.
   void gather_to_root(bool full);
   // Rebalance the columns at a list build when the busiest rank has this times the mean work.
-  void set_rebalance_threshold(double t) { rebalance_threshold_ = t; }
+  // With `by_time` the imbalance is measured in compute time (a slow node counts) instead of
+  // list work (deterministic, and on a node whose cores are slowed at random moments the better
+  // choice: re-cutting after a transient stall made the next interval slower).
+  void set_rebalance_threshold(double t, bool by_time = false) {
+    rebalance_threshold_ = t;
+    rebalance_by_time_ = by_time;
+  }
   // One line on the decomposition: ranks, columns, ghosts, imbalance, rebalances, exchange volume.
   // Collective; empty in one process.
   std::string parallel_report() const;
@@ -158,6 +164,9 @@ class Engine {
   // perm_[k] is the film index at engine index k; inv_ the reverse (both empty in one process).
   std::size_t gid(std::size_t i) const { return perm_.empty() ? i : perm_[i]; }
   std::size_t iid(std::size_t g) const { return inv_.empty() ? g : inv_[g]; }
+  // The same for bridges: those of held primaries first, in film order (bperm_, binv_).
+  std::size_t bgid(std::size_t b) const { return bperm_.empty() ? b : bperm_[b]; }
+  std::size_t biid(std::size_t g) const { return binv_.empty() ? g : binv_[g]; }
   void permute_particles(const std::vector<std::uint32_t>& order);
   void build_bridge_incidence();
   // Distributed runs: `terms` holds `width` values for each owned particle in engine order; the
@@ -215,13 +224,14 @@ class Engine {
   std::shared_ptr<Communicator> comm_;
   ColumnDecomposition decomp_;
   std::vector<std::uint8_t> owned_, local_;  // owned: integrated here; local: owned or ghost
-  std::vector<std::uint32_t> perm_, inv_;
+  std::vector<std::uint32_t> perm_, inv_, bperm_, binv_;
   std::size_t local_count_ = 0;
   std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;  // per rank
   std::vector<std::vector<char>> ghost_out_, ghost_in_;
   std::vector<double> pending_rows_;   // contact history of primaries that arrived, 6 per row
   std::vector<double> gathered_rows_;  // rank 0: every rank's contact history rows, sorted
   double rebalance_threshold_ = 1.1;
+  bool rebalance_by_time_ = false;
   long redistributions_ = 0, rebalances_ = 0, migrated_ = 0;
   double imbalance_sum_ = 0, imbalance_max_ = 0;
   // Compute time (waiting excluded) and list work of this rank since the last re-cut: the
