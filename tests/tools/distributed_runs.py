@@ -148,10 +148,17 @@ def interrupted_on_two_ranks_resumes_on_one():
     import subprocess
     import time
     out, ck = D + "/int.h5", D + "/int.ck.h5"
-    args = ["run", "--steps", "400000", FILM, "-o", out, "--checkpoint", ck]
+    args = ["run", "--steps", "400000", FILM, "-o", out, "--checkpoint", ck,
+            "--checkpoint-every", "2000"]
     p = subprocess.Popen([MPIEXEC, "--oversubscribe", "-np", "2", tool("dem-run")] + args,
                          stderr=subprocess.PIPE)
-    time.sleep(4)
+    # The first scheduled checkpoint shows the stage is running (a slow build takes a while to set
+    # up); then the signal.
+    for _ in range(1200):
+        if os.path.exists(ck):
+            break
+        time.sleep(0.1)
+    time.sleep(0.5)
     p.send_signal(signal.SIGTERM)
     err = p.communicate(timeout=60)[1].decode(errors="replace")
     # (mpirun, signalled itself, reports its own status, not the ranks' 128 + 15)
