@@ -1049,13 +1049,8 @@ Film Engine::state() const {
   f.position = film_order(x_);
   f.velocity = film_order(v_);
   f.angular_velocity = film_order(w_);
-  f.bridges = bridges_;
-  for (std::size_t k = 0; k < bridges_.size(); ++k) {
-    SinterBridge& b = f.bridges[bgid(k)];
-    b = bridges_[k];
-    b.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(b.i)));
-    b.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(b.j)));
-  }
+  f.bridges.resize(bridges_.size());
+  for (std::size_t k = 0; k < bridges_.size(); ++k) f.bridges[bgid(k)] = bridge_in_film_indices(k);
   f.step = step_;
   f.time = time_;
   if (rigid_) {  // each primary turns with its body: the body's principal frame -> world
@@ -1080,22 +1075,11 @@ Film Engine::state() const {
     f.box.edges[k] = edge;
   }
   // Contact history: (i, j, slip, in contact) for pairs in contact or with a non-zero slip.
+  // (On several ranks: rank 0's rows of all ranks, after gather_to_root(true).)
   Film::Extra h;
   h.unit = "1";
-  long rows = 0;
-  if (comm_) {  // rank 0 after gather_to_root(true)
-    h.values = gathered_rows_;
-    rows = static_cast<long>(h.values.size() / 6);
-  }
-  for (std::size_t i = 0; i < n_ && !comm_; ++i)
-    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-      const std::uint32_t c = slot_[k];
-      if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) continue;
-      h.values.insert(h.values.end(),
-                      {static_cast<double>(i), static_cast<double>(nl_[k]), slip_[c].x(),
-                       slip_[c].y(), slip_[c].z(), static_cast<double>(in_contact_[c])});
-      ++rows;
-    }
+  h.values = comm_ ? gathered_rows_ : contact_rows();
+  const auto rows = static_cast<std::int64_t>(h.values.size() / 6);
   h.dims = {rows, 6};
   if (rows > 0) f.extras["contact_history"] = h;
   return f;

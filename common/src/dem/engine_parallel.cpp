@@ -40,6 +40,36 @@ struct Unpacker {
 
 }  // namespace
 
+void Engine::add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
+                             std::uint32_t slot) const {
+  if (!has_history(slot)) return;
+  rows.insert(rows.end(),
+              {static_cast<double>(gid(i)), static_cast<double>(gid(j)), slip_[slot].x(),
+               slip_[slot].y(), slip_[slot].z(), static_cast<double>(in_contact_[slot])});
+}
+
+std::vector<double> Engine::contact_rows() const {
+  std::vector<double> rows;
+  for (std::size_t i = 0; i < n_; ++i)
+    if (owned_[i])
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
+        add_contact_row(rows, i, nl_[k], slot_[k]);
+  return rows;
+}
+
+SinterBridge Engine::bridge_in_film_indices(std::size_t b) const {
+  SinterBridge x = bridges_[b];
+  x.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.i)));
+  x.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.j)));
+  return x;
+}
+
+void Engine::set_bridge_from_film_indices(std::size_t film_index, SinterBridge x) {
+  x.i = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.i)));
+  x.j = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.j)));
+  bridges_[biid(film_index)] = x;
+}
+
 double Engine::particle_work(std::size_t i) const {
   // The measure balance_blocks() uses for threads: pairs evaluated, pairs summed, integration.
   if (nl_start_.size() != n_ + 1 || tr_start_.size() != n_ + 1) return 1.0;
@@ -126,20 +156,9 @@ void Engine::redistribute() {
   std::vector<std::vector<char>> out(P), in;
   const bool walls = (scene_.effects & effect::walls) != 0;
   const bool bridges = (scene_.effects & effect::bridges) != 0 && !bridges_.empty();
-  // A bridge travels with its ends as film indices.
   auto put_bridge = [&](Packer& pk, std::uint32_t b) {
-    SinterBridge x = bridges_[b];
-    x.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.i)));
-    x.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.j)));
     pk.put(static_cast<std::uint32_t>(bgid(b)));
-    pk.put(x);
-  };
-  auto get_bridge = [&](Unpacker& up) {
-    const auto b = up.get<std::uint32_t>();
-    SinterBridge x = up.get<SinterBridge>();
-    x.i = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.i)));
-    x.j = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.j)));
-    bridges_[biid(b)] = x;
+    pk.put(bridge_in_film_indices(b));
   };
   for (std::size_t i = 0; i < n_; ++i) {
     if (!owned_[i]) continue;
@@ -152,26 +171,16 @@ void Engine::redistribute() {
     pk.put(x_[i]);
     pk.put(v_[i]);
     pk.put(w_[i]);
-    if (walls) {
-      pk.put(wall_hist_lo_[i]);
-      pk.put(wall_hist_hi_[i]);
-      pk.put(wall_fn_lo_[i]);
-      pk.put(wall_fn_hi_[i]);
-    }
+    if (walls) pk.put(wall_state(i));
     std::vector<double> rows;
-    auto row = [&](std::size_t a, std::size_t b, std::uint32_t c) {
-      if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) return;
-      rows.insert(rows.end(),
-                  {static_cast<double>(gid(a)), static_cast<double>(gid(b)), slip_[c].x(),
-                   slip_[c].y(), slip_[c].z(), static_cast<double>(in_contact_[c])});
-    };
     if (nl_start_.size() == n_ + 1) {
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) row(i, nl_[k], slot_[k]);
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
+        add_contact_row(rows, i, nl_[k], slot_[k]);
       for (std::uint32_t q = tr_start_[i]; q < tr_start_[i + 1]; ++q) {
         const std::uint32_t k = tr_[q];
         const auto a = static_cast<std::size_t>(
             std::upper_bound(nl_start_.begin(), nl_start_.end(), k) - nl_start_.begin() - 1);
-        row(a, i, slot_[k]);
+        add_contact_row(rows, a, i, slot_[k]);
       }
     }
     pk.put(static_cast<std::uint32_t>(rows.size()));
@@ -193,16 +202,14 @@ void Engine::redistribute() {
       x_[i] = up.get<Vec3>();
       v_[i] = up.get<Vec3>();
       w_[i] = up.get<Vec3>();
-      if (walls) {
-        wall_hist_lo_[i] = up.get<WallHistory>();
-        wall_hist_hi_[i] = up.get<WallHistory>();
-        wall_fn_lo_[i] = up.get<double>();
-        wall_fn_hi_[i] = up.get<double>();
-      }
+      if (walls) set_wall_state(i, up.get<WallState>());
       const auto nrows = up.get<std::uint32_t>();
       for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
       const auto nb = up.get<std::uint32_t>();
-      for (std::uint32_t k = 0; k < nb; ++k) get_bridge(up);
+      for (std::uint32_t k = 0; k < nb; ++k) {
+        const auto g = up.get<std::uint32_t>();
+        set_bridge_from_film_indices(g, up.get<SinterBridge>());
+      }
     }
   }
   // Ghosts: every owned primary within the ghost width of another column is sent there.
@@ -244,25 +251,20 @@ void Engine::redistribute() {
   }
   exchange_ghosts();
   // A bridge's partner must be held here: it is, unless the bridge outgrew the ghost layer.
+  auto check_reach = [&](std::uint32_t bridge) {
+    const SinterBridge& b = bridges_[bridge];
+    const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
+    if (b.status == BridgeStatus::intact && !(local_[i] && local_[j]))
+      throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
+                      std::to_string(gid(i)) + " and " + std::to_string(gid(j)) +
+                      " is longer than the ghost layer (" +
+                      std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
+  };
   if (bridges)
     for (std::size_t i = 0; i < n_; ++i) {
       if (!owned_[i]) continue;
-      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) {
-        const SinterBridge& b = bridges_[brt_[q]];
-        if (b.status == BridgeStatus::intact && !local_[static_cast<std::size_t>(b.i)])
-          throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
-                          std::to_string(b.i) + " and " + std::to_string(b.j) +
-                          " is longer than the ghost layer (" +
-                          std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
-      }
-      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
-        const SinterBridge& b = bridges_[br_[q]];
-        if (b.status == BridgeStatus::intact && !local_[static_cast<std::size_t>(b.j)])
-          throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
-                          std::to_string(b.i) + " and " + std::to_string(b.j) +
-                          " is longer than the ghost layer (" +
-                          std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
-      }
+      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) check_reach(brt_[q]);
+      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) check_reach(br_[q]);
     }
   redistribute_seconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -442,17 +444,7 @@ void Engine::gather_to_root(bool full) {
   Packer pk{mine};
   const bool walls = (scene_.effects & effect::walls) != 0;
   if (full) {
-    std::vector<double> rows;
-    for (std::size_t i = 0; i < n_; ++i) {
-      if (!owned_[i]) continue;
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-        const std::uint32_t c = slot_[k];
-        if (c == no_slot || (!in_contact_[c] && slip_[c].squaredNorm() == 0)) continue;
-        rows.insert(rows.end(),
-                    {static_cast<double>(gid(i)), static_cast<double>(gid(nl_[k])), slip_[c].x(),
-                     slip_[c].y(), slip_[c].z(), static_cast<double>(in_contact_[c])});
-      }
-    }
+    const std::vector<double> rows = contact_rows();
     pk.put(static_cast<std::uint64_t>(rows.size()));
     for (double v : rows) pk.put(v);
     std::uint32_t nb = 0;
@@ -460,11 +452,8 @@ void Engine::gather_to_root(bool full) {
     pk.put(nb);
     for (std::size_t b = 0; b < bridges_.size(); ++b)
       if (owned_[static_cast<std::size_t>(bridges_[b].i)]) {
-        SinterBridge x = bridges_[b];
-        x.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.i)));
-        x.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.j)));
         pk.put(static_cast<std::uint32_t>(bgid(b)));
-        pk.put(x);
+        pk.put(bridge_in_film_indices(b));
       }
   }
   for (std::size_t i = 0; i < n_; ++i) {
@@ -477,12 +466,7 @@ void Engine::gather_to_root(bool full) {
     pk.put(f_[i]);
     pk.put(t_[i]);
     pk.put(x_at_build_[i]);
-    if (walls) {
-      pk.put(wall_hist_lo_[i]);
-      pk.put(wall_hist_hi_[i]);
-      pk.put(wall_fn_lo_[i]);
-      pk.put(wall_fn_hi_[i]);
-    }
+    if (walls) pk.put(wall_state(i));
   }
   const auto all = comm_->gather(mine);
   if (!comm_->root()) return;
@@ -495,11 +479,8 @@ void Engine::gather_to_root(bool full) {
       if (r == 0) continue;  // rank 0's own state is in place
       const auto nb = up.get<std::uint32_t>();
       for (std::uint32_t k = 0; k < nb; ++k) {
-        const auto b = up.get<std::uint32_t>();
-        SinterBridge x = up.get<SinterBridge>();
-        x.i = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.i)));
-        x.j = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.j)));
-        bridges_[biid(b)] = x;
+        const auto g = up.get<std::uint32_t>();
+        set_bridge_from_film_indices(g, up.get<SinterBridge>());
       }
     } else if (r == 0) {
       continue;
@@ -513,12 +494,7 @@ void Engine::gather_to_root(bool full) {
       f_[i] = up.get<Vec3>();
       t_[i] = up.get<Vec3>();
       x_at_build_[i] = up.get<Vec3>();
-      if (walls) {
-        wall_hist_lo_[i] = up.get<WallHistory>();
-        wall_hist_hi_[i] = up.get<WallHistory>();
-        wall_fn_lo_[i] = up.get<double>();
-        wall_fn_hi_[i] = up.get<double>();
-      }
+      if (walls) set_wall_state(i, up.get<WallState>());
     }
   }
   if (!full) return;

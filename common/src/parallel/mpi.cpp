@@ -124,10 +124,12 @@ std::shared_ptr<Communicator> start_parallel(int& argc, char**& argv) {
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   int size = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  auto comm = std::make_shared<MpiCommunicator>();
-  if (size == 1) return nullptr;  // one rank: the serial engine (MPI ends at exit below)
+  if (size == 1) {  // one rank: the serial engine, no MPI from here on
+    MPI_Finalize();
+    return nullptr;
+  }
   aborting_enabled = true;
-  return comm;
+  return std::make_shared<MpiCommunicator>();
 }
 
 void fatal_exit(int code) {

@@ -168,6 +168,28 @@ class Engine {
   std::size_t bgid(std::size_t b) const { return bperm_.empty() ? b : bperm_[b]; }
   std::size_t biid(std::size_t g) const { return binv_.empty() ? g : binv_[g]; }
   void permute_particles(const std::vector<std::uint32_t>& order);
+  // What a contact, a bridge and a wall contact carry to a file or another rank, in film indices.
+  bool has_history(std::uint32_t slot) const {
+    return slot != no_slot && (in_contact_[slot] || slip_[slot].squaredNorm() != 0);
+  }
+  void add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
+                       std::uint32_t slot) const;
+  std::vector<double> contact_rows() const;  // rows of the owned primaries' lists, list order
+  SinterBridge bridge_in_film_indices(std::size_t b) const;
+  void set_bridge_from_film_indices(std::size_t film_index, SinterBridge b);
+  struct WallState {
+    WallHistory lower, upper;
+    double force_lower = 0, force_upper = 0;
+  };
+  WallState wall_state(std::size_t i) const {
+    return {wall_hist_lo_[i], wall_hist_hi_[i], wall_fn_lo_[i], wall_fn_hi_[i]};
+  }
+  void set_wall_state(std::size_t i, const WallState& w) {
+    wall_hist_lo_[i] = w.lower;
+    wall_hist_hi_[i] = w.upper;
+    wall_fn_lo_[i] = w.force_lower;
+    wall_fn_hi_[i] = w.force_upper;
+  }
   void build_bridge_incidence();
   // Distributed runs: `terms` holds `width` values for each owned particle in engine order; the
   // column sums over all particles in film order, the same on every rank.
