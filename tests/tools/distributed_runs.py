@@ -22,6 +22,16 @@ run([tool("gen-aggregates"), "--primaries", "1500", "--seed", "3", "-q", "-o", D
 run([tool("deposit"), D + "/agg.h5", "--primaries", "1500", "--box", "2.5e-7,2.5e-7", "--seed", "3",
      "-q", "-o", FILM])
 COMPACT = ["compact", "--target-pressure", "2e6", "--wall-speed", "100", "--observe-every", "200"]
+# The same film drifting at 60 m/s in x and 150 m/s in y (Galilean: the same physics), so that
+# every primary crosses rank boundaries.
+MOVING = os.path.join(D, "moving.h5")
+shutil.copy(FILM, MOVING)
+with h5py.File(MOVING, "a") as f:
+    g = f.create_group("particles/all/velocity")
+    g.create_dataset("step", data=np.array([0]))
+    g.create_dataset("time", data=np.array([0.0])).attrs["unit"] = "s"
+    v = np.tile([60.0, 150.0, 0.0], (f["particles/all/position/value"].shape[1], 1))[None, ...]
+    g.create_dataset("value", data=v).attrs["unit"] = "m s-1"
 
 
 def dem(args, ranks=None, expect=0):
@@ -100,19 +110,12 @@ def rigid_aggregates_on_two_ranks_match_one_process_to_round_off():
 
 @test
 def migration_many_times_loses_nothing():
-    # The whole film drifts at 60 m/s in x and 150 m/s in y (Galilean: the same physics): every
-    # primary crosses rank boundaries several times in 6000 steps; columns re-cut at every build.
-    moving = D + "/moving.h5"
-    shutil.copy(FILM, moving)
-    with h5py.File(moving, "a") as f:
+    # The drifting film: every primary crosses rank boundaries several times in 6000 steps;
+    # columns re-cut at every build.
+    with h5py.File(MOVING) as f:
         n = f["particles/all/position/value"].shape[1]
-        g = f.create_group("particles/all/velocity")
-        g.create_dataset("step", data=np.array([0]))
-        g.create_dataset("time", data=np.array([0.0])).attrs["unit"] = "s"
-        v = np.tile([60.0, 150.0, 0.0], (n, 1))[None, ...]
-        g.create_dataset("value", data=v).attrs["unit"] = "m s-1"
     one, two = D + "/m1.h5", D + "/m2.h5"
-    args = ["run", "--steps", "6000", moving]
+    args = ["run", "--steps", "6000", MOVING]
     dem(args + ["-o", one])
     err = dem(args + ["-o", two, "--rebalance-threshold", "1.0"], ranks=2)
     compare(one, two)
@@ -123,6 +126,23 @@ def migration_many_times_loses_nothing():
         st = b["connectivity/sinter_bridge_state/status"][()]
         assert (st == 0).all() and len(st) > n / 2  # every bridge still there and intact
         assert len(b["filmdem/contact_history"]) > 0
+
+
+@test
+def bridges_breaking_while_migrating_match_one_process():
+    # Weak bridges (sigma_B = tau_B = 0.3 GPa) in the drifting film, compacted: a third of them
+    # break, many across the rank boundary, while every primary migrates about twice. A broken
+    # bridge must stop adding force on both of its primaries' ranks.
+    one, two = D + "/b1.h5", D + "/b2.h5"
+    args = COMPACT + ["--bridges.sigma", "3e8", "--bridges.tau", "3e8", MOVING]
+    dem(args + ["-o", one])
+    err = dem(args + ["-o", two, "--rebalance-threshold", "1.0"], ranks=2)
+    compare(one, two)
+    _, _, migrations, _ = report_numbers(err)
+    with h5py.File(two) as f:
+        st = f["connectivity/sinter_bridge_state/status"][()]
+        n = f["particles/all/radius"].shape[0]
+    assert (st != 0).sum() > 100 and migrations > n, (int((st != 0).sum()), migrations)
 
 
 @test

@@ -432,6 +432,12 @@ int Engine::block_count() const {
 
 void Engine::balance_blocks() {
   const int nb = block_count();
+  make_chunks(chunks_, owned_, nb);
+  if (comm_) make_chunks(held_chunks_, local_, nb);
+  thread_moved_.assign(static_cast<std::size_t>(nb), 0.0);
+}
+
+void Engine::make_chunks(Chunks& chunks, const std::vector<std::uint8_t>& mask, int nb) {
   std::vector<std::size_t> block(static_cast<std::size_t>(nb) + 1, n_);
   block[0] = 0;
   if (nb > 1) {
@@ -439,7 +445,7 @@ void Engine::balance_blocks() {
     // a constant (integration), in rough proportion to their cost.
     const bool lists = nl_start_.size() == n_ + 1 && tr_start_.size() == n_ + 1;
     auto work = [&](std::size_t i) {
-      if (!local_[i]) return 0.0;
+      if (!mask[i]) return 0.0;
       if (!lists) return 1.0;
       return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
     };
@@ -453,40 +459,39 @@ void Engine::balance_blocks() {
     }
   }
   // Chunks of 256 particles (the last of a block shorter): small enough to rebalance a stalled
-  // thread's block, large enough that taking one (an atomic add) costs nothing.
-  // In a distributed run the chunks are the runs of particles held on this rank.
+  // thread's block, large enough that taking one (an atomic add) costs nothing. Only the runs of
+  // particles in the mask (in a distributed run: owned, or held).
   constexpr std::size_t chunk = 256;
-  chunk_lo_.clear();
-  chunk_hi_.clear();
-  block_chunk_.assign(1, 0);
+  chunks.lo.clear();
+  chunks.hi.clear();
+  chunks.block.assign(1, 0);
   for (int b = 0; b < nb; ++b) {
     std::size_t lo = block[b];
     while (lo < block[b + 1]) {
-      if (!local_[lo]) {
+      if (!mask[lo]) {
         ++lo;
         continue;
       }
       std::size_t hi = lo + 1;
-      while (hi < block[b + 1] && hi < lo + chunk && local_[hi]) ++hi;
-      chunk_lo_.push_back(lo);
-      chunk_hi_.push_back(hi);
+      while (hi < block[b + 1] && hi < lo + chunk && mask[hi]) ++hi;
+      chunks.lo.push_back(lo);
+      chunks.hi.push_back(hi);
       lo = hi;
     }
-    block_chunk_.push_back(chunk_lo_.size());
+    chunks.block.push_back(chunks.lo.size());
   }
-  chunk_next_.reset(new ChunkCounter[static_cast<std::size_t>(nb)]);
-  thread_moved_.assign(static_cast<std::size_t>(nb), 0.0);
+  chunks.next.reset(new ChunkCounter[static_cast<std::size_t>(nb)]);
 }
 
 template <class Body>
-void Engine::for_blocks(Body&& body) {
-  const int nb = static_cast<int>(block_chunk_.size()) - 1;
+void Engine::for_blocks(Body&& body, bool held) {
+  const Chunks& ch = held && comm_ ? held_chunks_ : chunks_;
+  const int nb = static_cast<int>(ch.block.size()) - 1;
   if (nb <= 1) {
-    for (std::size_t c = 0; c < chunk_lo_.size(); ++c) body(chunk_lo_[c], chunk_hi_[c], c, 0);
+    for (std::size_t c = 0; c < ch.lo.size(); ++c) body(ch.lo[c], ch.hi[c], c, 0);
     return;
   }
-  for (int b = 0; b < nb; ++b)
-    chunk_next_[b].next.store(block_chunk_[b], std::memory_order_relaxed);
+  for (int b = 0; b < nb; ++b) ch.next[b].next.store(ch.block[b], std::memory_order_relaxed);
 #pragma omp parallel num_threads(nb)
   {
     // Own block first, then whatever the others left; with fewer threads than blocks granted,
@@ -495,9 +500,9 @@ void Engine::for_blocks(Body&& body) {
     for (int k = 0; k < nb; ++k) {
       const int b = (t + k) % nb;
       for (;;) {
-        const std::size_t c = chunk_next_[b].next.fetch_add(1, std::memory_order_relaxed);
-        if (c >= block_chunk_[b + 1]) break;
-        body(chunk_lo_[c], chunk_hi_[c], c, t);
+        const std::size_t c = ch.next[b].next.fetch_add(1, std::memory_order_relaxed);
+        if (c >= ch.block[b + 1]) break;
+        body(ch.lo[c], ch.hi[c], c, t);
       }
     }
   }
@@ -521,62 +526,69 @@ void Engine::build_neighbours() {
   // the buffers in list order, and the list is their concatenation.
   const CellList cells(x_, box, cut, comm_ ? local_.data() : nullptr);
   std::vector<std::uint32_t> start(n_ + 1, 0), slot_start(n_ + 1, 0);
-  if (chunk_lo_.empty() || comm_) balance_blocks();  // the first build, or the held set changed
-  std::vector<std::vector<std::uint32_t>> rows(chunk_lo_.size());
-  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
-    auto& buf = rows[c];
-    buf.reserve(nl_start_.size() == n_ + 1 ? nl_start_[hi] - nl_start_[lo] + (hi - lo) : hi - lo);
-    for (std::size_t i = lo; i < hi; ++i) {
-      const std::size_t first = buf.size();
-      cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
-        // Within a rigid body contacts are internal forces: they would cancel, so they are left
-        // out.
-        if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
-        if (!owned_[i] && !owned_[j]) return;  // two ghosts: their owners compute the pair
-        const double contact = contact_radius_[i] + contact_radius_[j];
-        const double range = contact + list_cut_extra_ + scene_.skin, near = contact + scene_.skin;
-        const double r2 = d.squaredNorm();
-        if (r2 < range * range)
-          buf.push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));
-      });
-      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first), buf.end());
-      std::uint32_t near = 0;
-      for (std::size_t q = first; q < buf.size(); ++q) near += buf[q] & 1u;
-      start[i + 1] = static_cast<std::uint32_t>(buf.size() - first);
-      slot_start[i + 1] = near;
-    }
-  });
+  // The first build, or the held set changed.
+  if (chunks_.block.empty() || comm_) balance_blocks();
+  std::vector<std::vector<std::uint32_t>> rows(comm_ ? held_chunks_.lo.size() : chunks_.lo.size());
+  for_blocks(
+      [&](std::size_t lo, std::size_t hi, std::size_t c, int) {
+        auto& buf = rows[c];
+        buf.reserve(nl_start_.size() == n_ + 1 ? nl_start_[hi] - nl_start_[lo] + (hi - lo)
+                                               : hi - lo);
+        for (std::size_t i = lo; i < hi; ++i) {
+          const std::size_t first = buf.size();
+          cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
+            // Within a rigid body contacts are internal forces: they would cancel, so they are left
+            // out.
+            if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
+            if (!owned_[i] && !owned_[j]) return;  // two ghosts: their owners compute the pair
+            const double contact = contact_radius_[i] + contact_radius_[j];
+            const double range = contact + list_cut_extra_ + scene_.skin,
+                         near = contact + scene_.skin;
+            const double r2 = d.squaredNorm();
+            if (r2 < range * range)
+              buf.push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));
+          });
+          std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first), buf.end());
+          std::uint32_t near = 0;
+          for (std::size_t q = first; q < buf.size(); ++q) near += buf[q] & 1u;
+          start[i + 1] = static_cast<std::uint32_t>(buf.size() - first);
+          slot_start[i + 1] = near;
+        }
+      },
+      true);
   for (std::size_t i = 0; i < n_; ++i) {
     start[i + 1] += start[i];
     slot_start[i + 1] += slot_start[i];
   }
   std::vector<std::uint32_t> nl(start[n_]), slot(start[n_]);
   std::vector<Vec3> slip(slot_start[n_], Vec3::Zero());
-  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
-    const std::uint32_t* entry = rows[c].data();
-    for (std::size_t i = lo; i < hi; ++i) {
-      std::uint32_t next = slot_start[i];
-      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k, ++entry) {
-        nl[k] = *entry >> 1;
-        slot[k] = (*entry & 1u) ? next++ : no_slot;
-      }
-      if (nl_start_.empty()) continue;
-      // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
-      std::uint32_t a = nl_start_[i], b = start[i];
-      while (a < nl_start_[i + 1] && b < start[i + 1]) {
-        if (nl_[a] < nl[b]) {
-          ++a;
-        } else if (nl_[a] > nl[b]) {
-          ++b;
-        } else {
-          if (slot_[a] != no_slot && slot[b] != no_slot) slip[slot[b]] = slip_[slot_[a]];
-          ++a;
-          ++b;
+  for_blocks(
+      [&](std::size_t lo, std::size_t hi, std::size_t c, int) {
+        const std::uint32_t* entry = rows[c].data();
+        for (std::size_t i = lo; i < hi; ++i) {
+          std::uint32_t next = slot_start[i];
+          for (std::uint32_t k = start[i]; k < start[i + 1]; ++k, ++entry) {
+            nl[k] = *entry >> 1;
+            slot[k] = (*entry & 1u) ? next++ : no_slot;
+          }
+          if (nl_start_.empty()) continue;
+          // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
+          std::uint32_t a = nl_start_[i], b = start[i];
+          while (a < nl_start_[i + 1] && b < start[i + 1]) {
+            if (nl_[a] < nl[b]) {
+              ++a;
+            } else if (nl_[a] > nl[b]) {
+              ++b;
+            } else {
+              if (slot_[a] != no_slot && slot[b] != no_slot) slip[slot[b]] = slip_[slot_[a]];
+              ++a;
+              ++b;
+            }
+          }
         }
-      }
-    }
-    rows[c] = {};  // freed as soon as copied, before the list arrays below grow
-  });
+        rows[c] = {};  // freed as soon as copied, before the list arrays below grow
+      },
+      true);
   nl_start_ = std::move(start);
   nl_ = std::move(nl);
   slot_ = std::move(slot);
@@ -624,6 +636,7 @@ void Engine::build_neighbours() {
     apply_contact_rows(pending_rows_, 6);
     pending_rows_.clear();
   }
+  if (comm_) setup_cross_forces();
 }
 
 template <unsigned E>
@@ -733,7 +746,8 @@ void Engine::bridge_forces() {
   const Box& box = film_.box;
   const double dt = scene_.dt;
   const SinterBridgeParams& bp = scene_.bridge;
-  // Each bridge is computed by the thread that owns its first particle (see for_blocks).
+  // Each bridge is computed by the thread that owns its first particle (see for_blocks), on the
+  // rank that owns it.
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::uint32_t q = br_start_[lo]; q < br_start_[hi]; ++q) {
       const std::uint32_t b = br_[q];
@@ -743,7 +757,6 @@ void Engine::bridge_forces() {
       br_torque_j_[b].setZero();
       if (br.status != BridgeStatus::intact) continue;
       const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
-      if (!owned_[i] && !owned_[j]) continue;  // a ghost's bridge: its owner computes it
       Vec3 d = x_[i] - x_[j];
       minimum_image(d, box);
       const double r = d.norm();
@@ -797,7 +810,6 @@ void Engine::wall_forces() {
   };
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
-      if (!owned_[i]) continue;
       const double R = contact_radius_[i];
       one_wall(i, R - (x_[i].z() - wall_lo_), Vec3::UnitZ(), 0.0, wall_hist_lo_[i], wall_fn_lo_[i]);
       one_wall(i, R - (wall_hi_ - x_[i].z()), -Vec3::UnitZ(), wall_velocity_, wall_hist_hi_[i],
@@ -809,9 +821,9 @@ void Engine::wall_forces() {
 void Engine::compute_forces() {
   dispatch_pair_forces();
   if (scene_.effects & effect::bridges) bridge_forces();
+  if (comm_) exchange_cross_forces();
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
-      if (!owned_[i]) continue;  // a ghost's force is its owner's business
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
         f += pair_force_[k];
@@ -905,7 +917,7 @@ double Engine::moved_since_build(std::size_t i) const {
 
 void Engine::step() {
   const double dt = scene_.dt;
-  if (block_chunk_.size() != static_cast<std::size_t>(block_count()) + 1)
+  if (chunks_.block.size() != static_cast<std::size_t>(block_count()) + 1)
     balance_blocks();  // the thread count changed since the last build
   std::fill(thread_moved_.begin(), thread_moved_.end(), 0.0);
   // Displacement since the last build, as the minimum image (a rigid body's primaries are
@@ -914,16 +926,14 @@ void Engine::step() {
     rigid_step();
     for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
       double m = thread_moved_[t];
-      for (std::size_t i = lo; i < hi; ++i)
-        if (owned_[i]) m = std::max(m, moved_since_build(i));
+      for (std::size_t i = lo; i < hi; ++i) m = std::max(m, moved_since_build(i));
       thread_moved_[t] = m;
     });
   } else {
     for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
       double m = thread_moved_[t];
-      // Ghosts are skipped: their owners send their new state.
+      // Owned primaries only: ghosts get their new state from their owners.
       for (std::size_t i = lo; i < hi; ++i) {
-        if (!owned_[i]) continue;
         if (!frozen_[i]) {
           v_[i] += 0.5 * dt / mass_[i] * f_[i];
           w_[i] += 0.5 * dt / inertia_[i] * t_[i];
@@ -951,7 +961,7 @@ void Engine::step() {
   } else {
     for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
       for (std::size_t i = lo; i < hi; ++i) {
-        if (frozen_[i] || !owned_[i]) continue;
+        if (frozen_[i]) continue;
         v_[i] += 0.5 * dt / mass_[i] * f_[i];
         w_[i] += 0.5 * dt / inertia_[i] * t_[i];
       }

@@ -152,7 +152,8 @@ void Engine::redistribute() {
     ++redistributions_;
   }
   // Migration: a primary whose centre left the column goes to its new owner with its velocities,
-  // wall history, the history of its contacts and its bridges (this rank computed all of them).
+  // wall history, and the history of the contacts and bridges it is the first primary of (this
+  // rank computed those; the others, their first primary's owner computes and keeps).
   std::vector<std::vector<char>> out(P), in;
   const bool walls = (scene_.effects & effect::walls) != 0;
   const bool bridges = (scene_.effects & effect::bridges) != 0 && !bridges_.empty();
@@ -176,22 +177,13 @@ void Engine::redistribute() {
     if (nl_start_.size() == n_ + 1) {
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
         add_contact_row(rows, i, nl_[k], slot_[k]);
-      for (std::uint32_t q = tr_start_[i]; q < tr_start_[i + 1]; ++q) {
-        const std::uint32_t k = tr_[q];
-        const auto a = static_cast<std::size_t>(
-            std::upper_bound(nl_start_.begin(), nl_start_.end(), k) - nl_start_.begin() - 1);
-        add_contact_row(rows, a, i, slot_[k]);
-      }
     }
     pk.put(static_cast<std::uint32_t>(rows.size()));
     for (double v : rows) pk.put(v);
-    std::uint32_t nb = 0;
-    if (bridges) nb = (br_start_[i + 1] - br_start_[i]) + (brt_start_[i + 1] - brt_start_[i]);
+    const std::uint32_t nb = bridges ? br_start_[i + 1] - br_start_[i] : 0;
     pk.put(nb);
-    if (bridges) {
+    if (bridges)
       for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) put_bridge(pk, br_[q]);
-      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) put_bridge(pk, brt_[q]);
-    }
   }
   comm_->exchange(out, in);
   for (int r = 0; r < P; ++r) {
@@ -250,21 +242,20 @@ void Engine::redistribute() {
     for (auto& g : ghost_recv_[r]) g = static_cast<std::uint32_t>(iid(g));
   }
   exchange_ghosts();
-  // A bridge's partner must be held here: it is, unless the bridge outgrew the ghost layer.
-  auto check_reach = [&](std::uint32_t bridge) {
-    const SinterBridge& b = bridges_[bridge];
-    const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
-    if (b.status == BridgeStatus::intact && !(local_[i] && local_[j]))
-      throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
-                      std::to_string(gid(i)) + " and " + std::to_string(gid(j)) +
-                      " is longer than the ghost layer (" +
-                      std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
-  };
+  // The partner of a bridge computed here must be held here: it is, unless the bridge outgrew
+  // the ghost layer.
   if (bridges)
     for (std::size_t i = 0; i < n_; ++i) {
       if (!owned_[i]) continue;
-      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) check_reach(brt_[q]);
-      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) check_reach(br_[q]);
+      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
+        const SinterBridge& b = bridges_[br_[q]];
+        const auto j = static_cast<std::size_t>(b.j);
+        if (b.status == BridgeStatus::intact && !local_[j])
+          throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
+                          std::to_string(gid(i)) + " and " + std::to_string(gid(j)) +
+                          " is longer than the ghost layer (" +
+                          std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
+      }
     }
   redistribute_seconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -433,6 +424,113 @@ void Engine::exchange_ghosts() {
       v_[i] = Vec3(p[3], p[4], p[5]);
       w_[i] = Vec3(p[6], p[7], p[8]);
       p += 9;
+    }
+  }
+}
+
+void Engine::setup_cross_forces() {
+  const int P = comm_->size(), me = comm_->rank();
+  std::vector<int> owner(local_count_, me);  // of each held primary (held ones come first)
+  for (int r = 0; r < P; ++r)
+    for (std::uint32_t i : ghost_recv_[r]) owner[i] = r;
+  cross_pair_send_.assign(P, {});
+  cross_pair_recv_.assign(P, {});
+  cross_bridge_send_.assign(P, {});
+  cross_bridge_recv_.assign(P, {});
+  // Pairs: the owner of row i sends the entries whose j is a ghost; the rank holding row i as a
+  // ghost receives its whole row (ghost-ghost pairs are not listed). Both walk the rows in film
+  // order and each row in film order of j, so the two sequences match entry by entry.
+  std::vector<std::uint32_t> slots_sent(P, 0), slots_expected(P, 0);
+  const bool bridges = (scene_.effects & effect::bridges) != 0 && !bridges_.empty();
+  for (std::size_t i = 0; i < local_count_; ++i) {
+    if (owned_[i]) {
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
+        if (!owned_[nl_[k]]) {
+          cross_pair_send_[owner[nl_[k]]].push_back(k);
+          slots_sent[owner[nl_[k]]] += slot_[k] != no_slot;
+        }
+      if (!bridges) continue;
+      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
+        const SinterBridge& b = bridges_[br_[q]];
+        const auto j = static_cast<std::size_t>(b.j);
+        if (b.status == BridgeStatus::intact && !owned_[j])
+          cross_bridge_send_[owner[j]].push_back(br_[q]);
+      }
+      // A bridge whose first primary is owned elsewhere adds only what that owner sends (a
+      // bridge it no longer sends broke there: zero, not a value left from earlier).
+      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q)
+        if (!owned_[static_cast<std::size_t>(bridges_[brt_[q]].i)]) {
+          br_force_[brt_[q]].setZero();
+          br_torque_j_[brt_[q]].setZero();
+        }
+    } else {
+      auto& in = cross_pair_recv_[owner[i]];
+      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
+        in.push_back(k);
+        slots_expected[owner[i]] += slot_[k] != no_slot;
+      }
+    }
+  }
+  // The sender names its bridges (the receiver cannot tell which broke); the pair counts check
+  // that both sides found the same pairs.
+  std::vector<std::vector<char>> out(P), in;
+  for (int r = 0; r < P; ++r) {
+    if (r == me) continue;
+    Packer pk{out[r]};
+    pk.put(static_cast<std::uint32_t>(cross_pair_send_[r].size()));
+    pk.put(slots_sent[r]);
+    for (std::uint32_t b : cross_bridge_send_[r]) pk.put(static_cast<std::uint32_t>(bgid(b)));
+  }
+  comm_->exchange(out, in);
+  for (int r = 0; r < P; ++r) {
+    if (r == me) continue;
+    Unpacker up{in[r]};
+    const auto pairs = up.get<std::uint32_t>(), slots = up.get<std::uint32_t>();
+    if (pairs != cross_pair_recv_[r].size() || slots != slots_expected[r])
+      throw DataError("step " + std::to_string(step_) + ": internal error: rank " +
+                      std::to_string(r) + " lists " + std::to_string(pairs) +
+                      " pairs with primaries of rank " + std::to_string(me) + ", which lists " +
+                      std::to_string(cross_pair_recv_[r].size()));
+    while (!up.done())
+      cross_bridge_recv_[r].push_back(static_cast<std::uint32_t>(biid(up.get<std::uint32_t>())));
+  }
+  auto bytes = [&](const std::vector<std::uint32_t>& pairs, std::uint32_t slots,
+                   const std::vector<std::uint32_t>& bridge_list) {
+    return sizeof(Vec3) * (pairs.size() + slots + 2 * bridge_list.size());
+  };
+  cross_out_.resize(P);
+  cross_in_.resize(P);
+  for (int r = 0; r < P; ++r) {
+    cross_out_[r].resize(bytes(cross_pair_send_[r], slots_sent[r], cross_bridge_send_[r]));
+    cross_in_[r].resize(bytes(cross_pair_recv_[r], slots_expected[r], cross_bridge_recv_[r]));
+  }
+}
+
+void Engine::exchange_cross_forces() {
+  // Per pair its force on the first primary (the second gets minus it) and, for a contact slot,
+  // the torque on the second; per bridge the force and the torque on j.
+  const int P = comm_->size();
+  for (int r = 0; r < P; ++r) {
+    Vec3* p = reinterpret_cast<Vec3*>(cross_out_[r].data());
+    for (std::uint32_t k : cross_pair_send_[r]) {
+      *p++ = pair_force_[k];
+      if (slot_[k] != no_slot) *p++ = pair_torque_j_[slot_[k]];
+    }
+    for (std::uint32_t b : cross_bridge_send_[r]) {
+      *p++ = br_force_[b];
+      *p++ = br_torque_j_[b];
+    }
+  }
+  comm_->exchange_known(cross_out_, cross_in_);
+  for (int r = 0; r < P; ++r) {
+    const Vec3* p = reinterpret_cast<const Vec3*>(cross_in_[r].data());
+    for (std::uint32_t k : cross_pair_recv_[r]) {
+      pair_force_[k] = *p++;
+      if (slot_[k] != no_slot) pair_torque_j_[slot_[k]] = *p++;
+    }
+    for (std::uint32_t b : cross_bridge_recv_[r]) {
+      br_force_[b] = *p++;
+      br_torque_j_[b] = *p++;
     }
   }
 }

@@ -145,8 +145,13 @@ class Engine {
   // its block takes the chunks left in the others, so that a core shared with another process
   // (make -j) does not stall the pass. Which thread computes a chunk never changes a result.
   void balance_blocks();
+  struct Chunks;
+  void make_chunks(Chunks& chunks, const std::vector<std::uint8_t>& mask, int blocks);
+  // body(lo, hi, chunk, thread) for every chunk of the owned primaries, once; `held`: of the
+  // primaries held on this rank (the neighbour search: ghosts' rows index the pairs whose forces
+  // their owners send).
   template <class Body>
-  void for_blocks(Body&& body);  // body(lo, hi, chunk, thread) for every chunk, once
+  void for_blocks(Body&& body, bool held = false);
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
   // Rows (i, j, slip x y z[, in contact]) into the slots of the current list.
@@ -157,6 +162,11 @@ class Engine {
   void rebalance(double relative_cost);
   double particle_work(std::size_t i) const;
   void exchange_ghosts();  // every step: the owners' x, v, w to the ranks holding ghosts
+  // A pair across ranks is computed by the owner of its first primary (a bridge: of its i), which
+  // sends the force and the other primary's torque to that one's owner: set up at each build,
+  // exchanged every step between the force evaluation and the sums.
+  void setup_cross_forces();
+  void exchange_cross_forces();
   int block_count() const;
   // Distributed runs keep the primaries held here (owned and ghosts) in the first places of every
   // per-particle array, in film order: the passes stream through one compact range (interleaved
@@ -228,10 +238,13 @@ class Engine {
   struct alignas(64) ChunkCounter {  // one cache line each: the threads take chunks at once
     std::atomic<std::size_t> next{0};
   };
-  // Chunk c is particles [chunk_lo_[c], chunk_hi_[c]); only the particles held on this rank.
-  std::vector<std::size_t> chunk_lo_, chunk_hi_;
-  std::vector<std::size_t> block_chunk_;  // block b is chunks [block_chunk_[b], block_chunk_[b+1])
-  std::unique_ptr<ChunkCounter[]> chunk_next_;
+  // Chunk c is particles [lo[c], hi[c]), block b chunks [block[b], block[b + 1]).
+  struct Chunks {
+    std::vector<std::size_t> lo, hi, block;
+    std::unique_ptr<ChunkCounter[]> next;
+  };
+  Chunks chunks_;       // runs of owned primaries: every per-step pass
+  Chunks held_chunks_;  // runs of held primaries (distributed runs only): the neighbour search
   std::vector<double> thread_moved_;  // per thread, scratch of step()
   long long bad_pair_ = -1, bad_slot_ = -1;
   bool restored_ = false;
@@ -250,6 +263,11 @@ class Engine {
   std::size_t local_count_ = 0;
   std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;  // per rank
   std::vector<std::vector<char>> ghost_out_, ghost_in_;
+  // Per rank: list entries and bridges whose forces go there / come from there, in the order
+  // both ranks agree on (film order of the first primary, then of the second; bridges: as sent).
+  std::vector<std::vector<std::uint32_t>> cross_pair_send_, cross_pair_recv_;
+  std::vector<std::vector<std::uint32_t>> cross_bridge_send_, cross_bridge_recv_;
+  std::vector<std::vector<char>> cross_out_, cross_in_;
   std::vector<double> pending_rows_;   // contact history of primaries that arrived, 6 per row
   std::vector<double> gathered_rows_;  // rank 0: every rank's contact history rows, sorted
   double rebalance_threshold_ = 1.1;
