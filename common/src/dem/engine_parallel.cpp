@@ -621,10 +621,15 @@ std::string Engine::parallel_report() const {
     if (b.status == BridgeStatus::intact && owned_[static_cast<std::size_t>(b.i)] &&
         !owned_[static_cast<std::size_t>(b.j)])
       cross_bridges += 1;
+  double pairs = 0, bridges = 0;  // computed here
   for (std::size_t i = 0; i < n_; ++i)
-    if (owned_[i])
+    if (owned_[i]) {
+      pairs += nl_start_[i + 1] - nl_start_[i];
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
         cross_pairs += !owned_[nl_[k]];
+    }
+  for (const auto& b : bridges_)
+    bridges += b.status == BridgeStatus::intact && owned_[static_cast<std::size_t>(b.i)];
   const double steps = static_cast<double>(std::max(1L, step_ - steps_at_start_));
   std::vector<double> v = {ghosts,
                            owned,
@@ -635,14 +640,22 @@ std::string Engine::parallel_report() const {
                            redistribute_seconds_,
                            comm_->seconds_waiting()};
   comm_->sum(v);
-  const double most = comm_->max(owned), fewest = -comm_->max(-owned);
+  auto range = [&](double x) {
+    std::ostringstream r;
+    r.precision(3);
+    r << -comm_->max(-x) << "-" << comm_->max(x);
+    return r.str();
+  };
+  const std::string owned_range = range(owned), pair_range = range(pairs),
+                    bridge_range = range(bridges);
   const int P = comm_->size();
   std::ostringstream o;
   o.precision(3);
   o << P << " ranks (" << decomp_.px() << " x " << decomp_.py() << " columns, ghost layer "
-    << decomp_.ghost_width() * 1e9 << " nm): owned " << fewest << "-" << most << " per rank, "
-    << v[0] / v[1] << " ghosts per owned, " << v[3] << " pairs and " << v[2]
-    << " bridges across ranks, " << v[5] << " migrations, exchange " << v[4] / P / 1e3
+    << decomp_.ghost_width() * 1e9 << " nm): per rank " << owned_range << " owned primaries, "
+    << pair_range << " pairs and " << bridge_range << " bridges computed, " << v[0] / v[1]
+    << " ghosts per owned, " << v[3] << " pairs and " << v[2] << " bridges across ranks, " << v[5]
+    << " migrations, exchange " << v[4] / P / 1e3
     << " kB per step and rank; work imbalance (busiest / mean) "
     << (redistributions_ > 1 ? imbalance_sum_ / static_cast<double>(redistributions_ - 1) : 1.0)
     << " mean, " << std::max(1.0, imbalance_max_) << " max over " << redistributions_ - 1
