@@ -332,40 +332,46 @@ void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
   apply(wall_hist_hi_);
   apply(wall_fn_lo_);
   apply(wall_fn_hi_);
-  for (auto& b : bridges_) {
-    b.i = to[static_cast<std::size_t>(b.i)];
-    b.j = to[static_cast<std::size_t>(b.j)];
-  }
   if (!br_start_.empty()) {
     // Bridges of held primaries first, each group in film order (the per-primary bridge sums
-    // keep their order), for the same reason as the primaries.
+    // keep their order), for the same reason as the primaries. The bridge array is large (200
+    // bytes a bridge): it is read once in its own order and gathered once into a kept buffer.
     const std::size_t nb = bridges_.size();
     if (bperm_.empty()) {
       bperm_.resize(nb);
       binv_.resize(nb);
       for (std::size_t b = 0; b < nb; ++b) bperm_[b] = binv_[b] = static_cast<std::uint32_t>(b);
     }
+    std::vector<std::uint8_t> held(nb);  // per film bridge index
+    for (std::size_t k = 0; k < nb; ++k) {
+      SinterBridge& b = bridges_[k];
+      b.i = to[static_cast<std::size_t>(b.i)];
+      b.j = to[static_cast<std::size_t>(b.j)];
+      held[bperm_[k]] = local_[static_cast<std::size_t>(b.i)];
+    }
     std::vector<std::uint32_t> border;  // film bridge index at each new place
     border.reserve(nb);
     for (int pass = 0; pass < 2; ++pass)
-      for (std::size_t g = 0; g < nb; ++g) {
-        const bool held = local_[static_cast<std::size_t>(bridges_[binv_[g]].i)] != 0;
-        if (held == (pass == 0)) border.push_back(static_cast<std::uint32_t>(g));
-      }
+      for (std::size_t g = 0; g < nb; ++g)
+        if ((held[g] != 0) == (pass == 0)) border.push_back(static_cast<std::uint32_t>(g));
     if (border != bperm_) {
-      std::vector<std::uint32_t> bfrom(nb);
-      for (std::size_t k = 0; k < nb; ++k) bfrom[k] = binv_[border[k]];
-      auto bapply = [&](auto& a) {
-        if (a.size() != nb) return;
-        auto old = a;
-        for (std::size_t k = 0; k < nb; ++k) a[k] = old[bfrom[k]];
-      };
-      bapply(bridges_);
-      bapply(bridge_k_);
+      bridge_scratch_.resize(nb);
+      for (std::size_t k = 0; k < nb; ++k) bridge_scratch_[k] = bridges_[binv_[border[k]]];
+      bridges_.swap(bridge_scratch_);
+      if (bridge_k_.size() == nb) {
+        std::vector<BridgeStiffness> k_old(nb);
+        k_old.swap(bridge_k_);
+        for (std::size_t k = 0; k < nb; ++k) bridge_k_[k] = k_old[binv_[border[k]]];
+      }
       bperm_ = std::move(border);
       for (std::size_t k = 0; k < nb; ++k) binv_[bperm_[k]] = static_cast<std::uint32_t>(k);
     }
     build_bridge_incidence();
+  } else {
+    for (auto& b : bridges_) {
+      b.i = to[static_cast<std::size_t>(b.i)];
+      b.j = to[static_cast<std::size_t>(b.j)];
+    }
   }
   if (rigid_) {
     apply(bodies_.body_of);
