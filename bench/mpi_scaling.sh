@@ -16,28 +16,37 @@ FILM=${FILM:-$T/f100k.h5}
 rate() { grep -o '([0-9.e+]* particle-steps/s)' | tr -d '(' | awk '{print $1}'; }
 median() { sort -g | awk '{a[NR]=$1} END{print (NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 declare -A R
-configs="1x1 1x2 2x1"
+# 2x1t: 2 ranks re-cut by measured time per unit of work (--rebalance-by time, threshold 1.03).
+configs="1x1 1x2 2x1 2x1t"
 for r in $(seq "$REPEATS"); do
   for c in $configs; do
-    ranks=${c%x*} threads=${c#*x}
+    ranks=${c%x*} threads=${c#*x} extra=()
+    [ "${threads%t}" != "$threads" ] && extra=(--rebalance-by time --rebalance-threshold 1.03)
+    threads=${threads%t}
     if [ "$ranks" = 1 ]; then
       out=$(OMP_NUM_THREADS=$threads "$B/dem-run" run "$FILM" --steps "$STEPS" -o "$T/o.h5" 2>&1)
     else
       out=$(OMP_NUM_THREADS=$threads mpirun --oversubscribe --bind-to core -np "$ranks" \
-        "$B/dem-run" run "$FILM" --steps "$STEPS" -o "$T/o.h5" 2>&1)
-      echo "$out" | grep "ranks (" | sed 's/^/# /' >&2
+        "$B/dem-run" run "$FILM" --steps "$STEPS" "${extra[@]}" -o "$T/o.h5" 2>&1)
+      echo "$out" | grep "ranks (" | sed "s/^/# $c /" >&2
     fi
     R[$c]="${R[$c]:-} $(echo "$out" | rate)"
   done
 done
 m11=$(echo ${R[1x1]} | tr ' ' '\n' | median)
-echo "| ranks x threads | particle-steps/s (median of $REPEATS) | speed-up vs 1 x 1 | efficiency |"
-echo "|---|---|---|---|"
+echo "| ranks x threads | particle-steps/s (median of $REPEATS) | speed-up vs 1 x 1 | efficiency | efficiency, median over rounds | runs |"
+echo "|---|---|---|---|---|---|"
 for c in $configs; do
   m=$(echo ${R[$c]} | tr ' ' '\n' | median)
-  awk -v c="$c" -v m="$m" -v b="$m11" 'BEGIN{split(c,p,"x"); n=p[1]*p[2];
-    printf "| %s | %.3g | %.2f | %.0f%% |\n", c, m, m/b, 100*m/b/n}'
+  # Each run against the 1 x 1 run of its own round: the machine's speed drifts over minutes.
+  paired=$(paste <(echo ${R[$c]} | tr ' ' '\n') <(echo ${R[1x1]} | tr ' ' '\n') |
+    awk -v c="$c" '{split(c,p,"x"); n=p[1]*(p[2]+0); print $1/$2/n}' | median)
+  awk -v c="$c" -v m="$m" -v b="$m11" -v q="$paired" -v all="${R[$c]}" 'BEGIN{split(c,p,"x");
+    n=p[1]*(p[2]+0); printf "| %s | %.3g | %.2f | %.0f%% | %.0f%% | %s |\n", c, m, m/b, 100*m/b/n,
+    100*q, all}'
 done
 m12=$(echo ${R[1x2]} | tr ' ' '\n' | median)
-m21=$(echo ${R[2x1]} | tr ' ' '\n' | median)
-awk -v a="$m21" -v b="$m12" 'BEGIN{printf "\n2 ranks x 1 thread against 1 rank x 2 threads: %.0f%%\n", 100*a/b}'
+for c in 2x1 2x1t; do
+  m=$(echo ${R[$c]} | tr ' ' '\n' | median)
+  awk -v c="$c" -v a="$m" -v b="$m12" 'BEGIN{printf "%s against 1 rank x 2 threads: %.0f%%\n", c, 100*a/b}'
+done

@@ -441,14 +441,7 @@ void Engine::make_chunks(Chunks& chunks, const std::vector<std::uint8_t>& mask, 
   std::vector<std::size_t> block(static_cast<std::size_t>(nb) + 1, n_);
   block[0] = 0;
   if (nb > 1) {
-    // Work of particle i: its own pairs (force evaluation), the transposed ones (summation) and
-    // a constant (integration), in rough proportion to their cost.
-    const bool lists = nl_start_.size() == n_ + 1 && tr_start_.size() == n_ + 1;
-    auto work = [&](std::size_t i) {
-      if (!mask[i]) return 0.0;
-      if (!lists) return 1.0;
-      return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
-    };
+    auto work = [&](std::size_t i) { return mask[i] ? particle_work(i) : 0.0; };
     double total = 0;
     for (std::size_t i = 0; i < n_; ++i) total += work(i);
     double acc = 0;

@@ -71,9 +71,13 @@ void Engine::set_bridge_from_film_indices(std::size_t film_index, SinterBridge x
 }
 
 double Engine::particle_work(std::size_t i) const {
-  // The measure balance_blocks() uses for threads: pairs evaluated, pairs summed, integration.
+  // Pairs and bridges evaluated (4 each: on the development machine a pair and a bridge cost
+  // about the same, 4 times a term of the sums), pairs and bridges summed, integration.
   if (nl_start_.size() != n_ + 1 || tr_start_.size() != n_ + 1) return 1.0;
-  return 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
+  double w = 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
+  if (br_start_.size() == n_ + 1 && (scene_.effects & effect::bridges))
+    w += 4.0 * (br_start_[i + 1] - br_start_[i]) + (brt_start_[i + 1] - brt_start_[i]);
+  return w;
 }
 
 void Engine::rebalance(double relative_cost) {
@@ -97,57 +101,59 @@ void Engine::rebalance(double relative_cost) {
 void Engine::redistribute() {
   const auto started = std::chrono::steady_clock::now();
   const int P = comm_->size(), me = comm_->rank();
-  // Load balance, from the list work of each rank (the steps since the last build) and, once
-  // half a second has passed since the last measurement, from the compute time it took.
+  // Load balance. A rank's load is its list work (per step, the lists of the interval now
+  // ending) times what a unit of work costs there relative to the other ranks: measured as compute
+  // time (waiting excluded) per unit of work, over windows of at least half a second, smoothed
+  // (half the old estimate, half the new), so that a node or core that is persistently slower
+  // gets less work while a stall of a moment moves the cut only a little. By work alone (the
+  // default) every rank counts as equally fast.
   {
     const double clock =
         std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    const double waited = comm_->seconds_waiting();
     double work = 0;
     for (std::size_t i = 0; i < n_; ++i)
       if (owned_[i]) work += particle_work(i);
     const bool first = redistributions_ == 0;
-    if (!first) work_since_cut_ += work;
-    const double busy =
-        first ? 0.0 : (clock - clock_at_cut_) - (comm_->seconds_waiting() - wait_at_cut_);
+    if (!first) {
+      window_busy_ += (clock - clock_at_build_) - (waited - wait_at_build_);
+      window_work_ += work * static_cast<double>(step_ - step_at_build_);
+    }
+    clock_at_build_ = clock;
+    wait_at_build_ = waited;
+    step_at_build_ = step_;
     std::vector<double> v(3 * static_cast<std::size_t>(P), 0.0);
     v[me] = work;
-    v[P + me] = busy;
-    v[2 * P + me] = work_since_cut_;
-    comm_->sum(v);
-    auto ratio = [&](std::size_t at) {
-      double total = 0, top = 0;
+    v[P + me] = window_busy_;
+    v[2 * P + me] = window_work_;
+    comm_->sum(v);  // the same numbers on every rank: the same decisions
+    cost_.resize(static_cast<std::size_t>(P), 0.0);
+    if (rebalance_by_time_ && *std::max_element(v.begin() + P, v.begin() + 2 * P) >= 0.5) {
       for (int r = 0; r < P; ++r) {
-        total += v[at + r];
-        top = std::max(top, v[at + r]);
+        if (!(v[2 * P + r] > 0)) continue;
+        const double c = v[P + r] / v[2 * P + r];
+        cost_[r] = cost_[r] > 0 ? 0.5 * cost_[r] + 0.5 * c : c;
       }
-      return total > 0 ? top * P / total : 1.0;
-    };
-    const bool timed = rebalance_by_time_ && !first && comm_->max(busy) >= 0.5;
-    const double imbalance = timed ? ratio(P) : ratio(0);
+      window_busy_ = window_work_ = 0;
+    }
+    double mean_cost = 0;
+    for (double c : cost_) mean_cost += c / P;
+    std::vector<double> relative(static_cast<std::size_t>(P), 1.0);
+    if (std::all_of(cost_.begin(), cost_.end(), [](double c) { return c > 0; }))
+      for (int r = 0; r < P; ++r) relative[r] = std::clamp(cost_[r] / mean_cost, 0.25, 4.0);
+    double total = 0, top = 0;
+    for (int r = 0; r < P; ++r) {
+      total += v[r] * relative[r];
+      top = std::max(top, v[r] * relative[r]);
+    }
+    const double imbalance = total > 0 ? top * P / total : 1.0;
     if (!first) {  // the first build only balances the initial columns
       imbalance_sum_ += imbalance;
       imbalance_max_ = std::max(imbalance_max_, imbalance);
     }
     if (first || imbalance > rebalance_threshold_) {
-      // A rank's cost per unit of work relative to the mean, corrected by half: a core slowed for
-      // a moment (another process, the hypervisor) must not swing the cut back and forth.
-      double relative = 1.0;
-      if (timed) {
-        double busy_all = 0, work_all = 0;
-        for (int r = 0; r < P; ++r) {
-          busy_all += v[P + r];
-          work_all += v[2 * P + r];
-        }
-        if (busy_all > 0 && work_all > 0 && work_since_cut_ > 0)
-          relative = 0.5 + 0.5 * (busy / work_since_cut_) / (busy_all / work_all);
-      }
-      rebalance(relative);
+      rebalance(relative[me]);
       if (!first) ++rebalances_;
-    }
-    if (first || timed || imbalance > rebalance_threshold_) {
-      clock_at_cut_ = clock;
-      wait_at_cut_ = comm_->seconds_waiting();
-      work_since_cut_ = 0;
     }
     ++redistributions_;
   }

@@ -30,19 +30,23 @@ class MpiCommunicator final : public Communicator {
   void sum(std::vector<double>& v) const override {
     // Reduce then broadcast (not Allreduce): every rank gets the root's bits.
     std::vector<double> out(v.size());
+    const double t0 = MPI_Wtime();
     MPI_Reduce(v.data(), out.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, 0,
                MPI_COMM_WORLD);
     if (rank_ == 0) v = out;
     MPI_Bcast(v.data(), static_cast<int>(v.size()), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    wait_ += MPI_Wtime() - t0;
   }
   void exchange(const std::vector<std::vector<char>>& send,
                 std::vector<std::vector<char>>& recv) const override {
     std::vector<long long> out(size_), in(size_);
     for (int r = 0; r < size_; ++r) out[r] = static_cast<long long>(send[r].size());
+    const double t0 = MPI_Wtime();
     MPI_Alltoall(out.data(), 1, MPI_LONG_LONG, in.data(), 1, MPI_LONG_LONG, MPI_COMM_WORLD);
     recv.assign(size_, {});
     for (int r = 0; r < size_; ++r) recv[r].resize(static_cast<std::size_t>(in[r]));
     transfer(send, recv);
+    wait_ += MPI_Wtime() - t0;
   }
   void exchange_known(const std::vector<std::vector<char>>& send,
                       std::vector<std::vector<char>>& recv) const override {

@@ -30,7 +30,8 @@ class Communicator {
   virtual std::vector<std::vector<char>> gather(const std::vector<char>& mine) const = 0;
   // Bytes moved by exchange_known since construction (for the scaling report).
   virtual double bytes_exchanged() const = 0;
-  // Seconds spent in the per-step calls (ghost updates, maxima), waiting included.
+  // Seconds spent in exchanges and reductions (waiting for the other ranks included): the time
+  // a rank did not compute.
   virtual double seconds_waiting() const = 0;
 };
 

@@ -60,10 +60,9 @@ class Engine {
   // that state() and checkpoint_state() write), before it writes a frame, a checkpoint or the
   // output. Collective.
   void gather_to_root(bool full);
-  // Rebalance the columns at a list build when the busiest rank has this times the mean work.
-  // With `by_time` the imbalance is measured in compute time (a slow node counts) instead of
-  // list work (deterministic, and on a node whose cores are slowed at random moments the better
-  // choice: re-cutting after a transient stall made the next interval slower).
+  // Rebalance the columns at a list build when the busiest rank has this times the mean load:
+  // list work, with `by_time` weighted by each rank's measured compute time per unit of work (a
+  // slower node or core gets less). Where the columns lie never changes a result.
   void set_rebalance_threshold(double t, bool by_time = false) {
     rebalance_threshold_ = t;
     rebalance_by_time_ = by_time;
@@ -275,10 +274,12 @@ class Engine {
   bool rebalance_by_time_ = false;
   long redistributions_ = 0, rebalances_ = 0, migrated_ = 0;
   double imbalance_sum_ = 0, imbalance_max_ = 0;
-  // Compute time (waiting excluded) and list work of this rank since the last re-cut: the
-  // imbalance is measured in time once enough has passed (a slow core counts), else in work.
   double redistribute_seconds_ = 0;  // spent in redistribute() (the per-build O(N) passes)
-  double clock_at_cut_ = -1, wait_at_cut_ = 0, work_since_cut_ = 0;
+  // Load balance by time: the clock, waiting and step at the last build; compute time and work
+  // of this rank in the current measuring window.
+  double clock_at_build_ = 0, wait_at_build_ = 0, window_busy_ = 0, window_work_ = 0;
+  long step_at_build_ = 0;
+  std::vector<double> cost_;  // per rank: seconds per unit of work (0: not measured yet)
   long steps_at_start_ = 0;
 };
 
