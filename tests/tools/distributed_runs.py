@@ -146,6 +146,24 @@ def bridges_breaking_while_migrating_match_one_process():
 
 
 @test
+def four_ranks_in_two_by_two_columns_match_one_process():
+    # Cuts in x and in y, corners where four columns meet, each rank a neighbour of another across
+    # a cut and across the periodic seam: the drifting film with weak bridges, re-cut at every
+    # build, on 4 ranks (oversubscribed on a small machine) against one process.
+    one, four = D + "/b1.h5", D + "/b4.h5"
+    if not os.path.exists(one):
+        dem(COMPACT + ["--bridges.sigma", "3e8", "--bridges.tau", "3e8", MOVING, "-o", one])
+    err = dem(COMPACT + ["--bridges.sigma", "3e8", "--bridges.tau", "3e8", MOVING, "-o", four,
+                         "--rebalance-threshold", "1.0"], ranks=4)
+    assert "(2 x 2 columns" in err, err
+    compare(one, four)
+    pairs, bridges, migrations, rebalances = report_numbers(err)
+    with h5py.File(four) as f:
+        n = f["particles/all/radius"].shape[0]
+    assert pairs > 0 and bridges > 0 and migrations > 2 * n and rebalances > 100, err
+
+
+@test
 def state_written_on_two_ranks_continues_on_one_and_back():
     whole, half2, half1 = D + "/w.h5", D + "/h2.h5", D + "/h1.h5"
     args = ["run", "--steps", "3000", FILM, "-o", whole]
