@@ -128,16 +128,25 @@ def migration_many_times_loses_nothing():
         assert len(b["filmdem/contact_history"]) > 0
 
 
+# Weak bridges (sigma_B = tau_B = 0.3 GPa) in the drifting film, compacted: a third of them break.
+WEAK = COMPACT + ["--bridges.sigma", "3e8", "--bridges.tau", "3e8", MOVING]
+_weak_reference = []
+
+
+def weak_bridges_in_one_process():
+    if not _weak_reference:
+        _weak_reference.append(D + "/b1.h5")
+        dem(WEAK + ["-o", _weak_reference[0]])
+    return _weak_reference[0]
+
+
 @test
 def bridges_breaking_while_migrating_match_one_process():
-    # Weak bridges (sigma_B = tau_B = 0.3 GPa) in the drifting film, compacted: a third of them
-    # break, many across the rank boundary, while every primary migrates about twice. A broken
-    # bridge must stop adding force on both of its primaries' ranks.
-    one, two = D + "/b1.h5", D + "/b2.h5"
-    args = COMPACT + ["--bridges.sigma", "3e8", "--bridges.tau", "3e8", MOVING]
-    dem(args + ["-o", one])
-    err = dem(args + ["-o", two, "--rebalance-threshold", "1.0"], ranks=2)
-    compare(one, two)
+    # Many of the breaking bridges cross the rank boundary while every primary migrates about
+    # twice. A broken bridge must stop adding force on both of its primaries' ranks.
+    two = D + "/b2.h5"
+    err = dem(WEAK + ["-o", two, "--rebalance-threshold", "1.0"], ranks=2)
+    compare(weak_bridges_in_one_process(), two)
     _, _, migrations, _ = report_numbers(err)
     with h5py.File(two) as f:
         st = f["connectivity/sinter_bridge_state/status"][()]
@@ -148,15 +157,12 @@ def bridges_breaking_while_migrating_match_one_process():
 @test
 def four_ranks_in_two_by_two_columns_match_one_process():
     # Cuts in x and in y, corners where four columns meet, each rank a neighbour of another across
-    # a cut and across the periodic seam: the drifting film with weak bridges, re-cut at every
-    # build, on 4 ranks (oversubscribed on a small machine) against one process.
-    one, four = D + "/b1.h5", D + "/b4.h5"
-    if not os.path.exists(one):
-        dem(COMPACT + ["--bridges.sigma", "3e8", "--bridges.tau", "3e8", MOVING, "-o", one])
-    err = dem(COMPACT + ["--bridges.sigma", "3e8", "--bridges.tau", "3e8", MOVING, "-o", four,
-                         "--rebalance-threshold", "1.0"], ranks=4)
+    # a cut and across the periodic seam: the weak bridges case, re-cut at every build, on 4 ranks
+    # (oversubscribed on a small machine) against one process.
+    four = D + "/b4.h5"
+    err = dem(WEAK + ["-o", four, "--rebalance-threshold", "1.0"], ranks=4)
     assert "(2 x 2 columns" in err, err
-    compare(one, four)
+    compare(weak_bridges_in_one_process(), four)
     pairs, bridges, migrations, rebalances = report_numbers(err)
     with h5py.File(four) as f:
         n = f["particles/all/radius"].shape[0]

@@ -477,8 +477,7 @@ void Engine::make_chunks(Chunks& chunks, const std::vector<std::uint8_t>& mask, 
 }
 
 template <class Body>
-void Engine::for_blocks(Body&& body, bool held) {
-  const Chunks& ch = held && comm_ ? held_chunks_ : chunks_;
+void Engine::for_chunks(const Chunks& ch, Body&& body) {
   const int nb = static_cast<int>(ch.block.size()) - 1;
   if (nb <= 1) {
     for (std::size_t c = 0; c < ch.lo.size(); ++c) body(ch.lo[c], ch.hi[c], c, 0);
@@ -521,67 +520,61 @@ void Engine::build_neighbours() {
   std::vector<std::uint32_t> start(n_ + 1, 0), slot_start(n_ + 1, 0);
   // The first build, or the held set changed.
   if (chunks_.block.empty() || comm_) balance_blocks();
-  std::vector<std::vector<std::uint32_t>> rows(comm_ ? held_chunks_.lo.size() : chunks_.lo.size());
-  for_blocks(
-      [&](std::size_t lo, std::size_t hi, std::size_t c, int) {
-        auto& buf = rows[c];
-        buf.reserve(nl_start_.size() == n_ + 1 ? nl_start_[hi] - nl_start_[lo] + (hi - lo)
-                                               : hi - lo);
-        for (std::size_t i = lo; i < hi; ++i) {
-          const std::size_t first = buf.size();
-          cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
-            // Within a rigid body contacts are internal forces: they would cancel, so they are left
-            // out.
-            if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
-            if (!owned_[i] && !owned_[j]) return;  // two ghosts: their owners compute the pair
-            const double contact = contact_radius_[i] + contact_radius_[j];
-            const double range = contact + list_cut_extra_ + scene_.skin,
-                         near = contact + scene_.skin;
-            const double r2 = d.squaredNorm();
-            if (r2 < range * range)
-              buf.push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));
-          });
-          std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first), buf.end());
-          std::uint32_t near = 0;
-          for (std::size_t q = first; q < buf.size(); ++q) near += buf[q] & 1u;
-          start[i + 1] = static_cast<std::uint32_t>(buf.size() - first);
-          slot_start[i + 1] = near;
-        }
-      },
-      true);
+  std::vector<std::vector<std::uint32_t>> rows(held_chunks().lo.size());
+  for_held_blocks([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
+    auto& buf = rows[c];
+    buf.reserve(nl_start_.size() == n_ + 1 ? nl_start_[hi] - nl_start_[lo] + (hi - lo) : hi - lo);
+    for (std::size_t i = lo; i < hi; ++i) {
+      const std::size_t first = buf.size();
+      cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
+        // Within a rigid body contacts are internal forces: they would cancel, so they are left
+        // out.
+        if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
+        if (!owned_[i] && !owned_[j]) return;  // two ghosts: their owners compute the pair
+        const double contact = contact_radius_[i] + contact_radius_[j];
+        const double range = contact + list_cut_extra_ + scene_.skin, near = contact + scene_.skin;
+        const double r2 = d.squaredNorm();
+        if (r2 < range * range)
+          buf.push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));
+      });
+      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(first), buf.end());
+      std::uint32_t near = 0;
+      for (std::size_t q = first; q < buf.size(); ++q) near += buf[q] & 1u;
+      start[i + 1] = static_cast<std::uint32_t>(buf.size() - first);
+      slot_start[i + 1] = near;
+    }
+  });
   for (std::size_t i = 0; i < n_; ++i) {
     start[i + 1] += start[i];
     slot_start[i + 1] += slot_start[i];
   }
   std::vector<std::uint32_t> nl(start[n_]), slot(start[n_]);
   std::vector<Vec3> slip(slot_start[n_], Vec3::Zero());
-  for_blocks(
-      [&](std::size_t lo, std::size_t hi, std::size_t c, int) {
-        const std::uint32_t* entry = rows[c].data();
-        for (std::size_t i = lo; i < hi; ++i) {
-          std::uint32_t next = slot_start[i];
-          for (std::uint32_t k = start[i]; k < start[i + 1]; ++k, ++entry) {
-            nl[k] = *entry >> 1;
-            slot[k] = (*entry & 1u) ? next++ : no_slot;
-          }
-          if (nl_start_.empty()) continue;
-          // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
-          std::uint32_t a = nl_start_[i], b = start[i];
-          while (a < nl_start_[i + 1] && b < start[i + 1]) {
-            if (nl_[a] < nl[b]) {
-              ++a;
-            } else if (nl_[a] > nl[b]) {
-              ++b;
-            } else {
-              if (slot_[a] != no_slot && slot[b] != no_slot) slip[slot[b]] = slip_[slot_[a]];
-              ++a;
-              ++b;
-            }
-          }
+  for_held_blocks([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
+    const std::uint32_t* entry = rows[c].data();
+    for (std::size_t i = lo; i < hi; ++i) {
+      std::uint32_t next = slot_start[i];
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k, ++entry) {
+        nl[k] = *entry >> 1;
+        slot[k] = (*entry & 1u) ? next++ : no_slot;
+      }
+      if (nl_start_.empty()) continue;
+      // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
+      std::uint32_t a = nl_start_[i], b = start[i];
+      while (a < nl_start_[i + 1] && b < start[i + 1]) {
+        if (nl_[a] < nl[b]) {
+          ++a;
+        } else if (nl_[a] > nl[b]) {
+          ++b;
+        } else {
+          if (slot_[a] != no_slot && slot[b] != no_slot) slip[slot[b]] = slip_[slot_[a]];
+          ++a;
+          ++b;
         }
-        rows[c] = {};  // freed as soon as copied, before the list arrays below grow
-      },
-      true);
+      }
+    }
+    rows[c] = {};  // freed as soon as copied, before the list arrays below grow
+  });
   nl_start_ = std::move(start);
   nl_ = std::move(nl);
   slot_ = std::move(slot);

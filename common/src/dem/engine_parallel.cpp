@@ -248,21 +248,6 @@ void Engine::redistribute() {
     for (auto& g : ghost_recv_[r]) g = static_cast<std::uint32_t>(iid(g));
   }
   exchange_ghosts();
-  // The partner of a bridge computed here must be held here: it is, unless the bridge outgrew
-  // the ghost layer.
-  if (bridges)
-    for (std::size_t i = 0; i < n_; ++i) {
-      if (!owned_[i]) continue;
-      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
-        const SinterBridge& b = bridges_[br_[q]];
-        const auto j = static_cast<std::size_t>(b.j);
-        if (b.status == BridgeStatus::intact && !local_[j])
-          throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
-                          std::to_string(gid(i)) + " and " + std::to_string(gid(j)) +
-                          " is longer than the ghost layer (" +
-                          std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
-      }
-    }
   redistribute_seconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (rigid_) {
@@ -465,8 +450,14 @@ void Engine::setup_cross_forces() {
       for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
         const SinterBridge& b = bridges_[br_[q]];
         const auto j = static_cast<std::size_t>(b.j);
-        if (b.status == BridgeStatus::intact && !owned_[j])
-          cross_bridge_send_[owner[j]].push_back(br_[q]);
+        if (b.status != BridgeStatus::intact || owned_[j]) continue;
+        // Its partner must be held here: it is, unless the bridge outgrew the ghost layer.
+        if (!local_[j])
+          throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
+                          std::to_string(gid(i)) + " and " + std::to_string(gid(j)) +
+                          " is longer than the ghost layer (" +
+                          std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
+        cross_bridge_send_[owner[j]].push_back(br_[q]);
       }
       // A bridge whose first primary is owned elsewhere adds only what that owner sends (a
       // bridge it no longer sends broke there: zero, not a value left from earlier).

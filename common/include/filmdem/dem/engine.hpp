@@ -146,11 +146,20 @@ class Engine {
   void balance_blocks();
   struct Chunks;
   void make_chunks(Chunks& chunks, const std::vector<std::uint8_t>& mask, int blocks);
-  // body(lo, hi, chunk, thread) for every chunk of the owned primaries, once; `held`: of the
-  // primaries held on this rank (the neighbour search: ghosts' rows index the pairs whose forces
-  // their owners send).
   template <class Body>
-  void for_blocks(Body&& body, bool held = false);
+  void for_chunks(const Chunks& chunks, Body&& body);  // body(lo, hi, chunk, thread), once each
+  // Every chunk of the owned primaries.
+  template <class Body>
+  void for_blocks(Body&& body) {
+    for_chunks(chunks_, body);
+  }
+  // Every chunk of the primaries held on this rank (the neighbour search: ghosts' rows index
+  // the pairs whose forces their owners send); in one process the same as for_blocks.
+  const Chunks& held_chunks() const { return comm_ ? held_chunks_ : chunks_; }
+  template <class Body>
+  void for_held_blocks(Body&& body) {
+    for_chunks(held_chunks(), body);
+  }
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
   // Rows (i, j, slip x y z[, in contact]) into the slots of the current list.
