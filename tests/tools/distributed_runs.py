@@ -220,6 +220,27 @@ def interrupted_on_two_ranks_resumes_on_one():
 
 
 @test
+def bridge_longer_than_the_ghost_layer_fails_cleanly():
+    # A row of 3 nm primaries along y (the 2 ranks cut the box in y) with one bridge of rest
+    # length 1 nm between primaries 100 nm apart, one in each column: the ghost layer (about 9 nm)
+    # cannot hold its partner. One process runs it (the bridge breaks at once); 2 ranks refuse at
+    # the first build, naming both primaries, and write nothing.
+    from common import write_film_h5py
+    film, out = D + "/long_bridge.h5", D + "/long_bridge_out.h5"
+    pos = [[100e-9, 5e-9 + 10e-9 * k, 20e-9] for k in range(20)]
+    write_film_h5py(film, pos, [3e-9] * 20, aggregate=[0] * 20, edges=(200e-9, 200e-9, 100e-9),
+                    bridges=[(4, 14)])
+    dem(["run", "--steps", "10", film, "-o", D + "/long_bridge_one.h5"])
+    import subprocess
+    p = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", tool("dem-run"), "run", "--steps",
+                        "10", film, "-o", out], capture_output=True, timeout=60)
+    err = p.stderr.decode(errors="replace")
+    assert p.returncode != 0, err
+    assert "the bridge between particles 4 and 14 is longer than the ghost layer" in err, err
+    assert not os.path.exists(out), err
+
+
+@test
 def missing_input_fails_cleanly_on_every_rank():
     import subprocess
     p = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", tool("dem-run"), "run", "--steps",

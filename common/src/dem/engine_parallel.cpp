@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstring>
 #include <sstream>
+#include <type_traits>
 
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/error.hpp"
@@ -295,15 +296,36 @@ std::vector<double> Engine::sums_in_film_order(const std::vector<double>& terms,
 
 void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
   // order[k]: film index of the particle that goes to engine index k.
-  std::vector<std::uint32_t> from(n_), to(n_);  // engine index now -> new, and back
+  auto& from = reorder_.from;  // engine index now -> new, and back
+  auto& to = reorder_.to;
+  from.resize(n_);
+  to.resize(n_);
   for (std::size_t k = 0; k < n_; ++k) {
     from[k] = static_cast<std::uint32_t>(iid(order[k]));
     to[from[k]] = static_cast<std::uint32_t>(k);
   }
+  // Gathered into the kept array of the same type, which then holds the old order for the next.
+  auto scratch_for = [this](const auto& a) -> auto& {
+    using T = typename std::decay_t<decltype(a)>::value_type;
+    if constexpr (std::is_same_v<T, Vec3>)
+      return reorder_.vec3;
+    else if constexpr (std::is_same_v<T, double>)
+      return reorder_.real;
+    else if constexpr (std::is_same_v<T, int>)
+      return reorder_.integer;
+    else if constexpr (std::is_same_v<T, std::uint8_t>)
+      return reorder_.byte;
+    else if constexpr (std::is_same_v<T, std::uint32_t>)
+      return reorder_.index;
+    else
+      return reorder_.wall;
+  };
   auto apply = [&](auto& a) {
     if (a.size() != n_) return;
-    auto old = a;
-    for (std::size_t k = 0; k < n_; ++k) a[k] = old[from[k]];
+    auto& out = scratch_for(a);
+    out.resize(n_);
+    for (std::size_t k = 0; k < n_; ++k) out[k] = a[from[k]];
+    a.swap(out);
   };
   apply(x_);
   apply(v_);
@@ -346,13 +368,15 @@ void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
       for (std::size_t g = 0; g < nb; ++g)
         if ((held[g] != 0) == (pass == 0)) border.push_back(static_cast<std::uint32_t>(g));
     if (border != bperm_) {
-      bridge_scratch_.resize(nb);
-      for (std::size_t k = 0; k < nb; ++k) bridge_scratch_[k] = bridges_[binv_[border[k]]];
-      bridges_.swap(bridge_scratch_);
+      auto& moved = reorder_.bridge;
+      moved.resize(nb);
+      for (std::size_t k = 0; k < nb; ++k) moved[k] = bridges_[binv_[border[k]]];
+      bridges_.swap(moved);
       if (bridge_k_.size() == nb) {
-        std::vector<BridgeStiffness> k_old(nb);
-        k_old.swap(bridge_k_);
-        for (std::size_t k = 0; k < nb; ++k) bridge_k_[k] = k_old[binv_[border[k]]];
+        auto& k_moved = reorder_.stiffness;
+        k_moved.resize(nb);
+        for (std::size_t k = 0; k < nb; ++k) k_moved[k] = bridge_k_[binv_[border[k]]];
+        bridge_k_.swap(k_moved);
       }
       bperm_ = std::move(border);
       for (std::size_t k = 0; k < nb; ++k) binv_[bperm_[k]] = static_cast<std::uint32_t>(k);
@@ -456,7 +480,9 @@ void Engine::setup_cross_forces() {
           throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
                           std::to_string(gid(i)) + " and " + std::to_string(gid(j)) +
                           " is longer than the ghost layer (" +
-                          std::to_string(decomp_.ghost_width() * 1e9) + " nm)");
+                          std::to_string(decomp_.ghost_width() * 1e9) +
+                          " nm; on several ranks a bridge may reach 1.25 times the longest rest "
+                          "length plus the skin)");
         cross_bridge_send_[owner[j]].push_back(br_[q]);
       }
       // A bridge whose first primary is owned elsewhere adds only what that owner sends (a

@@ -268,7 +268,18 @@ class Engine {
   ColumnDecomposition decomp_;
   std::vector<std::uint8_t> owned_, local_;  // owned: integrated here; local: owned or ghost
   std::vector<std::uint32_t> perm_, inv_, bperm_, binv_;
-  std::vector<SinterBridge> bridge_scratch_;  // the reorder's target, kept (no page faults)
+  // The reorder's targets, one per element type, kept: a build's reorder then neither allocates
+  // nor page-faults.
+  struct ReorderScratch {
+    std::vector<Vec3> vec3;
+    std::vector<double> real;
+    std::vector<int> integer;
+    std::vector<std::uint8_t> byte;
+    std::vector<std::uint32_t> index, from, to;
+    std::vector<WallHistory> wall;
+    std::vector<SinterBridge> bridge;
+    std::vector<BridgeStiffness> stiffness;
+  } reorder_;
   std::size_t local_count_ = 0;
   std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;  // per rank
   std::vector<std::vector<char>> ghost_out_, ghost_in_;
