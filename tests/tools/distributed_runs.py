@@ -75,7 +75,8 @@ def compare(a, b, rel_observables=0.0, rel_state=0.0):
 def elastic_compaction_on_two_ranks_matches_one_process():
     one, two = D + "/c1.h5", D + "/c2.h5"
     dem(COMPACT + [FILM, "-o", one])
-    err = dem(COMPACT + [FILM, "-o", two], ranks=2)
+    # Columns re-cut by list work alone here (the other cases use the default, by measured time).
+    err = dem(COMPACT + [FILM, "-o", two, "--rebalance-by", "work"], ranks=2)
     compare(one, two)
     pairs, bridges, migrations, _ = report_numbers(err)
     assert pairs > 0 and bridges > 0, err

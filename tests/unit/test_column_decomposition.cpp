@@ -93,3 +93,53 @@ TEST(balancing_cuts_give_each_rank_its_share_of_the_weight) {
   for (const auto& q : p) uc[u.owner(q)] += 1;
   CHECK(*std::max_element(uc.begin(), uc.end()) > 2 * 5000.0);
 }
+
+namespace {
+// Two or more ranks under cuts that give each rank work in inverse proportion to its weight
+// (equal work x weight, as balance_x/balance_y do); a rank's busy time is its work times its cost
+// per unit of work. Returns the windows until the busy times agree to 1% (or `limit`).
+int windows_to_balance(std::vector<double>& weight, const std::vector<double>& cost, int limit) {
+  const std::size_t P = cost.size();
+  for (int k = 0; k < limit; ++k) {
+    double inverse = 0;
+    for (double w : weight) inverse += 1 / w;
+    std::vector<double> busy(P);
+    for (std::size_t r = 0; r < P; ++r) busy[r] = (1 / weight[r]) / inverse * cost[r];
+    const auto [lo, hi] = std::minmax_element(busy.begin(), busy.end());
+    if (*hi / *lo < 1.01) return k;
+    correct_rank_weights(weight, busy);
+  }
+  return limit;
+}
+}  // namespace
+
+TEST(weights_by_time_follow_a_lasting_speed_ratio) {
+  // The second rank a third slower per unit of work (as one core of the development machine in
+  // its slow periods): the weights converge to the cost ratio, each window halving the error.
+  std::vector<double> w{1, 1};
+  const int k = windows_to_balance(w, {1.0, 4.0 / 3.0}, 50);
+  CHECK(k >= 4 && k <= 6);  // log(4/3) / 2^5 < log(1.01)
+  CHECK_REL(w[1] / w[0], 4.0 / 3.0, 0.01);
+  CHECK_REL(w[0] + w[1], 2.0, 1e-12);  // normalised to a mean of 1
+  // Four ranks of different speeds.
+  std::vector<double> w4{1, 1, 1, 1};
+  CHECK(windows_to_balance(w4, {1.0, 0.8, 1.5, 1.1}, 50) <= 8);
+  CHECK_REL(w4[2] / w4[1], 1.5 / 0.8, 0.02);
+}
+
+TEST(weights_by_time_stay_put_when_balanced_or_unmeasured) {
+  std::vector<double> w{1.2, 0.8};
+  correct_rank_weights(w, {0.5, 0.5});  // equally busy: nothing to correct
+  CHECK_REL(w[0], 1.2, 1e-12);
+  CHECK_REL(w[1], 0.8, 1e-12);
+  correct_rank_weights(w, {0.0, 0.7});  // a rank without a measurement: no change
+  CHECK_REL(w[0], 1.2, 1e-12);
+  // A single window 10% busier moves a weight by about 5%: damped, not chased.
+  std::vector<double> u{1, 1};
+  correct_rank_weights(u, {1.1, 1.0});
+  CHECK_REL(u[0] / u[1], std::sqrt(1.1), 1e-12);
+  // A rank 100 x slower: the fast rank's weight stays at a quarter of the mean at least.
+  std::vector<double> s{1, 1};
+  windows_to_balance(s, {1.0, 100.0}, 50);
+  CHECK(s[0] >= 0.25 - 1e-12 && s[1] / s[0] < 8.01 && s[1] / s[0] > 7.5);
+}

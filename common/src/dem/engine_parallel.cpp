@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 #include <type_traits>
@@ -103,11 +104,10 @@ void Engine::redistribute() {
   const auto started = std::chrono::steady_clock::now();
   const int P = comm_->size(), me = comm_->rank();
   // Load balance. A rank's load is its list work (per step, the lists of the interval now
-  // ending) times what a unit of work costs there relative to the other ranks: measured as compute
-  // time (waiting excluded) per unit of work, over windows of at least half a second, smoothed
-  // (half the old estimate, half the new), so that a node or core that is persistently slower
-  // gets less work while a stall of a moment moves the cut only a little. By work alone (the
-  // default) every rank counts as equally fast.
+  // ending) times its weight (correct_rank_weights): by work alone (the default) every weight is
+  // 1; by time the weights follow the ranks' measured compute time over windows of at least a
+  // fifth of a second, so that the parts of the work the list count leaves out (the ghosts'
+  // rows, the exchange) and a slower node or core are balanced too.
   {
     const double clock =
         std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -116,32 +116,19 @@ void Engine::redistribute() {
     for (std::size_t i = 0; i < n_; ++i)
       if (owned_[i]) work += particle_work(i);
     const bool first = redistributions_ == 0;
-    if (!first) {
-      window_busy_ += (clock - clock_at_build_) - (waited - wait_at_build_);
-      window_work_ += work * static_cast<double>(step_ - step_at_build_);
-    }
+    if (!first) window_busy_ += (clock - clock_at_build_) - (waited - wait_at_build_);
     clock_at_build_ = clock;
     wait_at_build_ = waited;
-    step_at_build_ = step_;
-    std::vector<double> v(3 * static_cast<std::size_t>(P), 0.0);
+    std::vector<double> v(2 * static_cast<std::size_t>(P), 0.0);
     v[me] = work;
     v[P + me] = window_busy_;
-    v[2 * P + me] = window_work_;
     comm_->sum(v);  // the same numbers on every rank: the same decisions
-    cost_.resize(static_cast<std::size_t>(P), 0.0);
-    if (rebalance_by_time_ && *std::max_element(v.begin() + P, v.begin() + 2 * P) >= 0.5) {
-      for (int r = 0; r < P; ++r) {
-        if (!(v[2 * P + r] > 0)) continue;
-        const double c = v[P + r] / v[2 * P + r];
-        cost_[r] = cost_[r] > 0 ? 0.5 * cost_[r] + 0.5 * c : c;
-      }
-      window_busy_ = window_work_ = 0;
+    weight_.resize(static_cast<std::size_t>(P), 1.0);
+    if (rebalance_by_time_ && *std::max_element(v.begin() + P, v.end()) >= 0.2) {
+      correct_rank_weights(weight_, std::vector<double>(v.begin() + P, v.end()));
+      window_busy_ = 0;
     }
-    double mean_cost = 0;
-    for (double c : cost_) mean_cost += c / P;
-    std::vector<double> relative(static_cast<std::size_t>(P), 1.0);
-    if (std::all_of(cost_.begin(), cost_.end(), [](double c) { return c > 0; }))
-      for (int r = 0; r < P; ++r) relative[r] = std::clamp(cost_[r] / mean_cost, 0.25, 4.0);
+    const std::vector<double>& relative = weight_;
     double total = 0, top = 0;
     for (int r = 0; r < P; ++r) {
       total += v[r] * relative[r];

@@ -4,6 +4,8 @@
 // columns along y at its own heights, so that both cuts can follow where the primaries are. A rank
 // owns the primaries whose centre lies in its column and holds copies (ghosts) of those within the
 // ghost width of it, across rank boundaries and the periodic seam alike.
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "filmdem/film.hpp"
@@ -44,5 +46,29 @@ class ColumnDecomposition {
   std::vector<double> xcut_;               // px + 1
   std::vector<std::vector<double>> ycut_;  // per slab, py + 1
 };
+
+// Load balance by measured time: each rank's weight is the cost of a unit of its work relative to
+// the others (the cuts give every rank an equal share of work x weight). Feedback on what the ranks
+// measured, not a model of it: a rank busier than the mean over the last window (compute time,
+// waiting excluded) has its weight multiplied by the square root of the ratio, then the weights
+// are normalised to a mean of 1 and kept within [1/4, 4]. The square root damps the step: it
+// halves the (logarithmic) error of a lasting speed ratio each window (a third slower: within 1%
+// after 5 windows), and a single noisy window moves the weight half as far as its error. Busy times
+// <= 0 (not measured) leave the weights alone.
+inline void correct_rank_weights(std::vector<double>& weight, const std::vector<double>& busy) {
+  const std::size_t P = busy.size();
+  weight.resize(P, 1.0);
+  double mean_busy = 0;
+  for (double b : busy) {
+    if (!(b > 0)) return;
+    mean_busy += b / static_cast<double>(P);
+  }
+  double mean_weight = 0;
+  for (std::size_t r = 0; r < P; ++r) {
+    weight[r] *= std::sqrt(busy[r] / mean_busy);
+    mean_weight += weight[r] / static_cast<double>(P);
+  }
+  for (double& w : weight) w = std::clamp(w / mean_weight, 0.25, 4.0);
+}
 
 }  // namespace filmdem::dem

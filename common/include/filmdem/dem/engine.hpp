@@ -61,9 +61,10 @@ class Engine {
   // output. Collective.
   void gather_to_root(bool full);
   // Rebalance the columns at a list build when the busiest rank has this times the mean load:
-  // list work, with `by_time` weighted by each rank's measured compute time per unit of work (a
-  // slower node or core gets less). Where the columns lie never changes a result.
-  void set_rebalance_threshold(double t, bool by_time = false) {
+  // list work, with `by_time` weighted by feedback on each rank's measured compute time
+  // (correct_rank_weights: a slower node or core gets less). Where the columns lie never changes
+  // a result.
+  void set_rebalance_threshold(double t, bool by_time = true) {
     rebalance_threshold_ = t;
     rebalance_by_time_ = by_time;
   }
@@ -290,16 +291,15 @@ class Engine {
   std::vector<std::vector<char>> cross_out_, cross_in_;
   std::vector<double> pending_rows_;   // contact history of primaries that arrived, 6 per row
   std::vector<double> gathered_rows_;  // rank 0: every rank's contact history rows, sorted
-  double rebalance_threshold_ = 1.1;
-  bool rebalance_by_time_ = false;
+  double rebalance_threshold_ = 1.05;
+  bool rebalance_by_time_ = true;
   long redistributions_ = 0, rebalances_ = 0, migrated_ = 0;
   double imbalance_sum_ = 0, imbalance_max_ = 0;
   double redistribute_seconds_ = 0;  // spent in redistribute() (the per-build O(N) passes)
-  // Load balance by time: the clock, waiting and step at the last build; compute time and work
-  // of this rank in the current measuring window.
-  double clock_at_build_ = 0, wait_at_build_ = 0, window_busy_ = 0, window_work_ = 0;
-  long step_at_build_ = 0;
-  std::vector<double> cost_;  // per rank: seconds per unit of work (0: not measured yet)
+  // Load balance by time: the clock and waiting at the last build, this rank's compute time in the
+  // current window, and per rank the weight of a unit of work (1: as fast as the others).
+  double clock_at_build_ = 0, wait_at_build_ = 0, window_busy_ = 0;
+  std::vector<double> weight_;
   long steps_at_start_ = 0;
 };
 
