@@ -16,14 +16,14 @@ FILM=${FILM:-$T/f100k.h5}
 rate() { grep -o '([0-9.e+]* particle-steps/s)' | tr -d '(' | awk '{print $1}'; }
 median() { sort -g | awk '{a[NR]=$1} END{print (NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 declare -A R
-# 2x1: the defaults (columns re-cut by measured compute time, threshold 1.05); 2x1w: re-cut by list
-# work alone (--rebalance-by work --rebalance-threshold 1.1: every rank counted as equally fast).
-configs="1x1 1x2 2x1 2x1w"
+# 2x1: the defaults (columns re-cut by list work, threshold 1.1); 2x1t: re-cut by feedback on the
+# measured compute time (--rebalance-by time --rebalance-threshold 1.05).
+configs="1x1 1x2 2x1 2x1t"
 for r in $(seq "$REPEATS"); do
   for c in $configs; do
     ranks=${c%x*} threads=${c#*x} extra=()
-    [ "${threads%w}" != "$threads" ] && extra=(--rebalance-by work --rebalance-threshold 1.1)
-    threads=${threads%w}
+    [ "${threads%t}" != "$threads" ] && extra=(--rebalance-by time --rebalance-threshold 1.05)
+    threads=${threads%t}
     if [ "$ranks" = 1 ]; then
       out=$(OMP_NUM_THREADS=$threads "$B/dem-run" run "$FILM" --steps "$STEPS" -o "$T/o.h5" 2>&1)
     else
@@ -47,7 +47,7 @@ for c in $configs; do
     100*q, all}'
 done
 m12=$(echo ${R[1x2]} | tr ' ' '\n' | median)
-for c in 2x1 2x1w; do
+for c in 2x1 2x1t; do
   m=$(echo ${R[$c]} | tr ' ' '\n' | median)
   awk -v c="$c" -v a="$m" -v b="$m12" 'BEGIN{printf "%s against 1 rank x 2 threads: %.0f%%\n", c, 100*a/b}'
 done

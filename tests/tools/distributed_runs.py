@@ -75,8 +75,7 @@ def compare(a, b, rel_observables=0.0, rel_state=0.0):
 def elastic_compaction_on_two_ranks_matches_one_process():
     one, two = D + "/c1.h5", D + "/c2.h5"
     dem(COMPACT + [FILM, "-o", one])
-    # Columns re-cut by list work alone here (the other cases use the default, by measured time).
-    err = dem(COMPACT + [FILM, "-o", two, "--rebalance-by", "work"], ranks=2)
+    err = dem(COMPACT + [FILM, "-o", two], ranks=2)
     compare(one, two)
     pairs, bridges, migrations, _ = report_numbers(err)
     assert pairs > 0 and bridges > 0, err
@@ -122,6 +121,10 @@ def migration_many_times_loses_nothing():
     compare(one, two)
     _, _, migrations, rebalances = report_numbers(err)
     assert migrations > 3 * n and rebalances > 10, err
+    # Re-cut by feedback on measured time instead: other cuts, the same bits.
+    timed = D + "/m2t.h5"
+    err = dem(args + ["-o", timed, "--rebalance-by", "time", "--rebalance-threshold", "1.0"], ranks=2)
+    compare(one, timed)
     with h5py.File(one) as a, h5py.File(two) as b:
         assert a["particles/all/radius"].shape == (n,) and b["particles/all/radius"].shape == (n,)
         st = b["connectivity/sinter_bridge_state/status"][()]

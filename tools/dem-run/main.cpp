@@ -39,11 +39,11 @@ int main(int argc, char** argv) {
         "checkpoint-every", po::value(&so.checkpoint_every)->default_value(0),
         "checkpoint interval (steps); 0: only on SIGINT/SIGTERM")(
         "resume", po::value(&c.resume), "continue the interrupted stage from this checkpoint")(
-        "rebalance-threshold", po::value(&c.rebalance_threshold)->default_value(1.05),
+        "rebalance-threshold", po::value(&c.rebalance_threshold)->default_value(1.1),
         "distributed runs: re-cut the columns when the busiest rank has this times the mean")(
-        "rebalance-by", po::value(&balance)->default_value("time"),
-        "distributed runs: weigh the list work by each rank's measured compute time (time) or "
-        "not (work)");
+        "rebalance-by", po::value(&balance)->default_value("work"),
+        "distributed runs: count every rank as equally fast (work) or weigh its list work by "
+        "feedback on its measured compute time (time)");
     c.scene.add_options(cli.options());
     c.protocol.add_options(cli.options());
     in.add_to(cli.options());

@@ -675,8 +675,11 @@ std::string Engine::parallel_report() const {
     << " kB per step and rank; work imbalance (busiest / mean) "
     << (redistributions_ > 1 ? imbalance_sum_ / static_cast<double>(redistributions_ - 1) : 1.0)
     << " mean, " << std::max(1.0, imbalance_max_) << " max over " << redistributions_ - 1
-    << " builds, " << rebalances_ << " rebalances (threshold " << rebalance_threshold_
-    << "); per rank " << 1e3 * v[6] / P / static_cast<double>(std::max(1L, redistributions_))
+    << " builds, " << rebalances_ << " rebalances (threshold " << rebalance_threshold_;
+  if (rebalance_by_time_ && !weight_.empty())
+    o << ", by time: rank weights " << *std::min_element(weight_.begin(), weight_.end()) << "-"
+      << *std::max_element(weight_.begin(), weight_.end());
+  o << "); per rank " << 1e3 * v[6] / P / static_cast<double>(std::max(1L, redistributions_))
     << " ms per build in "
     << "redistribution, " << v[7] / P << " s waiting for other ranks";
   return o.str();

@@ -64,7 +64,7 @@ class Engine {
   // list work, with `by_time` weighted by feedback on each rank's measured compute time
   // (correct_rank_weights: a slower node or core gets less). Where the columns lie never changes
   // a result.
-  void set_rebalance_threshold(double t, bool by_time = true) {
+  void set_rebalance_threshold(double t, bool by_time = false) {
     rebalance_threshold_ = t;
     rebalance_by_time_ = by_time;
   }
@@ -291,8 +291,8 @@ class Engine {
   std::vector<std::vector<char>> cross_out_, cross_in_;
   std::vector<double> pending_rows_;   // contact history of primaries that arrived, 6 per row
   std::vector<double> gathered_rows_;  // rank 0: every rank's contact history rows, sorted
-  double rebalance_threshold_ = 1.05;
-  bool rebalance_by_time_ = true;
+  double rebalance_threshold_ = 1.1;
+  bool rebalance_by_time_ = false;
   long redistributions_ = 0, rebalances_ = 0, migrated_ = 0;
   double imbalance_sum_ = 0, imbalance_max_ = 0;
   double redistribute_seconds_ = 0;  // spent in redistribute() (the per-build O(N) passes)

@@ -22,8 +22,8 @@ struct StageCommand {
   ProtocolParams protocol;
   StageOptions stage;                  // observe/trajectory/table/checkpoint intervals
   std::shared_ptr<Communicator> comm;  // distributed run (null: one process)
-  double rebalance_threshold = 1.05;   // see Engine::set_rebalance_threshold
-  bool rebalance_by_time = true;
+  double rebalance_threshold = 1.1;    // see Engine::set_rebalance_threshold
+  bool rebalance_by_time = false;
 };
 
 // Runs the command; `me` is this invocation's provenance entry. Throws DataError/UsageError.
