@@ -7,11 +7,12 @@ to 1e-9 relative over 3000 steps (measured: 3e-16 in positions, 1e-13 in angular
 import os
 import re
 import shutil
+import subprocess
 
 import h5py
 import numpy as np
 
-from common import finish, run, same_h5, test, tmpdir, tool
+from common import finish, run, same_h5, test, tmpdir, tool, write_film_h5py
 
 MPIEXEC = os.environ.get("FILMDEM_MPIEXEC", "mpirun")
 ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMP_NUM_THREADS": "1"}
@@ -39,6 +40,15 @@ def dem(args, ranks=None, expect=0):
     if ranks:
         cmd = [MPIEXEC, "--oversubscribe", "-np", str(ranks)] + cmd
     return run(cmd, expect=expect)[1]
+
+
+def failing_dem(args, ranks=2):
+    """Runs dem-run on several ranks, expecting it to fail: returns its stderr."""
+    p = subprocess.run([MPIEXEC, "--oversubscribe", "-np", str(ranks), tool("dem-run")] + args,
+                       capture_output=True, timeout=60)
+    err = p.stderr.decode(errors="replace")
+    assert p.returncode != 0, err
+    return err
 
 
 def report_numbers(err):
@@ -229,29 +239,20 @@ def bridge_longer_than_the_ghost_layer_fails_cleanly():
     # length 1 nm between primaries 100 nm apart, one in each column: the ghost layer (about 9 nm)
     # cannot hold its partner. One process runs it (the bridge breaks at once); 2 ranks refuse at
     # the first build, naming both primaries, and write nothing.
-    from common import write_film_h5py
     film, out = D + "/long_bridge.h5", D + "/long_bridge_out.h5"
     pos = [[100e-9, 5e-9 + 10e-9 * k, 20e-9] for k in range(20)]
     write_film_h5py(film, pos, [3e-9] * 20, aggregate=[0] * 20, edges=(200e-9, 200e-9, 100e-9),
                     bridges=[(4, 14)])
     dem(["run", "--steps", "10", film, "-o", D + "/long_bridge_one.h5"])
-    import subprocess
-    p = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", tool("dem-run"), "run", "--steps",
-                        "10", film, "-o", out], capture_output=True, timeout=60)
-    err = p.stderr.decode(errors="replace")
-    assert p.returncode != 0, err
+    err = failing_dem(["run", "--steps", "10", film, "-o", out])
     assert "the bridge between particles 4 and 14 is longer than the ghost layer" in err, err
     assert not os.path.exists(out), err
 
 
 @test
 def missing_input_fails_cleanly_on_every_rank():
-    import subprocess
-    p = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "2", tool("dem-run"), "run", "--steps",
-                        "10", D + "/nothing.h5", "-o", D + "/never.h5"], capture_output=True,
-                       timeout=60)
-    err = p.stderr.decode(errors="replace")
-    assert p.returncode != 0 and "nothing.h5" in err and not os.path.exists(D + "/never.h5"), err
+    err = failing_dem(["run", "--steps", "10", D + "/nothing.h5", "-o", D + "/never.h5"])
+    assert "nothing.h5" in err and not os.path.exists(D + "/never.h5"), err
 
 
 finish()

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <sstream>
+#include <tuple>
 #include <type_traits>
 
 #include "filmdem/dem/engine.hpp"
@@ -82,20 +83,19 @@ double Engine::particle_work(std::size_t i) const {
   return w;
 }
 
-void Engine::rebalance(double relative_cost) {
-  // Each primary weighs its list work times what a unit of work costs on its rank relative to the
-  // others (1 when not measured): the new columns take equal time, not only equal pairs.
-  const double c = relative_cost;
+void Engine::rebalance(double weight) {
+  // Each primary weighs its list work times its rank's weight (what a unit of work costs there
+  // relative to the others; 1 by work): by time the new columns take equal time, not equal pairs.
   std::vector<double> hx(decomp_.x_bins(), 0.0);
   for (std::size_t i = 0; i < n_; ++i)
-    if (owned_[i]) hx[decomp_.x_bin(x_[i].x())] += c * particle_work(i);
+    if (owned_[i]) hx[decomp_.x_bin(x_[i].x())] += weight * particle_work(i);
   comm_->sum(hx);
   decomp_.balance_x(hx);
   const auto yb = static_cast<std::size_t>(decomp_.y_bins());
   std::vector<double> hy(static_cast<std::size_t>(decomp_.px()) * yb, 0.0);
   for (std::size_t i = 0; i < n_; ++i)
     if (owned_[i])
-      hy[decomp_.slab(x_[i].x()) * yb + decomp_.y_bin(x_[i].y())] += c * particle_work(i);
+      hy[decomp_.slab(x_[i].x()) * yb + decomp_.y_bin(x_[i].y())] += weight * particle_work(i);
   comm_->sum(hy);
   decomp_.balance_y(hy);
 }
@@ -128,11 +128,10 @@ void Engine::redistribute() {
       correct_rank_weights(weight_, std::vector<double>(v.begin() + P, v.end()));
       window_busy_ = 0;
     }
-    const std::vector<double>& relative = weight_;
     double total = 0, top = 0;
     for (int r = 0; r < P; ++r) {
-      total += v[r] * relative[r];
-      top = std::max(top, v[r] * relative[r]);
+      total += v[r] * weight_[r];
+      top = std::max(top, v[r] * weight_[r]);
     }
     const double imbalance = total > 0 ? top * P / total : 1.0;
     if (!first) {  // the first build only balances the initial columns
@@ -140,7 +139,7 @@ void Engine::redistribute() {
       imbalance_max_ = std::max(imbalance_max_, imbalance);
     }
     if (first || imbalance > rebalance_threshold_) {
-      rebalance(relative[me]);
+      rebalance(weight_[me]);
       if (!first) ++rebalances_;
     }
     ++redistributions_;
@@ -291,28 +290,12 @@ void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
     from[k] = static_cast<std::uint32_t>(iid(order[k]));
     to[from[k]] = static_cast<std::uint32_t>(k);
   }
-  // Gathered into the kept array of the same type, which then holds the old order for the next.
-  auto scratch_for = [this](const auto& a) -> auto& {
-    using T = typename std::decay_t<decltype(a)>::value_type;
-    if constexpr (std::is_same_v<T, Vec3>)
-      return reorder_.vec3;
-    else if constexpr (std::is_same_v<T, double>)
-      return reorder_.real;
-    else if constexpr (std::is_same_v<T, int>)
-      return reorder_.integer;
-    else if constexpr (std::is_same_v<T, std::uint8_t>)
-      return reorder_.byte;
-    else if constexpr (std::is_same_v<T, std::uint32_t>)
-      return reorder_.index;
-    else
-      return reorder_.wall;
-  };
   auto apply = [&](auto& a) {
     if (a.size() != n_) return;
-    auto& out = scratch_for(a);
+    auto& out = std::get<std::decay_t<decltype(a)>>(reorder_.by_type);
     out.resize(n_);
     for (std::size_t k = 0; k < n_; ++k) out[k] = a[from[k]];
-    a.swap(out);
+    a.swap(out);  // `out` now holds the old order: the target of the next array of this type
   };
   apply(x_);
   apply(v_);

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -168,7 +169,7 @@ class Engine {
   // Distributed runs: at a list build, rebalance if needed, hand primaries that left the column
   // to their new owners with their history, and set up the ghosts.
   void redistribute();
-  void rebalance(double relative_cost);
+  void rebalance(double weight);
   double particle_work(std::size_t i) const;
   void exchange_ghosts();  // every step: the owners' x, v, w to the ranks holding ghosts
   // A pair across ranks is computed by the owner of its first primary (a bridge: of its i), which
@@ -269,15 +270,13 @@ class Engine {
   ColumnDecomposition decomp_;
   std::vector<std::uint8_t> owned_, local_;  // owned: integrated here; local: owned or ghost
   std::vector<std::uint32_t> perm_, inv_, bperm_, binv_;
-  // The reorder's targets, one per element type, kept: a build's reorder then neither allocates
-  // nor page-faults.
+  // The reorder's targets, one per element type (the arrays are gathered into the one of their
+  // type, then swapped), kept: a build's reorder then neither allocates nor page-faults.
   struct ReorderScratch {
-    std::vector<Vec3> vec3;
-    std::vector<double> real;
-    std::vector<int> integer;
-    std::vector<std::uint8_t> byte;
-    std::vector<std::uint32_t> index, from, to;
-    std::vector<WallHistory> wall;
+    std::tuple<std::vector<Vec3>, std::vector<double>, std::vector<int>, std::vector<std::uint8_t>,
+               std::vector<std::uint32_t>, std::vector<WallHistory>>
+        by_type;
+    std::vector<std::uint32_t> from, to;
     std::vector<SinterBridge> bridge;
     std::vector<BridgeStiffness> stiffness;
   } reorder_;
