@@ -250,6 +250,31 @@ def bridge_longer_than_the_ghost_layer_fails_cleanly():
 
 
 @test
+def bridge_beyond_the_pair_range_matches_one_process():
+    # Between builds only the ghosts that the lists read are sent. A bridge can reach further than
+    # any listed pair: here 3 nm primaries 10 nm apart along y (no pair within range) and one
+    # bridge of rest length 15 nm between primaries 20 nm apart on either side of the cut, which
+    # pulls them together. Its partner is a ghost outside every pair row: if it were not sent
+    # every step the bridge would pull on its build-time position and the results would differ.
+    film = D + "/far_bridge.h5"
+    pos = [[100e-9, 5e-9 + 10e-9 * k, 20e-9] for k in range(20)]
+    write_film_h5py(film, pos, [3e-9] * 20, aggregate=[0] * 20, edges=(200e-9, 200e-9, 100e-9),
+                    bridges=[(8, 10)])
+    with h5py.File(film, "r+") as f:
+        f["connectivity/sinter_bridge_state/rest_length"][...] = 15e-9
+    args = ["run", "--steps", "3000", "--observe-every", "100", "--bridges.breakable", "0", film]
+    one, two = D + "/far_bridge_one.h5", D + "/far_bridge_two.h5"
+    dem(args + ["-o", one])
+    err = dem(args + ["-o", two], ranks=2)
+    _, bridges, _, _ = report_numbers(err)
+    assert bridges == 1, err  # the bridge crosses the cut
+    with h5py.File(one) as f:
+        x = f["particles/all/position/value"][-1]
+    assert abs(x[10, 1] - x[8, 1]) < 19.5e-9  # the bridge did pull
+    compare(one, two)
+
+
+@test
 def missing_input_fails_cleanly_on_every_rank():
     err = failing_dem(["run", "--steps", "10", D + "/nothing.h5", "-o", D + "/never.h5"])
     assert "nothing.h5" in err and not os.path.exists(D + "/never.h5"), err

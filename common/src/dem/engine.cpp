@@ -938,7 +938,7 @@ void Engine::step() {
   if (4 * moved > scene_.skin * scene_.skin)
     build_neighbours();
   else if (comm_ && !rigid_)  // a rigid body's primaries are placed from its (shared) state
-    exchange_ghosts();
+    exchange_ghosts(ghost_step_send_, ghost_step_recv_);
   compute_forces();
   if (rigid_) {
     body_loads();

@@ -234,7 +234,7 @@ void Engine::redistribute() {
     for (auto& g : ghost_send_[r]) g = static_cast<std::uint32_t>(iid(g));
     for (auto& g : ghost_recv_[r]) g = static_cast<std::uint32_t>(iid(g));
   }
-  exchange_ghosts();
+  exchange_ghosts(ghost_send_, ghost_recv_);
   redistribute_seconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (rigid_) {
@@ -389,16 +389,17 @@ void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
   for (std::size_t k = 0; k < n_; ++k) inv_[perm_[k]] = static_cast<std::uint32_t>(k);
 }
 
-void Engine::exchange_ghosts() {
+void Engine::exchange_ghosts(const std::vector<std::vector<std::uint32_t>>& send,
+                             const std::vector<std::vector<std::uint32_t>>& recv) {
   const int P = comm_->size();
   constexpr std::size_t bytes = 9 * sizeof(double);
   ghost_out_.resize(P);
   ghost_in_.resize(P);
   for (int r = 0; r < P; ++r) {
-    ghost_out_[r].resize(ghost_send_[r].size() * bytes);
-    ghost_in_[r].resize(ghost_recv_[r].size() * bytes);
+    ghost_out_[r].resize(send[r].size() * bytes);
+    ghost_in_[r].resize(recv[r].size() * bytes);
     double* p = reinterpret_cast<double*>(ghost_out_[r].data());
-    for (std::uint32_t i : ghost_send_[r]) {
+    for (std::uint32_t i : send[r]) {
       for (int k = 0; k < 3; ++k) {
         p[k] = x_[i][k];
         p[3 + k] = v_[i][k];
@@ -410,7 +411,7 @@ void Engine::exchange_ghosts() {
   comm_->exchange_known(ghost_out_, ghost_in_);
   for (int r = 0; r < P; ++r) {
     const double* p = reinterpret_cast<const double*>(ghost_in_[r].data());
-    for (std::uint32_t i : ghost_recv_[r]) {
+    for (std::uint32_t i : recv[r]) {
       x_[i] = Vec3(p[0], p[1], p[2]);
       v_[i] = Vec3(p[3], p[4], p[5]);
       w_[i] = Vec3(p[6], p[7], p[8]);
@@ -433,12 +434,16 @@ void Engine::setup_cross_forces() {
   // order and each row in film order of j, so the two sequences match entry by entry.
   std::vector<std::uint32_t> slots_sent(P, 0), slots_expected(P, 0);
   const bool bridges = (scene_.effects & effect::bridges) != 0 && !bridges_.empty();
+  // The ghosts this rank's pairs and bridges read until the next build: only these need their
+  // state every step (the others are refreshed at the build, before the neighbour search).
+  std::vector<std::uint8_t> read(local_count_, 0);
   for (std::size_t i = 0; i < local_count_; ++i) {
     if (owned_[i]) {
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
         if (!owned_[nl_[k]]) {
           cross_pair_send_[owner[nl_[k]]].push_back(k);
           slots_sent[owner[nl_[k]]] += slot_[k] != no_slot;
+          read[nl_[k]] = 1;
         }
       if (!bridges) continue;
       for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
@@ -454,6 +459,7 @@ void Engine::setup_cross_forces() {
                           " nm; on several ranks a bridge may reach 1.25 times the longest rest "
                           "length plus the skin)");
         cross_bridge_send_[owner[j]].push_back(br_[q]);
+        read[j] = 1;
       }
       // A bridge whose first primary is owned elsewhere adds only what that owner sends (a
       // bridge it no longer sends broke there: zero, not a value left from earlier).
@@ -470,15 +476,24 @@ void Engine::setup_cross_forces() {
       }
     }
   }
-  // The sender names its bridges (the receiver cannot tell which broke); the pair counts check
-  // that both sides found the same pairs.
+  // The sender names its bridges (the receiver cannot tell which broke) and the ghosts it reads
+  // (by place in the build's ghost list, which both sides hold in the same order); the pair
+  // counts check that both sides found the same pairs.
+  ghost_step_send_.assign(P, {});
+  ghost_step_recv_.assign(P, {});
   std::vector<std::vector<char>> out(P), in;
   for (int r = 0; r < P; ++r) {
     if (r == me) continue;
     Packer pk{out[r]};
     pk.put(static_cast<std::uint32_t>(cross_pair_send_[r].size()));
     pk.put(slots_sent[r]);
+    pk.put(static_cast<std::uint32_t>(cross_bridge_send_[r].size()));
     for (std::uint32_t b : cross_bridge_send_[r]) pk.put(static_cast<std::uint32_t>(bgid(b)));
+    for (std::size_t e = 0; e < ghost_recv_[r].size(); ++e)
+      if (read[ghost_recv_[r][e]]) {
+        pk.put(static_cast<std::uint32_t>(e));
+        ghost_step_recv_[r].push_back(ghost_recv_[r][e]);
+      }
   }
   comm_->exchange(out, in);
   for (int r = 0; r < P; ++r) {
@@ -490,8 +505,10 @@ void Engine::setup_cross_forces() {
                       std::to_string(r) + " lists " + std::to_string(pairs) +
                       " pairs with primaries of rank " + std::to_string(me) + ", which lists " +
                       std::to_string(cross_pair_recv_[r].size()));
-    while (!up.done())
+    const auto nb = up.get<std::uint32_t>();
+    for (std::uint32_t q = 0; q < nb; ++q)
       cross_bridge_recv_[r].push_back(static_cast<std::uint32_t>(biid(up.get<std::uint32_t>())));
+    while (!up.done()) ghost_step_send_[r].push_back(ghost_send_[r].at(up.get<std::uint32_t>()));
   }
   auto bytes = [&](const std::vector<std::uint32_t>& pairs, std::uint32_t slots,
                    const std::vector<std::uint32_t>& bridge_list) {

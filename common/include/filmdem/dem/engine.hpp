@@ -171,7 +171,10 @@ class Engine {
   void redistribute();
   void rebalance(double weight);
   double particle_work(std::size_t i) const;
-  void exchange_ghosts();  // every step: the owners' x, v, w to the ranks holding ghosts
+  // The owners' x, v, w to the ranks holding them as ghosts: all of them at a build, every step
+  // those the lists read.
+  void exchange_ghosts(const std::vector<std::vector<std::uint32_t>>& send,
+                       const std::vector<std::vector<std::uint32_t>>& recv);
   // A pair across ranks is computed by the owner of its first primary (a bridge: of its i), which
   // sends the force and the other primary's torque to that one's owner: set up at each build,
   // exchanged every step between the force evaluation and the sums.
@@ -281,7 +284,10 @@ class Engine {
     std::vector<BridgeStiffness> stiffness;
   } reorder_;
   std::size_t local_count_ = 0;
-  std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;  // per rank
+  // Per rank: every ghost (sent at each build, for the neighbour search) and the ghosts the
+  // receiver's lists read between builds (sent every step: a third to a half of them).
+  std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;
+  std::vector<std::vector<std::uint32_t>> ghost_step_send_, ghost_step_recv_;
   std::vector<std::vector<char>> ghost_out_, ghost_in_;
   // Per rank: list entries and bridges whose forces go there / come from there, in the order
   // both ranks agree on (film order of the first primary, then of the second; bridges: as sent).
