@@ -9,9 +9,10 @@ rate = float(sys.argv[1]) if len(sys.argv) > 1 else 4.58e6      # particle-steps
 build_ms_100k = float(sys.argv[2]) if len(sys.argv) > 2 else 16  # redistribution, ms per build
 N, L, w = 600_000, 2000.0, 46.0                  # primaries, box (nm), ghost layer (nm)
 steps = 1.6e13 / N                               # the paper's run
-# Per ghost and step: 72 B of state out, and 11 B of forces of the pairs across ranks back
-# (measured: 535 kB per step and rank for 6,450 ghosts); 8 neighbours x 2 messages + a reduction.
-bytes_per_ghost, bandwidth, latency, messages = 83, 10e9, 2e-6, 24
+# Per ghost and step: 72 B of state out for the ghosts the lists read, and the forces of the
+# pairs and bridges across ranks back (measured: 133 kB per step and rank for 6,450 ghosts);
+# 8 neighbours x 2 messages + a reduction.
+bytes_per_ghost, bandwidth, latency, messages = 21, 10e9, 2e-6, 24
 steps_per_build, build_share, waiting = 200, 0.15, 1.05
 redistribution = build_ms_100k * 1e-3 * N / 100_000 / steps_per_build
 print("| cores (ranks) | column | ghosts per owned | compute per step | exchange per step and rank "
