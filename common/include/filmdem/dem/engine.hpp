@@ -44,9 +44,10 @@ class Engine {
   //
   // With a communicator of several ranks the film is divided into columns (see
   // column_decomposition.hpp): every rank holds the whole film's arrays but integrates only the
-  // primaries it owns, computes only the pairs and bridges with an owned primary (those across a
-  // rank boundary on both ranks, from the same bits, so their history stays the same on both),
-  // and receives its ghosts' positions and velocities from their owners every step. Ownership
+  // primaries it owns, computes each pair and bridge once, on the owner of its first primary
+  // (which keeps its history and sends the other primary's force and torque to that one's
+  // owner), and receives from their owners the state of the ghosts its lists read every step
+  // (of every ghost at a list build). Ownership
   // moves with the primaries at list builds, with their contact, bridge and wall history. Each
   // owned primary's force is summed in the same order as in one process: a run gives the same
   // trajectory whatever the number of ranks (the rigid variant to round-off: its body loads are
@@ -285,7 +286,7 @@ class Engine {
   } reorder_;
   std::size_t local_count_ = 0;
   // Per rank: every ghost (sent at each build, for the neighbour search) and the ghosts the
-  // receiver's lists read between builds (sent every step: a third to a half of them).
+  // receiver's lists read between builds (sent every step: about a tenth of them here).
   std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;
   std::vector<std::vector<std::uint32_t>> ghost_step_send_, ghost_step_recv_;
   std::vector<std::vector<char>> ghost_out_, ghost_in_;
