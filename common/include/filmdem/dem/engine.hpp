@@ -47,11 +47,10 @@ class Engine {
   // primaries it owns, computes each pair and bridge once, on the owner of its first primary
   // (which keeps its history and sends the other primary's force and torque to that one's
   // owner), and receives from their owners the state of the ghosts its lists read every step
-  // (of every ghost at a list build). Ownership
-  // moves with the primaries at list builds, with their contact, bridge and wall history. Each
-  // owned primary's force is summed in the same order as in one process: a run gives the same
-  // trajectory whatever the number of ranks (the rigid variant to round-off: its body loads are
-  // summed over ranks).
+  // (of every ghost at a list build). Ownership moves with the primaries at list builds, with
+  // their contact, bridge and wall history. Each owned primary's force is summed in the same
+  // order as in one process: a run gives the same trajectory whatever the number of ranks (the
+  // rigid variant to round-off: its body loads are summed over ranks).
   Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicator> comm = nullptr);
   ~Engine();
   // Distributed runs (all trivially true / no-ops in one process).
