@@ -153,7 +153,7 @@ TEST(bridge_breaks_in_normal_mode_at_sigma_area_when_pulled) {
   double r = b.rest_length, broke_at = 0;
   for (int s = 0; s < 100000 && broke_at == 0; ++s) {
     r += 1e-14;
-    sinter_bridge_step(k, b, n, r, zero, zero, 1e-13);
+    sinter_bridge_step(k, b, n, r, 0.0, zero, zero, 1e-13);
     double sigma, tau;
     bridge_stresses(p, b, k.normal * (r - b.rest_length), sigma, tau);
     if (sigma >= p.tensile_strength) broke_at = b.normal_force.norm();
@@ -174,7 +174,7 @@ TEST(bridge_breaks_in_tangential_mode_at_tau_area_when_sheared) {
   const Eigen::Vector3d n(1, 0, 0), vt(0, 0.1, 0), zero = Eigen::Vector3d::Zero();
   double broke_at = 0;
   for (int s = 0; s < 1000000 && broke_at == 0; ++s) {
-    sinter_bridge_step(k, b, n, b.rest_length, vt, zero, 1e-13);
+    sinter_bridge_step(k, b, n, b.rest_length, 0.0, vt, zero, 1e-13);
     double sigma, tau;
     bridge_stresses(p, b, 0, sigma, tau);
     CHECK(sigma < p.tensile_strength);
@@ -214,4 +214,146 @@ TEST(wall_contact_follows_hertz_and_coulomb) {
     wall_contact(p, R, m, delta, {0, 0, 1}, Eigen::Vector3d(1, 0, 0), Eigen::Vector3d::Zero(),
                  1e-13, h, f, t);
   CHECK_REL(-f.x(), p.friction * f.z(), 1e-9);
+}
+
+TEST(wall_tangential_stiffness_is_mindlins_for_two_equal_bodies) {
+  // Mindlin: 1/G* = (2 - nu_1)/G_1 + (2 - nu_2)/G_2, G = Y/(2 (1 + nu)), both sides alike.
+  WallParams p;
+  p.tangential_damping = false;
+  const double G = p.youngs_modulus / (2 * (1 + p.poisson_ratio));
+  const double mindlin = 1 / (2 * (2 - p.poisson_ratio) / G);
+  CHECK_REL(p.effective_shear(), mindlin, 1e-12);
+  CHECK_REL(p.effective_shear(), 56e9 / 9, 1e-12);  // Y/(4 (2 - nu)(1 + nu)) at nu 0.5
+  // A small tangential displacement, well below the Coulomb limit: F_t = -8 G* sqrt(R delta) xi.
+  WallHistory h;
+  Eigen::Vector3d f, t;
+  const double R = 5e-9, delta = 0.1e-9, m = 1e-21, dt = 1e-13, v = 1e-3;
+  for (int s = 0; s < 10; ++s)
+    wall_contact(p, R, m, delta, {0, 0, 1}, Eigen::Vector3d(v, 0, 0), Eigen::Vector3d::Zero(), dt,
+                 h, f, t);
+  const double xi = 10 * v * dt;
+  CHECK_REL(-f.x(), 8 * mindlin * std::sqrt(R * delta) * xi, 1e-9);
+  CHECK(-f.x() < p.friction * f.z());
+  // With LIGGGHTS' tangential damping the force gains -gamma_t v_t while the contact sticks.
+  WallParams damped;
+  WallHistory hd;
+  Eigen::Vector3d fd;
+  for (int s = 0; s < 10; ++s)
+    wall_contact(damped, R, m, delta, {0, 0, 1}, Eigen::Vector3d(v, 0, 0), Eigen::Vector3d::Zero(),
+                 dt, hd, fd, t);
+  const double gamma_t =
+      -2 * std::sqrt(5.0 / 6.0) * damped.beta() * std::sqrt(8 * mindlin * std::sqrt(R * delta) * m);
+  CHECK_REL(fd.x() - f.x(), -gamma_t * v, 1e-9);
+}
+
+TEST(wall_rolling_torque_under_constant_rotation_follows_epsd2) {
+  // LIGGGHTS epsd2: M grows by k_r w dt per step, k_r = k_t R^2, k_t = 8 G* sqrt(R delta), until
+  // it reaches mu_r R F_n, where it stays; the torque on the sphere is -M.
+  WallParams p;
+  WallHistory h;
+  Eigen::Vector3d f, t;
+  const double R = 5e-9, delta = 0.1e-9, m = 1e-21, dt = 1e-13, w = 2e8;
+  const Eigen::Vector3d n(0, 0, 1), spin(w, 0, 0);
+  const double kr = 8 * p.effective_shear() * std::sqrt(R * delta) * R * R;
+  const double fn = 4.0 / 3.0 * p.effective_modulus() * std::sqrt(R * delta) * delta;
+  const double cap = p.rolling_friction * R * fn;
+  // The contact point moves with -R n x w: let the sphere roll without slipping.
+  const Eigen::Vector3d v = spin.cross(-R * n) * -1.0;
+  int steps_to_cap = -1;
+  for (int s = 1; s <= 4000; ++s) {
+    wall_contact(p, R, m, delta, n, v, spin, dt, h, f, t);
+    const double expect = std::min(kr * w * dt * s, cap);
+    CHECK_REL(h.rolling_torque.x(), expect, 1e-9);
+    CHECK_REL(t.x(), -h.rolling_torque.x(), 1e-12);  // no slip: the rolling torque alone
+    if (steps_to_cap < 0 && h.rolling_torque.x() >= cap * (1 - 1e-12)) steps_to_cap = s;
+  }
+  CHECK(steps_to_cap > 10);  // it grows before it saturates
+  CHECK_NEAR(steps_to_cap, std::ceil(cap / (kr * w * dt)), 1.0);
+  // A spin about the normal is not rolling.
+  WallHistory h2;
+  wall_contact(p, R, m, delta, n, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, w), dt, h2, f, t);
+  CHECK(h2.rolling_torque.norm() == 0);
+}
+
+TEST(adhesion_table_classes_are_represented_by_their_members) {
+  AdhesionTableParams tp;
+  tp.exact_classes = 0;  // force classes by width
+  const AdhesionTable t(sizes, cap, solv, tp, std::vector<double>{9.6e-9, 9.8e-9, 10.3e-9}, true,
+                        true);
+  CHECK(!t.exact() && t.classes() == 2);
+  CHECK_REL(t.class_diameter(t.classify(9.6e-9)), 9.7e-9, 1e-12);  // mean of 9.6 and 9.8
+  CHECK(t.classify(9.6e-9) == t.classify(9.8e-9));
+  CHECK_REL(t.class_diameter(t.classify(10.3e-9)), 10.3e-9, 1e-12);
+  // A few distinct diameters (the authors' example: whole nanometres): one class each, exact.
+  std::vector<double> dia;
+  for (double d : {5, 6, 7, 8, 9, 10, 11, 12, 13, 15, 17, 18, 20})
+    for (int k = 0; k < 3; ++k) dia.push_back(d * 1e-9 * (1 + 1e-13 * k));  // text rounding
+  const AdhesionTable e(sizes, cap, solv, AdhesionTableParams{}, dia, true, true);
+  CHECK(e.exact() && e.classes() == 13);
+  for (double d : {5e-9, 12e-9, 20e-9}) CHECK_REL(e.class_diameter(e.classify(d)), d, 1e-12);
+  const int p20 = e.pair_index(e.classify(20e-9), e.classify(20e-9));
+  CHECK_REL(e.contact_force(p20), F_nb(20e-9, 20e-9, 20e-9), 1e-12);
+  const int p5_12 = e.pair_index(e.classify(5e-9), e.classify(12e-9));
+  CHECK_REL(e.contact_force(p5_12), F_nb(5e-9, 12e-9, 8.5e-9), 1e-12);
+}
+
+TEST(bridge_twist_defect_of_the_authors_code_removes_the_twist_stiffness) {
+  // A bridge twisted about its own axis: our law stores -k_twist w dt per step; the authors'
+  // non-touching branch scales the axial rate by the centre distance in metres (~2e-8).
+  SinterBridgeParams p;
+  SinterBridge ours, theirs;
+  ours.rest_length = theirs.rest_length = 19.173e-9;
+  ours.bridge_radius = theirs.bridge_radius = 0.48 * 9.5e-9;
+  const auto k = bridge_stiffness(p, ours.bridge_radius, ours.rest_length);
+  const Eigen::Vector3d n(1, 0, 0), zero = Eigen::Vector3d::Zero(), w(1e6, 0, 0);
+  BridgeUpdate defect;
+  defect.axial_scale = ours.rest_length;
+  for (int s = 0; s < 100; ++s) {
+    sinter_bridge_step(k, ours, n, ours.rest_length, 0.0, zero, w, 1e-13);
+    sinter_bridge_step(k, theirs, n, theirs.rest_length, 0.0, zero, w, 1e-13, defect);
+  }
+  CHECK_REL(ours.twist_moment.x(), -k.twist * w.x() * 100 * 1e-13, 1e-12);
+  CHECK(std::fabs(theirs.twist_moment.x()) < 1e-7 * std::fabs(ours.twist_moment.x()));
+  // The twist rate then lands in the bending increment, and each step's projection removes it.
+  CHECK(theirs.bend_moment.norm() <= k.bend * w.norm() * 1e-13 * (1 + 1e-9));
+}
+
+TEST(incremental_bridge_update_integrates_to_the_total_normal_force) {
+  // The authors' incremental normal force, -k_n v_n dt per step, sums to k_n (L0 - r) when the
+  // bridge is stretched along a fixed axis.
+  SinterBridgeParams p;
+  SinterBridge b;
+  b.rest_length = 10e-9;
+  b.bridge_radius = 2.4e-9;
+  const auto k = bridge_stiffness(p, b.bridge_radius, b.rest_length);
+  const Eigen::Vector3d n(0, 1, 0), zero = Eigen::Vector3d::Zero();
+  BridgeUpdate inc;
+  inc.incremental = true;
+  const double vn = 0.3, dt = 1e-13;
+  double r = b.rest_length;
+  for (int s = 0; s < 1000; ++s) {
+    r += vn * dt;
+    sinter_bridge_step(k, b, n, r, vn, zero, zero, dt, inc);
+  }
+  CHECK_REL(b.normal_force.y(), k.normal * (b.rest_length - r), 1e-9);
+}
+
+TEST(hertz_stiffness_matches_the_authors_published_table) {
+  // k_n (N/m2) of the authors' example, include.potential_params_noadhesion (LIGGGHTS-NANO
+  // examples/nanoparticleAggregate, `fix p1 ... kn peratomtypepair`): types 1-13 are the nominal
+  // diameters below. Row of type 1 (5 nm with each) and the diagonal. Their generator solves the
+  // same model with its own root finder; ours agrees to 0.07% on all of them.
+  const double d[13] = {5, 6, 7, 8, 9, 10, 11, 12, 13, 15, 17, 18, 20};
+  const double with5[13] = {26269847660.5, 27542456333.9, 28599787879.9, 29490898487.3,
+                            30233823792.7, 30883865702.4, 31427936418.8, 31938079489.1,
+                            32368514561.9, 33099991733.3, 33706180576.5, 33971132805.9,
+                            34427847204.5};
+  const double same[13] = {26269847660.5, 24397851801.9, 26616731334.5, 28241756692.3,
+                           30197365759.9, 27620050530.1, 29181101372.8, 30676752647.9,
+                           32117481254.1, 34851508076.6, 37433886549.7, 38670720782.5,
+                           41047639335.4};
+  for (int k = 0; k < 13; ++k) {
+    CHECK_REL(k_n(5e-9, d[k] * 1e-9), with5[k], 1e-3);
+    CHECK_REL(k_n(d[k] * 1e-9, d[k] * 1e-9), same[k], 1e-3);
+  }
 }

@@ -25,8 +25,9 @@ int main(int argc, char** argv) {
     bool list = false;
     std::string balance;
     auto& so = c.stage;
-    cli.options().add_options()("list-effects", po::bool_switch(&list),
-                                "print the effects a scene can name and exit")(
+    cli.options().add_options()(
+        "list-effects", po::bool_switch(&list),
+        "print the effects and the authors' conventions a scene can name and exit")(
         "steps", po::value(&c.run_steps)->default_value(0), "stage run: steps")(
         "observe-every", po::value(&so.observe_every)->default_value(so.observe_every),
         "observables interval (steps)")("trajectory", po::value(&so.trajectory_path),
@@ -51,6 +52,10 @@ int main(int argc, char** argv) {
     auto vm = cli.parse(argc, argv);
     if (list) {
       for (const auto& e : effect_registry()) std::cout << e.name << "\t" << e.description << "\n";
+      std::cout << "\nThe authors' code's conventions (authors.conventions; none by default):\n";
+      for (const auto& k : convention_registry())
+        std::cout << k.name << "\t" << (k.defect ? "defect: " : "convention: ") << k.description
+                  << "\n";
       return 0;
     }
     const auto& args = cli.common().inputs;

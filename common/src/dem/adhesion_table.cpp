@@ -11,6 +11,8 @@ namespace filmdem::dem {
 void AdhesionTableParams::validate() const {
   if (!(class_width > 0)) throw std::invalid_argument("table: class_width must be > 0");
   if (points < 2) throw std::invalid_argument("table: points must be >= 2");
+  if (exact_classes < 0 || exact_classes > 256)
+    throw std::invalid_argument("table: exact_classes must lie in [0, 256]");
   if (!(s_max > s_min) || !(s_max > 0))
     throw std::invalid_argument("table: need s_min < 0 < s_max");
 }
@@ -30,14 +32,55 @@ double AdhesionTable::direct(const ParticleSizes& sz, const CapillaryParams& cap
 AdhesionTable::AdhesionTable(const ParticleSizes& sz, const CapillaryParams& cap,
                              const SolvationParams& solv, const AdhesionTableParams& p,
                              double d_min, double d_max, bool capillary, bool solvation)
-    : points_(p.points),
-      d_min_(d_min),
-      d_max_(d_max),
-      width_(p.class_width),
-      s_min_(p.s_min),
-      s_max_(p.s_max) {
+    : points_(p.points), d_min_(d_min), d_max_(d_max), width_(p.class_width) {
   classes_ = std::max(1, static_cast<int>(std::ceil((d_max - d_min) / width_ + 1e-9)));
   if (d_max - d_min < 1e-15) classes_ = 1;
+  diameter_.resize(classes_);
+  for (int c = 0; c < classes_; ++c)  // the centre, kept within [d_min, d_max]
+    diameter_[c] = std::clamp(d_min_ + (c + 0.5) * width_, d_min_, std::max(d_min_, d_max_));
+  s_min_ = p.s_min;
+  s_max_ = p.s_max;
+  tabulate(sz, cap, solv, capillary, solvation);
+}
+
+AdhesionTable::AdhesionTable(const ParticleSizes& sz, const CapillaryParams& cap,
+                             const SolvationParams& solv, const AdhesionTableParams& p,
+                             const std::vector<double>& diameters, bool capillary, bool solvation)
+    : points_(p.points), width_(p.class_width) {
+  if (diameters.empty()) throw std::invalid_argument("adhesion table: no diameters");
+  std::vector<double> d = diameters;
+  std::sort(d.begin(), d.end());
+  d_min_ = d.front();
+  d_max_ = d.back();
+  // Diameters within 1e-9 of each other (relative) count as one: text files round.
+  std::vector<double> distinct;
+  for (double x : d)
+    if (distinct.empty() || x - distinct.back() > 1e-9 * x) distinct.push_back(x);
+  if (static_cast<int>(distinct.size()) <= p.exact_classes) {
+    distinct_ = distinct;
+    classes_ = static_cast<int>(distinct_.size());
+    diameter_ = distinct_;
+  } else {
+    classes_ = std::max(1, static_cast<int>(std::ceil((d_max_ - d_min_) / width_ + 1e-9)));
+    std::vector<double> sum(classes_, 0.0);
+    std::vector<long> count(classes_, 0);
+    for (double x : d) {
+      const int c = classify(x);
+      sum[c] += x;
+      ++count[c];
+    }
+    diameter_.resize(classes_);
+    for (int c = 0; c < classes_; ++c)
+      diameter_[c] = count[c] > 0 ? sum[c] / static_cast<double>(count[c])
+                                  : std::min(d_min_ + (c + 0.5) * width_, d_max_);
+  }
+  s_min_ = p.s_min;
+  s_max_ = p.s_max;
+  tabulate(sz, cap, solv, capillary, solvation);
+}
+
+void AdhesionTable::tabulate(const ParticleSizes& sz, const CapillaryParams& cap,
+                             const SolvationParams& solv, bool capillary, bool solvation) {
   // Put s = 0 (nominal contact) exactly on a table point, so that the net force there is exact.
   const double ds = (s_max_ - s_min_) / (points_ - 1);
   s_min_ = -std::round(-s_min_ / ds) * ds;
@@ -62,6 +105,13 @@ AdhesionTable::AdhesionTable(const ParticleSizes& sz, const CapillaryParams& cap
 }
 
 int AdhesionTable::classify(double d) const {
+  if (!distinct_.empty()) {  // the nearest distinct diameter
+    const auto it = std::lower_bound(distinct_.begin(), distinct_.end(), d);
+    if (it == distinct_.begin()) return 0;
+    if (it == distinct_.end()) return classes_ - 1;
+    const auto c = static_cast<int>(it - distinct_.begin());
+    return (d - distinct_[c - 1] <= distinct_[c] - d) ? c - 1 : c;
+  }
   return std::clamp(static_cast<int>((d - d_min_) / width_), 0, classes_ - 1);
 }
 

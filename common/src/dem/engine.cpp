@@ -147,7 +147,7 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   contact_radius_.resize(n_);
   mass_.resize(n_);
   inertia_.resize(n_);
-  double dmin = 1e300, dmax = 0;
+  std::vector<double> diameters(n_);
   for (std::size_t i = 0; i < n_; ++i) {
     const double d = 2 * radius_[i];
     if (scene_.sizes.core_diameter(d) <= 0)
@@ -156,12 +156,11 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     contact_radius_[i] = 0.5 * scene_.sizes.contact_diameter(d);
     mass_[i] = scene_.sizes.density * 4.0 / 3.0 * M_PI * std::pow(contact_radius_[i], 3);
     inertia_[i] = 0.4 * mass_[i] * contact_radius_[i] * contact_radius_[i];
-    dmin = std::min(dmin, d);
-    dmax = std::max(dmax, d);
+    diameters[i] = d;
   }
   const bool adhesion = scene_.effects & (effect::capillary | effect::solvation);
   table_ = std::make_unique<AdhesionTable>(
-      scene_.sizes, scene_.capillary, scene_.solvation, scene_.table, dmin, dmax,
+      scene_.sizes, scene_.capillary, scene_.solvation, scene_.table, diameters,
       scene_.effects & effect::capillary, scene_.effects & effect::solvation);
   class_.resize(n_);
   for (std::size_t i = 0; i < n_; ++i) class_[i] = table_->classify(2 * radius_[i]);
@@ -342,7 +341,7 @@ bool Engine::restore(const Film& film) {
       auto& h = v[r + 1] == 0 ? wall_hist_lo_[i] : wall_hist_hi_[i];
       (v[r + 1] == 0 ? wall_fn_lo_[i] : wall_fn_hi_[i]) = v[r + 2];
       h.slip = Vec3(v[r + 3], v[r + 4], v[r + 5]);
-      h.rolling = Vec3(v[r + 6], v[r + 7], v[r + 8]);
+      h.rolling_torque = Vec3(v[r + 6], v[r + 7], v[r + 8]);
     }
   }
   // A stage that switches drag on or off: the stored forces carry the old drag term.
@@ -630,8 +629,8 @@ void Engine::pair_forces() {
   const Box& box = film_.box;
   const double dt = scene_.dt;
   const AdhesionTable& table = *table_;
-  const int nclass = table.classes();
-  (void)nclass;
+  const double arm_shift = scene_.sliding.lever_arm_shift;
+  (void)arm_shift;
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = x_[i];
@@ -670,7 +669,8 @@ void Engine::pair_forces() {
             if constexpr ((E & effect::hertz) != 0)
               fn += hertz_coef_[pair] * overlap * std::sqrt(overlap);
             if constexpr ((E & (effect::damping | effect::sliding)) != 0) {
-              const Vec3 vrel = v_[i] - v_[j] - (rci * w_[i] + rcj * w_[j]).cross(n);
+              const double arm_i = rci - arm_shift * overlap, arm_j = rcj - arm_shift * overlap;
+              const Vec3 vrel = v_[i] - v_[j] - (arm_i * w_[i] + arm_j * w_[j]).cross(n);
               const double vn = vrel.dot(n);
               if constexpr ((E & effect::damping) != 0)
                 fn += normal_damping_force(scene_.damping, reff, vn);
@@ -678,7 +678,7 @@ void Engine::pair_forces() {
                 const double area = contact_area(rci, rcj, r);
                 const Vec3 ft = sliding_force(scene_.sliding, area, n, vrel - vn * n, dt, slip_[s]);
                 force += ft;
-                const Vec3 lever_i = -rci * n, lever_j = -rcj * n;
+                const Vec3 lever_i = -arm_i * n, lever_j = -arm_j * n;
                 ti += lever_i.cross(ft);
                 tj += lever_j.cross(ft);
               }
@@ -728,6 +728,7 @@ void Engine::dispatch_pair_forces() {
                     std::to_string(bad_pair_ & 0xffffffff) + " sit at nearly the same centre");
 }
 
+template <bool Conventions>
 void Engine::bridge_forces() {
   const Box& box = film_.box;
   const double dt = scene_.dt;
@@ -747,13 +748,28 @@ void Engine::bridge_forces() {
       minimum_image(d, box);
       const double r = d.norm();
       const Vec3 n = d / r;
-      const double Ri = radius_[i], Rj = radius_[j];
-      const double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
+      double Ri = radius_[i], Rj = radius_[j];
+      double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
+      BridgeUpdate update;
+      if constexpr (Conventions) {
+        const double Rci = contact_radius_[i], Rcj = contact_radius_[j];
+        if (bp.dem_lever_arms) {
+          li = Rci;
+          lj = Rcj;
+        }
+        if (bp.dem_radii_rotation) {
+          Ri = Rci;
+          Rj = Rcj;
+        }
+        if (bp.twist_gap_defect && r > Rci + Rcj) update.axial_scale = r;
+        update.incremental = bp.incremental_loads;
+      }
       const Vec3 vrel = v_[i] - v_[j] - (li * w_[i] + lj * w_[j]).cross(n);
-      const Vec3 vt = vrel - vrel.dot(n) * n;
+      const double vn = vrel.dot(n);
+      const Vec3 vt = vrel - vn * n;
       const Vec3 wrel = bp.rotation == BridgeRotation::authors ? Vec3((Ri * w_[i] - Rj * w_[j]) / r)
                                                                : Vec3(w_[i] - w_[j]);
-      sinter_bridge_step(bridge_k_[b], br, n, r, vt, wrel, dt);
+      sinter_bridge_step(bridge_k_[b], br, n, r, vn, vt, wrel, dt, update);
       if (bp.breakable) {
         double sigma, tau;
         bridge_stresses(bp, br, bridge_k_[b].normal * (r - br.rest_length), sigma, tau);
@@ -765,7 +781,7 @@ void Engine::bridge_forces() {
           br.break_position = mid;
           br.break_sigma = sigma;
           br.break_tau = tau;
-          continue;
+          if (!Conventions || !bp.force_on_break_step) continue;
         }
       }
       br_force_[b] = br.normal_force + br.shear_force;
@@ -787,10 +803,9 @@ void Engine::wall_forces() {
       fn = 0;
       return;
     }
-    const double R = contact_radius_[i];
-    const Vec3 vc = v_[i] + w_[i].cross(-R * nrm) - Vec3(0, 0, speed);
     Vec3 force, torque;
-    fn = wall_contact(scene_.wall, R, mass_[i], depth, nrm, vc, w_[i], dt, h, force, torque);
+    fn = wall_contact(scene_.wall, contact_radius_[i], mass_[i], depth, nrm,
+                      v_[i] - Vec3(0, 0, speed), w_[i], dt, h, force, torque);
     f_[i] += force;
     t_[i] += torque;
   };
@@ -806,7 +821,12 @@ void Engine::wall_forces() {
 
 void Engine::compute_forces() {
   dispatch_pair_forces();
-  if (scene_.effects & effect::bridges) bridge_forces();
+  if (scene_.effects & effect::bridges) {
+    if (scene_.bridge.any_convention())
+      bridge_forces<true>();
+    else
+      bridge_forces<false>();
+  }
   if (comm_) exchange_cross_forces();
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
@@ -1117,7 +1137,8 @@ Film Engine::checkpoint_state() const {
   st.values = {static_cast<double>(step_), drag_, wall_lo_, wall_hi_};
   f.extras["engine_state"] = st;
   if (scene_.effects & effect::walls) {
-    // Rows (i, side 0 lower / 1 upper, normal force, slip xyz, rolling xyz) for touching walls.
+    // Rows (i, side 0 lower / 1 upper, normal force, slip xyz, rolling torque xyz) for touching
+    // walls.
     Film::Extra w;
     long rows = 0;
     for (std::size_t g = 0; g < n_; ++g)
@@ -1125,10 +1146,10 @@ Film Engine::checkpoint_state() const {
         const std::size_t i = iid(g);
         const WallHistory& h = side == 0 ? wall_hist_lo_[i] : wall_hist_hi_[i];
         const double fn = side == 0 ? wall_fn_lo_[i] : wall_fn_hi_[i];
-        if (fn == 0 && h.slip.squaredNorm() == 0 && h.rolling.squaredNorm() == 0) continue;
-        w.values.insert(w.values.end(),
-                        {static_cast<double>(g), static_cast<double>(side), fn, h.slip.x(),
-                         h.slip.y(), h.slip.z(), h.rolling.x(), h.rolling.y(), h.rolling.z()});
+        if (fn == 0 && h.slip.squaredNorm() == 0 && h.rolling_torque.squaredNorm() == 0) continue;
+        w.values.insert(w.values.end(), {static_cast<double>(g), static_cast<double>(side), fn,
+                                         h.slip.x(), h.slip.y(), h.slip.z(), h.rolling_torque.x(),
+                                         h.rolling_torque.y(), h.rolling_torque.z()});
         ++rows;
       }
     w.dims = {rows, 9};

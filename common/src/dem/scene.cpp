@@ -9,8 +9,13 @@ namespace filmdem::dem {
 
 namespace po = boost::program_options;
 
-unsigned parse_effects(const std::string& list) {
-  if (list == "all") return effect::all_effects;
+namespace {
+
+// "a,b,..." or "all" / "none" -> the bits of the named registry entries.
+template <class Registry>
+unsigned parse_names(const std::string& list, const Registry& registry, unsigned all,
+                     const char* what, const char* listing) {
+  if (list == "all") return all;
   unsigned set = 0;
   std::stringstream ss(list);
   std::string name;
@@ -19,21 +24,56 @@ unsigned parse_effects(const std::string& list) {
     name.erase(name.find_last_not_of(" \t") + 1);
     if (name.empty() || name == "none") continue;
     bool found = false;
-    for (const auto& e : effect_registry())
+    for (const auto& e : registry)
       if (name == e.name) {
         set |= e.bit;
         found = true;
       }
-    if (!found) throw std::invalid_argument("unknown effect '" + name + "' (see --list-effects)");
+    if (!found)
+      throw std::invalid_argument("unknown " + std::string(what) + " '" + name + "' (see " +
+                                  listing + ")");
   }
   return set;
 }
 
-std::string effects_to_string(unsigned set) {
+template <class Registry>
+std::string names_of(unsigned set, const Registry& registry) {
   std::string s;
-  for (const auto& e : effect_registry())
+  for (const auto& e : registry)
     if (set & e.bit) s += (s.empty() ? "" : ",") + std::string(e.name);
   return s.empty() ? "none" : s;
+}
+
+}  // namespace
+
+unsigned parse_effects(const std::string& list) {
+  return parse_names(list, effect_registry(), effect::all_effects, "effect", "--list-effects");
+}
+
+std::string effects_to_string(unsigned set) {
+  return names_of(set, effect_registry());
+}
+
+unsigned parse_conventions(const std::string& list) {
+  return parse_names(list, convention_registry(), authors_convention::all, "convention",
+                     "--list-effects");
+}
+
+std::string conventions_to_string(unsigned set) {
+  return names_of(set, convention_registry());
+}
+
+void Scene::apply_conventions() {
+  using namespace authors_convention;
+  const unsigned c = authors_conventions;
+  bridge.twist_gap_defect = c & bridge_twist_gap;
+  bridge.dem_lever_arms = c & bridge_dem_arms;
+  bridge.dem_radii_rotation = c & bridge_dem_radii_rotation;
+  bridge.incremental_loads = c & bridge_incremental;
+  bridge.force_on_break_step = c & bridge_force_on_break_step;
+  sliding.lever_arm_shift = (c & contact_point_arms) ? 0.5 : 0.0;
+  wall.lever_arm_shift = (c & contact_point_arms) ? 0.5 : 0.0;
+  wall.clamp_normal_force = !(c & wall_unclamped);
 }
 
 void Scene::add_options(po::options_description& d) {
@@ -59,6 +99,8 @@ void Scene::add_options(po::options_description& d) {
       "table.class_width", po::value(&table.class_width)->default_value(table.class_width),
       "diameter class width (m)")(
       "table.points", po::value(&table.points)->default_value(table.points), "table points")(
+      "table.exact_classes", po::value(&table.exact_classes)->default_value(table.exact_classes),
+      "at most this many distinct diameters: one class each")(
       "table.s_min", po::value(&table.s_min)->default_value(table.s_min),
       "table start, separation from nominal contact (m)")(
       "table.s_max", po::value(&table.s_max)->default_value(table.s_max), "table end (m)")(
@@ -91,10 +133,15 @@ void Scene::add_options(po::options_description& d) {
       "bridges.break_mode", po::value(&break_mode_)->default_value(break_mode_),
       "magnitude, tension or signed")(
       "bridges.rotation", po::value(&rotation_)->default_value(rotation_), "authors or pc")(
+      "authors.conventions", po::value(&conventions_text_)->default_value(conventions_text_),
+      "the authors' code's conventions to reproduce (see --list-effects): a list, all or none")(
       "walls.Y", po::value(&wall.youngs_modulus)->default_value(wall.youngs_modulus), "Y (Pa)")(
       "walls.nu", po::value(&wall.poisson_ratio)->default_value(wall.poisson_ratio), "nu")(
       "walls.restitution", po::value(&wall.restitution)->default_value(wall.restitution), "e")(
       "walls.friction", po::value(&wall.friction)->default_value(wall.friction), "mu")(
+      "walls.tangential_damping",
+      po::value(&wall.tangential_damping)->default_value(wall.tangential_damping),
+      "tangential damping while sticking (LIGGGHTS default)")(
       "walls.rolling_friction",
       po::value(&wall.rolling_friction)->default_value(wall.rolling_friction),
       "mu_r")("walls.lower", po::value(&wall_lower)->default_value(0),
@@ -136,6 +183,12 @@ void Scene::resolve(const po::variables_map&) {
     bridge.rotation = BridgeRotation::potyondy_cundall;
   else
     throw UsageError("bridges.rotation must be authors or pc");
+  try {
+    authors_conventions = parse_conventions(conventions_text_);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("authors.conventions: ") + e.what());
+  }
+  apply_conventions();
   validate();
 }
 

@@ -13,6 +13,7 @@ namespace filmdem::dem {
 
 struct AdhesionTableParams {
   double class_width = 0.5e-9;  // nominal-diameter class width, m (assumed default)
+  int exact_classes = 32;       // films with at most this many distinct diameters: one class each
   int points = 450;             // table points (authors' code)
   double s_min = -1.0e-9;       // table start (overlap side); below it the first value holds
   double s_max = 1.5e-9;        // table end; beyond it no adhesion (every meniscus has ruptured)
@@ -23,8 +24,15 @@ class AdhesionTable {
  public:
   // Tables for diameters in [d_min, d_max]; `capillary`/`solvation` choose the terms applied.
   // contact_force() always holds the full F_cap + F_solv at s = 0 (it sets the Hertz stiffness).
+  // Classes of width class_width from d_min, each computed for its centre.
   AdhesionTable(const ParticleSizes& sizes, const CapillaryParams& cap, const SolvationParams& solv,
                 const AdhesionTableParams& p, double d_min, double d_max, bool capillary,
+                bool solvation);
+  // Classes for a film's diameters, each computed for its members: one class per distinct diameter
+  // when there are at most exact_classes of them (exact), else classes of width class_width, each
+  // at the mean diameter of its members.
+  AdhesionTable(const ParticleSizes& sizes, const CapillaryParams& cap, const SolvationParams& solv,
+                const AdhesionTableParams& p, const std::vector<double>& diameters, bool capillary,
                 bool solvation);
   int classify(double d) const;
   int pair_index(int a, int b) const {
@@ -43,19 +51,21 @@ class AdhesionTable {
   double contact_force(int pair) const { return contact_[pair]; }
   double reach() const { return s_max_; }  // largest separation with a force
   int classes() const { return classes_; }
-  // The diameter a class's table is computed for: the class centre, kept within [d_min, d_max]
-  // (so a film of one size gets exactly its own table).
-  double class_diameter(int c) const {
-    return std::clamp(d_min_ + (c + 0.5) * width_, d_min_, std::max(d_min_, d_max_));
-  }
+  // The diameter a class's table is computed for.
+  double class_diameter(int c) const { return diameter_[c]; }
+  bool exact() const { return !distinct_.empty(); }
   // Direct evaluation (no table) for the pair of diameters, for tests and table checks.
   static double direct(const ParticleSizes& sizes, const CapillaryParams& cap,
                        const SolvationParams& solv, double d1, double d2, double r, bool capillary,
                        bool solvation);
 
  private:
+  void tabulate(const ParticleSizes& sizes, const CapillaryParams& cap, const SolvationParams& solv,
+                bool capillary, bool solvation);
   int classes_ = 1, points_ = 2;
   double d_min_ = 0, d_max_ = 0, width_ = 1, s_min_ = 0, s_max_ = 0, inv_ds_ = 1;
+  std::vector<double> diameter_;  // per class
+  std::vector<double> distinct_;  // exact classes: the film's distinct diameters, ascending
   std::vector<double> values_, contact_;
 };
 

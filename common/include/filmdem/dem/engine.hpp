@@ -126,7 +126,8 @@ class Engine {
   template <std::size_t... I>
   static std::array<void (Engine::*)(), sizeof...(I)> pair_table(std::index_sequence<I...>);
   void dispatch_pair_forces();
-  void compute_forces();  // every force and torque at the current state (list assumed fresh)
+  void compute_forces();       // every force and torque at the current state (list assumed fresh)
+  template <bool Conventions>  // any of the authors' bridge conventions on
   void bridge_forces();
   void wall_forces();
   void build_neighbours();

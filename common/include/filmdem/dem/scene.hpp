@@ -5,6 +5,7 @@
 #include <string>
 
 #include "filmdem/dem/adhesion_table.hpp"
+#include "filmdem/dem/authors_conventions.hpp"
 #include "filmdem/dem/effects.hpp"
 #include "filmdem/dem/hertz_repulsion.hpp"
 #include "filmdem/dem/normal_damping.hpp"
@@ -42,6 +43,10 @@ struct Scene {
   // elastic: breakable sinter bridges (when the effect `bridges` is named); rigid: each aggregate
   // is one rigid body (bridges are not simulated); none: single primaries, no bridges.
   AggregateModel aggregate_model = AggregateModel::elastic;
+  // The authors' code's conventions switched on (authors_conventions.hpp; none by default). They
+  // are applied to the terms' parameters by resolve() / apply_conventions().
+  unsigned authors_conventions = 0;
+  void apply_conventions();
   double drag_coefficient = 1e-10;  // c, N s/m (paper sec. 2.2.3: 100 pN/(m/s))
   void validate() const;            // throws UsageError naming the option
   void add_options(boost::program_options::options_description& d);
@@ -50,6 +55,7 @@ struct Scene {
  private:
   std::string effects_text_ = "capillary,solvation,hertz,damping,sliding,rolling,bridges";
   std::string break_mode_ = "magnitude", rotation_ = "authors", model_ = "elastic";
+  std::string conventions_text_ = "none";
 };
 
 }  // namespace filmdem::dem

@@ -6,7 +6,8 @@
 //   A = pi R_B^2, I = pi R_B^4 / 4, J = 2 I, G = E / (2 (1 + nu)).
 // The normal force is total, k_n (L0 - r) n; shear force, twist and bending moments are
 // incremental (the authors' scheme): increments from relative velocities each step, stored
-// vectors re-projected onto the new bond axis with their length kept.
+// vectors re-projected onto the new bond axis with their length kept. (The authors' code's own
+// update is available for comparisons: BridgeUpdate.)
 // Breakage (paper Eqs. 5-6), stresses at the rim:
 //   sigma = N / A + |M_bend| R_B / I >= sigma_B  -> broken in normal mode,
 //   tau = |F_shear| / A + |M_twist| R_B / J >= tau_B  -> broken in tangential mode,
@@ -34,6 +35,16 @@ struct SinterBridgeParams {
   bool breakable = true;
   BreakMode break_mode = BreakMode::magnitude;
   BridgeRotation rotation = BridgeRotation::authors;
+  // The authors' code's conventions (authors_conventions.hpp; all off: our bridge law).
+  bool twist_gap_defect = false;     // bridge_twist_gap
+  bool dem_lever_arms = false;       // bridge_dem_arms
+  bool dem_radii_rotation = false;   // bridge_dem_radii_rotation
+  bool incremental_loads = false;    // bridge_incremental
+  bool force_on_break_step = false;  // bridge_force_on_break_step
+  bool any_convention() const {
+    return twist_gap_defect || dem_lever_arms || dem_radii_rotation || incremental_loads ||
+           force_on_break_step;
+  }
   void validate() const {
     if (!(youngs_modulus > 0)) throw std::invalid_argument("bridges: E_B must be > 0");
     if (!(poisson_ratio > -1 && poisson_ratio < 0.5))
@@ -78,19 +89,36 @@ inline void keep_tangential(Eigen::Vector3d& v, const Eigen::Vector3d& n) {
   if (now > 0) v *= len / now;
 }
 
-// One step of the bridge law. n: unit vector from j to i; r: centre distance; v_t: tangential
-// relative velocity at the bridge; w_rel: relative angular velocity by the chosen measure.
-// Updates the stored loads of `b`; force_i is the force on i; moment_i the bridge moment on i.
+// How a step updates the stored loads. Ours: total normal force, tangential loads re-projected
+// with their length kept, the twist rate the axial part of w_rel. The authors' code
+// (authors_conventions.hpp): `incremental` (normal force += -k_n v_n dt, plain projections) and
+// `axial_scale`, the factor on the axial part of w_rel taken out as twist: 1, or under the twist
+// defect the centre distance in metres used as a number.
+struct BridgeUpdate {
+  bool incremental = false;
+  double axial_scale = 1.0;
+};
+
+// One step of the bridge law. n: unit vector from j to i; r: centre distance; v_n, v_t: normal and
+// tangential relative velocity at the bridge; w_rel: relative angular velocity by the chosen
+// measure. Updates the stored loads of `b` (normal and shear force on i, moments on i).
 inline void sinter_bridge_step(const BridgeStiffness& k, SinterBridge& b, const Eigen::Vector3d& n,
-                               double r, const Eigen::Vector3d& v_t, const Eigen::Vector3d& w_rel,
-                               double dt) {
-  b.normal_force = k.normal * (b.rest_length - r) * n;
-  keep_tangential(b.shear_force, n);
+                               double r, double v_n, const Eigen::Vector3d& v_t,
+                               const Eigen::Vector3d& w_rel, double dt,
+                               const BridgeUpdate& u = {}) {
+  if (u.incremental) {
+    b.normal_force = (b.normal_force.dot(n) - k.normal * dt * v_n) * n;
+    b.shear_force -= b.shear_force.dot(n) * n;
+    b.bend_moment -= b.bend_moment.dot(n) * n;
+  } else {
+    b.normal_force = k.normal * (b.rest_length - r) * n;
+    keep_tangential(b.shear_force, n);
+    keep_tangential(b.bend_moment, n);
+  }
   b.shear_force -= k.shear * dt * v_t;
   const double twist = b.twist_moment.dot(n);
-  const double wn = w_rel.dot(n);
+  const double wn = u.axial_scale * w_rel.dot(n);
   b.twist_moment = (twist - k.twist * dt * wn) * n;
-  keep_tangential(b.bend_moment, n);
   b.bend_moment -= k.bend * dt * (w_rel - wn * n);
 }
 

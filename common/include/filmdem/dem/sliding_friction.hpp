@@ -13,6 +13,9 @@ namespace filmdem::dem {
 struct SlidingParams {
   double shear_strength = 0.65e9;  // tau_s, Pa (authors' code)
   double slip_length = 0.5e-9;     // xi at which F_max is reached, m (authors' code)
+  // Lever arms R' - shift delta: 0 ours (R'), 0.5 the contact point of the authors' code
+  // (authors.conventions contact_point_arms).
+  double lever_arm_shift = 0.0;
   void validate() const {
     if (!(shear_strength >= 0) || !(slip_length > 0))
       throw std::invalid_argument("sliding: tau_s >= 0 and slip length > 0 required");
