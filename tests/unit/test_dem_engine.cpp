@@ -123,6 +123,41 @@ TEST(bridge_twist_oscillation_for_both_rotation_measures) {
   }
 }
 
+TEST(bridged_pair_in_rigid_rotation_keeps_its_angular_momentum_only_with_consistent_arms) {
+  // Two bridged spheres turning rigidly about their midpoint. Our lever arms divide r, so the
+  // contact points move together and the shear load is zero; the total torque of a shear pair is
+  // (r - l_i - l_j) n x F_s, zero for them. The authors' arms (the DEM radii, summing to r + 0.15
+  // nm) see a slip of 0.15 nm x w and change the angular momentum.
+  auto run = [](bool dem_arms, double& shear) {
+    Scene s = scene_with(effect::bridges, 1e-14);
+    s.bridge.dem_lever_arms = dem_arms;
+    const double w = 1e8, c = 100e-9;
+    const Vec3 spin(0, 0, w);
+    Film f = make_film({{Vec3(c - 0.5 * d, c, c), d, 0, spin.cross(Vec3(-0.5 * d, 0, 0)), spin},
+                        {Vec3(c + 0.5 * d, c, c), d, 0, spin.cross(Vec3(0.5 * d, 0, 0)), spin}});
+    Engine e(f, s);
+    auto momentum = [&] {
+      Vec3 L = Vec3::Zero();
+      for (std::size_t i = 0; i < 2; ++i)
+        L += e.mass(i) * e.positions()[i].cross(e.velocities()[i]) +
+             e.inertia(i) * e.angular_velocities()[i];
+      return L;
+    };
+    const Vec3 L0 = momentum();
+    shear = 0;
+    for (int step = 0; step < 20000; ++step) {
+      e.step();
+      shear = std::max(shear, e.bridge_state()[0].shear_force.norm());
+    }
+    return (momentum() - L0).norm() / L0.norm();
+  };
+  double shear_ours, shear_dem;
+  const double drift_ours = run(false, shear_ours), drift_dem = run(true, shear_dem);
+  CHECK(drift_ours < 1e-11);  // round-off (7e-14 here)
+  CHECK(drift_dem > 1e-8);    // 1.1e-7 after 0.02 rad
+  CHECK(shear_ours < 1e-3 * shear_dem);
+}
+
 TEST(bridged_chain_bends_like_a_cantilever) {
   // Eight bridged primaries in a row, the first clamped, a small load at the tip (pc rotation
   // measure: bending stiffness E I / L0 per bridge, shear G A / L0).
