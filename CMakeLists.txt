@@ -18,6 +18,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Boost 1.67 REQUIRED COMPONENTS program_options)
+# gzip-compressed text inputs (LAMMPS dump custom/gz); zlib is already a dependency of HDF5.
+find_package(ZLIB REQUIRED)
 if(FILMDEM_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
 endif()

@@ -12,7 +12,7 @@ target_include_directories(filmdem_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_include_directories(filmdem_common SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(filmdem_common PUBLIC ${HDF5_DEFINITIONS})
 target_link_libraries(filmdem_common PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX Boost::program_options
-  ${HDF5_C_LIBRARIES} PRIVATE filmdem_warnings)
+  ${HDF5_C_LIBRARIES} PRIVATE ZLIB::ZLIB filmdem_warnings)
 if(FILMDEM_MPI)
   target_link_libraries(filmdem_common PUBLIC MPI::MPI_CXX)
   target_compile_definitions(filmdem_common PUBLIC FILMDEM_MPI=1)

@@ -16,6 +16,7 @@
 
 #include "filmdem/error.hpp"
 #include "filmdem/h5.hpp"
+#include "filmdem/text_input.hpp"
 
 namespace filmdem {
 namespace {
@@ -36,13 +37,6 @@ bool to_double(const std::string& s, double& v) {
   errno = 0;
   v = std::strtod(s.c_str(), &end);
   return end && *end == '\0' && end != s.c_str() && errno == 0;
-}
-
-std::unique_ptr<std::istream> open_text(const std::string& path) {
-  if (path == "-") return std::make_unique<std::istream>(std::cin.rdbuf());
-  auto f = std::make_unique<std::ifstream>(path);
-  if (!*f) throw DataError(path + ": cannot open: " + std::strerror(errno));
-  return f;
 }
 
 void bounding_box(Film& f) {
@@ -73,7 +67,8 @@ std::array<bool, 3> parse_boundary(const std::string& text) {
   return p;
 }
 
-Film read_sphere_list(const std::string& path, const SphereListOptions& opt) {
+Film read_sphere_list(const std::string& path, const SphereListOptions& opt,
+                      const std::vector<char>* stdin_bytes) {
   const std::string where = path == "-" ? "<stdin>" : path;
   int cx = -1, cy = -1, cz = -1, cr = -1, cd = -1, ca = -1, ci = -1;
   for (int k = 0; k < static_cast<int>(opt.columns.size()); ++k) {
@@ -92,13 +87,14 @@ Film read_sphere_list(const std::string& path, const SphereListOptions& opt) {
   if (cx < 0 || cy < 0 || cz < 0 || (cr < 0 && cd < 0))
     throw UsageError("--columns must name x, y, z and r or d");
   const int required = std::max({cx, cy, cz, cr, cd});
-  auto in = open_text(path);
+  std::unique_ptr<TextInput> in = path == "-" && stdin_bytes
+                                      ? std::make_unique<TextInput>(*stdin_bytes, where)
+                                      : std::make_unique<TextInput>(path);
   Film f;
   std::string line;
-  long lineno = 0;
   bool seen_data = false;
-  while (std::getline(*in, line)) {
-    ++lineno;
+  while (in->getline(line)) {
+    const long lineno = in->line_number();
     const auto hash = line.find('#');
     if (hash != std::string::npos) line.erase(hash);
     auto t = tokens(line);
@@ -129,87 +125,6 @@ Film read_sphere_list(const std::string& path, const SphereListOptions& opt) {
   }
   if (f.size() == 0) throw DataError(where + ": no spheres found");
   bounding_box(f);
-  return f;
-}
-
-Film read_lammps_data(const std::string& path, double length_scale) {
-  auto in = open_text(path);
-  const std::string where = path == "-" ? "<stdin>" : path;
-  Film f;
-  long natoms = -1;
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  std::string line, style = "sphere";
-  std::getline(*in, line);  // title line
-  std::map<std::int64_t, std::size_t> index_of;
-  while (std::getline(*in, line)) {
-    std::string body = line.substr(0, line.find('#'));
-    auto t = tokens(body);
-    if (t.empty()) continue;
-    if (t.size() >= 2 && t[1] == "atoms") natoms = std::stol(t[0]);
-    const char* axes[3] = {"xlo", "ylo", "zlo"};
-    for (int k = 0; k < 3; ++k)
-      if (t.size() >= 4 && t[2] == axes[k]) {
-        lo[k] = std::stod(t[0]) * length_scale;
-        hi[k] = std::stod(t[1]) * length_scale;
-      }
-    if (t[0] == "Atoms") {
-      const auto hash = line.find('#');
-      if (hash != std::string::npos) {
-        auto s = tokens(line.substr(hash + 1));
-        if (!s.empty()) style = s[0];
-      }
-      if (style != "sphere" && style != "bpm/sphere")
-        throw DataError(where + ": Atoms: atom style '" + style +
-                        "' not supported (sphere or bpm/sphere)");
-      if (natoms < 0) throw DataError(where + ": header: missing 'N atoms' line");
-      const bool mol = style == "bpm/sphere";
-      long read = 0;
-      while (read < natoms && std::getline(*in, line)) {
-        auto a = tokens(line.substr(0, line.find('#')));
-        if (a.empty()) continue;
-        if (a.size() < (mol ? 8u : 7u))
-          throw DataError(where + ": Atoms: line '" + line + "' has too few columns");
-        double v[5];
-        const std::size_t base = mol ? 3 : 2;
-        for (int k = 0; k < 5; ++k)
-          if (!to_double(a[base + k], v[k]) || !std::isfinite(v[k]))
-            throw DataError(where + ": Atoms: '" + a[base + k] + "' is not a finite number");
-        const std::int64_t id = std::stoll(a[0]);
-        index_of[id] = f.size();
-        f.id.push_back(id);
-        f.aggregate.push_back(mol ? std::stoll(a[1]) : id);
-        f.radius.push_back(0.5 * v[0] * length_scale);
-        if (!(f.radius.back() > 0))
-          throw DataError(where + ": Atoms: atom " + a[0] + ": diameter must be > 0");
-        f.position.emplace_back(v[2] * length_scale, v[3] * length_scale, v[4] * length_scale);
-        ++read;
-      }
-      if (read != natoms)
-        throw DataError(where + ": Atoms: expected " + std::to_string(natoms) + " atoms, found " +
-                        std::to_string(read));
-    } else if (t[0] == "Velocities") {
-      f.velocity.assign(f.size(), Vec3::Zero());
-      f.angular_velocity.assign(f.size(), Vec3::Zero());
-      long read = 0;
-      while (read < natoms && std::getline(*in, line)) {
-        auto a = tokens(line.substr(0, line.find('#')));
-        if (a.empty()) continue;
-        auto it = index_of.find(std::stoll(a[0]));
-        if (it == index_of.end() || a.size() < 7)
-          throw DataError(where + ": Velocities: bad line '" + line + "'");
-        f.velocity[it->second] =
-            Vec3(std::stod(a[1]), std::stod(a[2]), std::stod(a[3])) * length_scale;
-        f.angular_velocity[it->second] = Vec3(std::stod(a[4]), std::stod(a[5]), std::stod(a[6]));
-        ++read;
-      }
-    }
-  }
-  if (f.size() == 0) throw DataError(where + ": no Atoms section found");
-  for (int k = 0; k < 3; ++k) {
-    f.box.offset[k] = lo[k];
-    f.box.edges[k] = hi[k] - lo[k];
-  }
-  f.box.periodic = {true, true, false};
   return f;
 }
 

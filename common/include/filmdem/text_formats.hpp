@@ -1,6 +1,6 @@
 #pragma once
-// Text interchange: sphere lists, LAMMPS data files, extended XYZ, and the XDMF sidecar for
-// ParaView.
+// Text interchange: sphere lists, extended XYZ, and the XDMF sidecar for ParaView (the files of
+// LAMMPS and LIGGGHTS: peer_formats.hpp).
 #include <string>
 #include <vector>
 
@@ -17,12 +17,10 @@ struct SphereListOptions {
 };
 
 // Reads `x y z r [aggregate]` lines (whitespace or comma separated, '#' comments, an optional
-// header line). `-` reads stdin. Box: bounding box, non-periodic (callers may replace it).
-Film read_sphere_list(const std::string& path, const SphereListOptions& options);
-
-// Reads a LAMMPS data file with atom style sphere or bpm/sphere (from the `Atoms # style` comment),
-// including the Velocities section. `length_scale` converts its lengths to metres.
-Film read_lammps_data(const std::string& path, double length_scale);
+// header line; gzip too). `-` reads stdin (`stdin_bytes`: stdin already read). Box: bounding box,
+// non-periodic (callers may replace it).
+Film read_sphere_list(const std::string& path, const SphereListOptions& options,
+                      const std::vector<char>* stdin_bytes = nullptr);
 
 // Writes extended XYZ (OVITO/ASE): lengths divided by `length_scale` (e.g. 1e-9 for nm).
 void write_xyz(const std::string& path, const Film& film, double length_scale,
