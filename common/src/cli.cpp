@@ -2,15 +2,20 @@
 
 #include <H5public.h>
 #include <omp.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <Eigen/Core>
 #include <boost/version.hpp>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "filmdem/error.hpp"
+#include "filmdem/h5.hpp"
 #include "filmdem/version.hpp"
 
 namespace filmdem {
@@ -36,7 +41,7 @@ po::variables_map Cli::parse(int argc, const char* const* argv) {
   common.add_options()("help,h", "print this help and exit")(
       "version", "print the version and library versions and exit")(
       "config", po::value<std::string>(), "read options from an INI file (command line wins)")(
-      "seed", po::value<std::uint64_t>()->default_value(1), "random seed")(
+      "seed", po::value<std::int64_t>()->default_value(1), "random seed (>= 0)")(
       "threads", po::value<int>()->default_value(0), "OpenMP threads (0: OMP_NUM_THREADS or all)")(
       "quiet,q", po::bool_switch(), "no progress or summary on stderr")(
       "output,o", po::value<std::string>(), "output file ('-' is stdout)");
@@ -68,11 +73,14 @@ po::variables_map Cli::parse(int argc, const char* const* argv) {
     }
     if (vm.count("config")) {
       const std::string file = vm["config"].as<std::string>();
+      struct stat st {};
+      if (stat(file.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+        throw UsageError("--config " + file + ": is a folder, not an INI file");
       std::ifstream in(file);
-      if (!in) throw UsageError(file + ": cannot open config file");
+      if (!in) throw UsageError("--config " + file + ": cannot open: " + std::strerror(errno));
       po::options_description file_options;
       file_options.add(tool_options_);
-      file_options.add_options()("seed", po::value<std::uint64_t>())("threads", po::value<int>());
+      file_options.add_options()("seed", po::value<std::int64_t>())("threads", po::value<int>());
       try {
         po::store(po::parse_config_file(in, file_options), vm);
       } catch (const po::error& e) {
@@ -83,6 +91,7 @@ po::variables_map Cli::parse(int argc, const char* const* argv) {
   } catch (const po::error& e) {
     throw UsageError(e.what());
   }
+  check_values(vm);
   if (vm.count("input")) common_.inputs = vm["input"].as<std::vector<std::string>>();
   const int n = static_cast<int>(common_.inputs.size());
   if (n < min_inputs_)
@@ -92,9 +101,13 @@ po::variables_map Cli::parse(int argc, const char* const* argv) {
   if (max_inputs_ >= 0 && n > max_inputs_)
     throw UsageError("too many input files (" + std::to_string(n) + "), expected at most " +
                      std::to_string(max_inputs_));
-  if (vm.count("output")) common_.output = vm["output"].as<std::string>();
+  if (vm.count("output")) {
+    common_.output = vm["output"].as<std::string>();
+    if (common_.output.empty()) throw UsageError("-o/--output: empty file name");
+    check_output(common_.output, "-o");
+  }
   if (needs_output_ && common_.output.empty()) throw UsageError("missing -o/--output");
-  common_.seed = vm["seed"].as<std::uint64_t>();
+  common_.seed = static_cast<std::uint64_t>(vm["seed"].as<std::int64_t>());
   common_.threads = vm["threads"].as<int>();
   if (common_.threads < 0) throw UsageError("--threads must be >= 0");
   if (common_.threads > 0) omp_set_num_threads(common_.threads);
@@ -102,7 +115,58 @@ po::variables_map Cli::parse(int argc, const char* const* argv) {
   return vm;
 }
 
-namespace {
+void Cli::check_values(const po::variables_map& vm) const {
+  for (const auto& [key, value] : vm) {
+    const boost::any& v = value.value();
+    auto bad = [&](const std::string& why) { throw UsageError("--" + key + ": " + why); };
+    if (auto d = boost::any_cast<double>(&v); d && !std::isfinite(*d))
+      bad("must be a finite number (got " + any_to_string(v) + ")");
+    long long n = 0;
+    bool integral = true;
+    if (auto i = boost::any_cast<int>(&v))
+      n = *i;
+    else if (auto l = boost::any_cast<long>(&v))
+      n = *l;
+    else if (auto ll = boost::any_cast<std::int64_t>(&v))
+      n = *ll;
+    else
+      integral = false;
+    // Counts, intervals, sizes and seeds are never negative; the few signed integers say so.
+    if (integral && n < 0 && !signed_.count(key))
+      bad("must be >= 0 (got " + std::to_string(n) + ")");
+    if (auto it = limits_.find(key); it != limits_.end()) {
+      double x;
+      if (auto d = boost::any_cast<double>(&v))
+        x = *d;
+      else if (integral)
+        x = static_cast<double>(n);
+      else
+        continue;
+      const Limits& lim = it->second;
+      const bool low_ok = lim.low_open ? x > lim.low : x >= lim.low;
+      const bool high_ok = lim.high_open ? x < lim.high : x <= lim.high;
+      if (!low_ok || !high_ok) bad("must " + lim.text + " (got " + any_to_string(v) + ")");
+    }
+  }
+}
+
+void Cli::at_least(const std::string& option, double low) {
+  std::ostringstream t;
+  t << "be >= " << low;
+  limits_[option] = {low, 1e308, false, false, t.str()};
+}
+
+void Cli::positive(const std::string& option) {
+  limits_[option] = {0, 1e308, true, false, "be > 0"};
+}
+
+void Cli::within(const std::string& option, double low, double high, bool low_open,
+                 bool high_open) {
+  std::ostringstream t;
+  t << "lie in " << (low_open ? "(" : "[") << low << ", " << high << (high_open ? ")" : "]");
+  limits_[option] = {low, high, low_open, high_open, t.str()};
+}
+
 std::string any_to_string(const boost::any& v) {
   std::ostringstream s;
   s.precision(15);
@@ -115,6 +179,8 @@ std::string any_to_string(const boost::any& v) {
     s << *l;
   else if (auto u = boost::any_cast<std::uint64_t>(&v))
     s << *u;
+  else if (auto ll = boost::any_cast<std::int64_t>(&v))
+    s << *ll;
   else if (auto b = boost::any_cast<bool>(&v))
     s << (*b ? "true" : "false");
   else if (auto list = boost::any_cast<std::vector<std::string>>(&v))
@@ -123,7 +189,6 @@ std::string any_to_string(const boost::any& v) {
     s << "?";
   return s.str();
 }
-}  // namespace
 
 ProvenanceEntry Cli::provenance(const po::variables_map& vm, bool uses_seed) const {
   ProvenanceEntry e;
@@ -192,6 +257,40 @@ void require_range(double value, double lo, double hi, const std::string& option
   if (!(value > lo && value < hi))
     throw UsageError("--" + option + " must lie in (" + std::to_string(lo) + ", " +
                      std::to_string(hi) + "), got " + std::to_string(value));
+}
+
+}  // namespace filmdem
+
+namespace filmdem {
+
+void check_output_path(const std::string& path, const std::string& option,
+                       const std::vector<std::string>& inputs) {
+  if (path == "-") return;
+  if (path.empty()) throw UsageError(option + ": empty file name");
+  const auto slash = path.find_last_of('/');
+  const std::string folder =
+      slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  struct stat st {};
+  if (stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    throw UsageError(option + " " + path + ": the folder " + folder + " does not exist");
+  if (access(folder.c_str(), W_OK) != 0)
+    throw UsageError(option + " " + path + ": the folder " + folder + " is not writable");
+  struct stat out {};
+  if (stat(path.c_str(), &out) != 0) return;  // a new file
+  if (S_ISDIR(out.st_mode)) throw UsageError(option + " " + path + ": is a folder");
+  for (const auto& in : inputs) {
+    struct stat is {};
+    if (in != "-" && stat(in.c_str(), &is) == 0 && is.st_dev == out.st_dev &&
+        is.st_ino == out.st_ino)
+      throw UsageError(option + " " + path +
+                       ": is the input file; writing it would replace the input (choose another "
+                       "name)");
+  }
+}
+
+void Cli::check_output(const std::string& path, const std::string& option) const {
+  check_output_path(path, option, common_.inputs);
+  if (path != "-") h5::remove_stale_temporaries(path);
 }
 
 }  // namespace filmdem

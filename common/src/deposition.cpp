@@ -15,6 +15,12 @@ void DepositionParams::validate() const {
     throw UsageError("--box: lateral edges must be positive");
   if (target_primaries <= 0 && target_aggregates <= 0 && !(target_height > 0))
     throw UsageError("give a positive --primaries, --aggregates or --height");
+  if (!(target_height >= 0) || !std::isfinite(target_height))
+    throw UsageError("--height must be >= 0");
+  if (max_primaries < 1) throw UsageError("--max-primaries must be >= 1");
+  if (target_height <= 0 && target_aggregates <= 0 && target_primaries > max_primaries)
+    throw UsageError("--primaries " + std::to_string(target_primaries) +
+                     " exceeds --max-primaries " + std::to_string(max_primaries));
 }
 
 double aggregate_extent(const Aggregate& a) {
@@ -156,6 +162,23 @@ Film deposit(const AggregateSource& source, double max_radius, const DepositionP
   const std::uint64_t total =
       p.target_height > 0 ? 0
                           : (p.target_aggregates > 0 ? p.target_aggregates : p.target_primaries);
+  if (p.target_height > 0) {
+    // A film of fractal aggregates is at least 2% solid: a height that needs more primaries than
+    // the limit even then is refused before the work starts.
+    const Aggregate& first = source(0);
+    double v = 0;
+    for (double r : first.radius) v += 4.0 / 3.0 * M_PI * r * r * r;
+    v /= static_cast<double>(std::max<std::size_t>(1, first.radius.size()));
+    const double least = 0.02 * p.box_x * p.box_y * p.target_height / v;
+    if (least > static_cast<double>(p.max_primaries)) {
+      char msg[240];
+      std::snprintf(msg, sizeof msg,
+                    "--height %.4g nm needs at least %.3g primaries in this box (a film 2%% "
+                    "solid), more than --max-primaries %ld; lower --height or raise the limit",
+                    p.target_height * 1e9, least, p.max_primaries);
+      throw DataError(msg);
+    }
+  }
   ProgressBar bar("deposit", total, quiet || total == 0);
   std::vector<Vec3> rel;
   for (std::uint64_t k = 0;; ++k) {
@@ -164,6 +187,15 @@ Film deposit(const AggregateSource& source, double max_radius, const DepositionP
         : p.target_aggregates > 0 ? static_cast<long>(k) >= p.target_aggregates
                                   : n_now >= p.target_primaries)
       break;
+    if (n_now >= p.max_primaries) {
+      char msg[240];
+      std::snprintf(msg, sizeof msg,
+                    "stopped at --max-primaries %ld primaries (%llu aggregates) with the film %.4g "
+                    "nm high: the %s is not reached; raise --max-primaries or ask for less",
+                    p.max_primaries, static_cast<unsigned long long>(k), bf.height() * 1e9,
+                    p.target_height > 0 ? "--height" : "--aggregates");
+      throw DataError(msg);
+    }
     const Aggregate& agg = source(k);
     const double span = 2 * aggregate_extent(agg), box = std::min(p.box_x, p.box_y);
     if (span >= box) {

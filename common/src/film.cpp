@@ -4,9 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <unordered_map>
 
 #include "filmdem/error.hpp"
 #include "filmdem/h5.hpp"
+#include "filmdem/units.hpp"
 #include "filmdem/version.hpp"
 
 namespace filmdem {
@@ -46,15 +48,40 @@ void Film::validate(const std::string& where) const {
       throw DataError(where + ": radius: radius <= 0 or not finite at particle " +
                       std::to_string(i));
   }
-  for (int k = 0; k < 3; ++k)
+  for (int k = 0; k < 3; ++k) {
     if (!std::isfinite(box.edges[k]) || box.edges[k] < 0 || (box.periodic[k] && box.edges[k] <= 0))
-      throw DataError(where + ": box/edges: invalid edge length in dimension " + std::to_string(k));
+      throw DataError(where + ": box/edges: invalid edge length in dimension " +
+                      std::string(1, "xyz"[k]));
+    if (!std::isfinite(box.offset[k]))
+      throw DataError(where + ": box/offset: NaN or infinite value in dimension " +
+                      std::string(1, "xyz"[k]));
+  }
+  // A sphere wider than a periodic edge overlaps its own image: no tool can make sense of it.
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k)
+      if (box.periodic[k] && 2 * radius[i] > box.edges[k])
+        throw DataError(where + ": radius: particle " + std::to_string(i) + " has a diameter of " +
+                        length_text(2 * radius[i]) + ", wider than the periodic box (" +
+                        length_text(box.edges[k]) + " along " + std::string(1, "xyz"[k]) + ")");
+  std::unordered_map<std::uint64_t, std::size_t> seen;
+  seen.reserve(bridges.size());
   for (std::size_t b = 0; b < bridges.size(); ++b) {
     const auto& br = bridges[b];
+    const std::string which = "connectivity/sinter_bridges: bridge " + std::to_string(b) + " (" +
+                              std::to_string(br.i) + ", " + std::to_string(br.j) + ")";
     if (br.i < 0 || br.j < 0 || br.i >= static_cast<std::int64_t>(n) ||
-        br.j >= static_cast<std::int64_t>(n) || br.i == br.j)
-      throw DataError(where + ": connectivity/sinter_bridges: bridge " + std::to_string(b) +
-                      " has a particle index out of range");
+        br.j >= static_cast<std::int64_t>(n))
+      throw DataError(where + ": " + which + " has a particle index out of range [0, " +
+                      std::to_string(n) + ")");
+    if (br.i == br.j)
+      throw DataError(where + ": " + which + " joins particle " + std::to_string(br.i) +
+                      " to itself");
+    const auto lo = static_cast<std::uint64_t>(std::min(br.i, br.j)),
+               hi = static_cast<std::uint64_t>(std::max(br.i, br.j));
+    auto [it, fresh] = seen.emplace((lo << 32) | hi, b);
+    if (!fresh)
+      throw DataError(where + ": " + which + " duplicates bridge " + std::to_string(it->second) +
+                      ": each pair of particles has at most one bridge");
   }
 }
 
@@ -89,7 +116,11 @@ Element element(const h5::Reader& r, const std::string& path) {
 }
 
 hsize_t frame_count(const h5::Reader& r, const Element& e) {
-  return e.time_dependent ? r.shape(e.value_path).at(0) : 1;
+  if (!e.time_dependent) return 1;
+  const auto dims = r.shape(e.value_path);
+  if (dims.empty() || dims[0] == 0)
+    r.fail(e.value_path, "wrong shape: a time series needs a leading frame dimension [T][...]");
+  return dims[0];
 }
 
 std::vector<double> read_vectors(const h5::Reader& r, const Element& e, hsize_t frame, int width,
@@ -165,7 +196,10 @@ void read_box(const h5::Reader& r, const std::string& g, Film& f) {
     auto o = r.read_double(box + "/offset", 1, &dims);
     if (dims[0] != 3) r.fail(box + "/offset", "wrong shape (expected [3])");
     const double so = r.unit_scale(box + "/offset", "length", 1, 0, 0);
-    for (int k = 0; k < 3; ++k) f.box.offset[k] = o[k] * so;
+    for (int k = 0; k < 3; ++k) {
+      if (!std::isfinite(o[k])) r.fail(box + "/offset", "NaN or infinite value");
+      f.box.offset[k] = o[k] * so;
+    }
   }
 }
 
@@ -216,8 +250,9 @@ void read_bridges(const h5::Reader& r, Film& f) {
     auto& br = f.bridges[b];
     br.i = pairs[2 * b];
     br.j = pairs[2 * b + 1];
-    if (br.i < 0 || br.j < 0 || br.i >= n || br.j >= n || br.i == br.j)
-      r.fail(c, "bridge " + std::to_string(b) + " has a particle index out of range [0, " +
+    if (br.i < 0 || br.j < 0 || br.i >= n || br.j >= n)
+      r.fail(c, "bridge " + std::to_string(b) + " (" + std::to_string(br.i) + ", " +
+                    std::to_string(br.j) + ") has a particle index out of range [0, " +
                     std::to_string(n) + ")");
     if (!(L0[b] > 0)) r.fail(s + "/rest_length", "rest length <= 0 at bridge " + std::to_string(b));
     if (!(RB[b] > 0)) r.fail(s + "/bridge_radius", "radius <= 0 at bridge " + std::to_string(b));
@@ -283,6 +318,10 @@ void read_extras(const h5::Reader& r, Film& f) {
     Film::Extra x;
     auto dims = r.shape(p);
     x.values = r.read_double(p, static_cast<int>(dims.size()));
+    // The continuation data (forces, history, list positions) is never NaN in a sound file: a
+    // NaN there would look like an unstable run later.
+    for (double v : x.values)
+      if (!std::isfinite(v)) r.fail(p, "NaN or infinite value (a damaged checkpoint?)");
     for (auto d : dims) x.dims.push_back(static_cast<std::int64_t>(d));
     if (r.has_attr(p, "unit")) x.unit = r.attr_string(p, "unit");
     f.extras[name] = std::move(x);
@@ -469,6 +508,19 @@ void write_header_and_box(h5::Writer& w, const Film& f) {
 
 void write_film(const std::string& path, const Film& f) {
   f.validate(path);
+  // What the readers check (the file records the box origin): particles inside the box along
+  // its open axes, so that no tool rejects the film this one writes.
+  for (int k = 0; k < 3; ++k)
+    if (!f.box.periodic[k] && f.box.edges[k] > 0)  // (edge 0: no box, e.g. aggregate libraries)
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        const double x = f.position[i][k], lo = f.box.offset[k], hi = lo + f.box.edges[k];
+        if (x < lo || x > hi)
+          throw DataError(path + ": particle " + std::to_string(i) +
+                          " lies outside the box along " + std::string(1, "xyz"[k]) + " (at " +
+                          length_text(x) + ", the box " + length_text(lo) + " to " +
+                          length_text(hi) +
+                          "): give a box that holds the film, or make the axis periodic");
+      }
   h5::Writer w(path);
   write_header_and_box(w, f);
   const std::string g = "/particles/all";

@@ -1,9 +1,13 @@
 #include "filmdem/h5.hpp"
 
+#include <dirent.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <iterator>
@@ -101,6 +105,27 @@ std::string temp_name_for(const std::string& path) {
 }
 
 }  // namespace
+
+int remove_stale_temporaries(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const std::string folder = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+  const std::string prefix = (slash == std::string::npos ? path : path.substr(slash + 1)) + ".tmp.";
+  DIR* dir = opendir(folder.c_str());
+  if (!dir) return 0;
+  int removed = 0;
+  while (const dirent* d = readdir(dir)) {
+    const std::string name = d->d_name;
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    char* end = nullptr;
+    const long pid = std::strtol(name.c_str() + prefix.size(), &end, 10);
+    if (end == name.c_str() + prefix.size() || (*end != '\0' && *end != '.') || pid <= 0) continue;
+    if (pid == getpid() || kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    const std::string full = (slash == std::string::npos ? "" : folder) + name;
+    if (std::remove(full.c_str()) == 0) ++removed;
+  }
+  closedir(dir);
+  return removed;
+}
 
 void quiet_hdf5_errors() {
   static bool done = false;

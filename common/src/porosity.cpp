@@ -6,6 +6,7 @@
 #include "filmdem/error.hpp"
 #include "filmdem/progress.hpp"
 #include "filmdem/rng.hpp"
+#include "filmdem/units.hpp"
 
 namespace filmdem {
 
@@ -82,7 +83,12 @@ Region wall_region(const Film& f, const std::string& where) {
 
 namespace po = boost::program_options;
 
-void RegionOptions::add_to(po::options_description& d) {
+void RegionOptions::add_to(Cli& cli) {
+  // A profile of more than about a million bins is a typing error, not a finer analysis.
+  cli.within("bin-width", 1e-10, 1e-3);
+  cli.at_least("smooth", 1);
+  cli.within("flat-tolerance", 0, 1, true, true);
+  po::options_description& d = cli.options();
   po::options_description r("Region");
   r.add_options()("region", po::value(&region)->default_value(region),
                   "bulk, walls (between the walls) or all")(
@@ -120,9 +126,9 @@ Region RegionOptions::select(const Film& film, const SphereGrid& grid, const Sol
   else
     reg = {grid.z_min(), grid.z_max()};
   if (reg.zmax <= grid.z_min() || reg.zmin >= grid.z_max())
-    throw DataError(where + ": the region [" + std::to_string(reg.zmin) + ", " +
-                    std::to_string(reg.zmax) + "] m lies outside the film [" +
-                    std::to_string(grid.z_min()) + ", " + std::to_string(grid.z_max()) + "] m");
+    throw DataError(where + ": the region [" + length_text(reg.zmin) + ", " +
+                    length_text(reg.zmax) + "] lies outside the film [" +
+                    length_text(grid.z_min()) + ", " + length_text(grid.z_max()) + "]");
   return reg;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <sstream>
 
 #include "filmdem/h5.hpp"
@@ -73,6 +74,14 @@ void write_results(const std::string& path, const Results& r,
     w.write("/results/" + a.key, a.values.data(), {a.values.size()}, a.unit);
   write_provenance(w, chain);
   w.commit();
+}
+
+}  // namespace filmdem
+
+namespace filmdem {
+
+void print_table(const std::string& text, const std::string& output) {
+  (output == "-" ? std::cerr : std::cout) << text;
 }
 
 }  // namespace filmdem

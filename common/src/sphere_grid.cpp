@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "filmdem/error.hpp"
+#include "filmdem/memory_limit.hpp"
 
 namespace filmdem {
 
@@ -41,6 +42,20 @@ SphereGrid::SphereGrid(const Film& f, double cell) : box_(f.box) {
   fine_.setup(box_.edges.x(), box_.edges.y(), z1_ - z0_, cell);
   coarse_.setup(box_.edges.x(), box_.edges.y(), z1_ - z0_, std::max(4 * cell, 2 * rmax_));
   if (fine_.count() > (1ull << 31)) throw DataError("film too large for the analysis grid");
+  {
+    // Every sphere is listed in each fine cell it touches: estimate the lists before building.
+    double entries = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double cells = 1;
+      for (int k = 0; k < 3; ++k)
+        cells *= std::min(static_cast<double>(fine_.n[k]), 2 * r_[i] / fine_.h[k] + 2);
+      entries += cells;
+    }
+    require_memory(4.0 * (entries + static_cast<double>(fine_.count() + coarse_.count())) +
+                       32.0 * static_cast<double>(n),
+                   "the analysis grid of this film (" + std::to_string(fine_.count()) +
+                       " cells for " + std::to_string(n) + " spheres)");
+  }
   const std::size_t nfine = fine_.count(), ncoarse = coarse_.count();
   overlap_start_.assign(nfine + 1, 0);
   centre_start_.assign(ncoarse + 1, 0);

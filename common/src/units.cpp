@@ -1,6 +1,7 @@
 #include "filmdem/units.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -77,3 +78,33 @@ Dimension dimension(const std::string& unit) {
 }
 
 }  // namespace filmdem::units
+
+namespace filmdem {
+
+namespace {
+std::string scaled(double v, double unit, const char* name) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.4g %s", v / unit, name);
+  return buf;
+}
+}  // namespace
+
+std::string length_text(double m) {
+  const double a = std::fabs(m);
+  if (!std::isfinite(m)) return std::to_string(m) + " m";
+  if (a == 0) return "0 m";
+  if (a < 1e-6) return scaled(m, 1e-9, "nm");
+  if (a < 1e-3) return scaled(m, 1e-6, "um");
+  if (a < 1) return scaled(m, 1e-3, "mm");
+  return scaled(m, 1, "m");
+}
+
+std::string pressure_text(double pa) {
+  const double a = std::fabs(pa);
+  if (!std::isfinite(pa)) return std::to_string(pa) + " Pa";
+  if (a >= 1e5) return scaled(pa, 1e6, "MPa");
+  if (a >= 1e2) return scaled(pa, 1e3, "kPa");
+  return scaled(pa, 1, "Pa");
+}
+
+}  // namespace filmdem

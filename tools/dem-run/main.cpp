@@ -70,6 +70,10 @@ int main(int argc, char** argv) {
     c.rebalance_by_time = balance == "time";
     if (so.observe_every < 1 || so.trajectory_every < 0 || so.checkpoint_every < 0)
       throw UsageError("--observe-every >= 1, --trajectory-every and --checkpoint-every >= 0");
+    for (const auto& [path, option] :
+         {std::pair{so.table_path, "--table"}, std::pair{so.trajectory_path, "--trajectory"},
+          std::pair{c.checkpoint, "--checkpoint"}})
+      if (!path.empty() && path != "-") cli.check_output(path, option);
     c.scene.resolve(vm);
     c.protocol.resolve(c.kind);
     c.input = args.size() == 2 ? args[1] : "";

@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
                                        po::value(&dp.target_aggregates)->default_value(0),
                                        "stop at this many aggregates (overrides --primaries)")(
         "height", po::value(&dp.target_height)->default_value(0),
-        "stop once the film is this high (m; overrides the others)");
+        "stop once the film is this high (m; overrides the others)")(
+        "max-primaries", po::value(&dp.max_primaries)->default_value(dp.max_primaries),
+        "never grow the film beyond this many primaries (an error if a target needs more)");
     po::options_description gen("On-the-fly generation (no library given)");
     add_aggregation_options(gen, ap);
     cli.options().add(gen);

@@ -23,9 +23,9 @@ int main(int argc, char** argv) {
                                 "bin width of the broken-bridge z histogram (m)")(
         "json", po::bool_switch(&json), "print one JSON object instead of TSV");
     in.add_to(cli.options());
+    cli.within("z-bin", 1e-10, 1);
     cli.inputs(1, 1);
     auto vm = cli.parse(argc, argv);
-    require_positive(bin, "z-bin");
     const std::string path = cli.common().inputs[0];
     const Film film = read_film(path, in.resolve());
     const FragmentStats s = fragment_statistics(film, path);
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
     res.add_array("broken_z_edges", edges, "m");
     res.add_array("broken_z_counts", hist);
     res.add_array("broken_z", s.broken_z, "m");
-    std::cout << (json ? results_json(res, false) : results_tsv(res));
+    print_table(json ? results_json(res, false) : results_tsv(res), cli.common().output);
     if (!cli.common().output.empty()) {
       auto chain = film.provenance;
       chain.push_back(cli.provenance(vm, false));

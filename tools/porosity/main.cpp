@@ -30,7 +30,9 @@ int main(int argc, char** argv) {
         "max-samples", po::value(&max_samples)->default_value(max_samples),
         "cap for --target-error")("json", po::bool_switch(&json),
                                   "print one JSON object instead of TSV");
-    ro.add_to(cli.options());
+    ro.add_to(cli);
+    cli.positive("points-per-10nm");
+    cli.at_least("max-samples", 1);
     in.add_to(cli.options());
     cli.inputs(1, 1);
     auto vm = cli.parse(argc, argv);
@@ -44,6 +46,13 @@ int main(int argc, char** argv) {
       samples = std::max(1000l, static_cast<long>(per10 * (reg.zmax - reg.zmin) / 10e-9));
     const auto est = monte_carlo_porosity(grid, reg, samples, target, max_samples,
                                           cli.common().seed, cli.common().quiet);
+    if (target > 0 && est.standard_error > target)
+      throw DataError(path + ": --target-error " + std::to_string(target) +
+                      " not reached: " + std::to_string(est.samples) +
+                      " points (--max-samples) give a standard "
+                      "error of " +
+                      std::to_string(est.standard_error) + " (porosity " +
+                      std::to_string(est.porosity) + "); raise --max-samples or the target");
     const double vp = sphere_volume(film), area = film.box.edges.x() * film.box.edges.y();
     const double veq = est.porosity < 1 ? vp / (1 - est.porosity) : 0.0;
     Results res;
@@ -59,7 +68,7 @@ int main(int argc, char** argv) {
     res.add("samples", static_cast<double>(est.samples));
     res.add_array("profile_z", profile.z, "m");
     res.add_array("profile_solid_fraction", profile.solid_fraction);
-    std::cout << (json ? results_json(res, false) : results_tsv(res));
+    print_table(json ? results_json(res, false) : results_tsv(res), cli.common().output);
     if (!cli.common().output.empty()) {
       auto chain = film.provenance;
       chain.push_back(cli.provenance(vm, true));

@@ -30,11 +30,18 @@ int main(int argc, char** argv) {
         "at most this many pore points")("d-min", po::value(&pp.d_min)->default_value(pp.d_min),
                                          "diameters below this (m) are left out of Q2")(
         "json", po::bool_switch(&json), "print one JSON object instead of TSV");
-    ro.add_to(cli.options());
+    ro.add_to(cli);
+    cli.positive("tolerance");
+    cli.at_least("batch", 1);
+    cli.at_least("min-points", 1);
+    cli.at_least("max-points", 1);
     in.add_to(cli.options());
     cli.inputs(1, 1);
     auto vm = cli.parse(argc, argv);
     ro.resolve(vm);
+    if (pp.min_points > pp.max_points)
+      throw UsageError("--min-points (" + std::to_string(pp.min_points) +
+                       ") exceeds --max-points (" + std::to_string(pp.max_points) + ")");
     const std::string path = cli.common().inputs[0];
     const Film film = read_film(path, in.resolve());
     const SphereGrid grid(film);
@@ -61,7 +68,7 @@ int main(int argc, char** argv) {
     res.add_array("Q3", weighted_cdf(r.diameters, 0, pp.d_min, grid_d));
     res.add_array("Q0", weighted_cdf(r.diameters, 3, pp.d_min, grid_d));
     res.add_array("sampled_diameters", r.diameters, "m");
-    std::cout << (json ? results_json(res, false) : results_tsv(res));
+    print_table(json ? results_json(res, false) : results_tsv(res), cli.common().output);
     if (!cli.common().output.empty()) {
       auto chain = film.provenance;
       chain.push_back(cli.provenance(vm, true));

@@ -3,6 +3,8 @@
 #include <boost/program_options.hpp>
 #include <cstdint>
 #include <functional>
+#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -40,8 +42,26 @@ class Cli {
   const std::string& tool() const { return tool_; }
   // The provenance entry for this run (settings filled from the parsed options).
   ProvenanceEntry provenance(const po::variables_map& vm, bool uses_seed) const;
+  // Value limits checked at parse time (usage error naming the option). Without one: every
+  // floating-point option must be finite and every integer option >= 0, except those declared
+  // signed.
+  void at_least(const std::string& option, double low);
+  void positive(const std::string& option);
+  void within(const std::string& option, double low, double high, bool low_open = false,
+              bool high_open = false);
+  void allow_negative(const std::string& option) { signed_.insert(option); }
+  // An output path: its folder exists and is writable, it is not a folder, not an input file.
+  void check_output(const std::string& path, const std::string& option) const;
 
  private:
+  struct Limits {
+    double low, high;
+    bool low_open, high_open;
+    std::string text;
+  };
+  void check_values(const po::variables_map& vm) const;
+  std::map<std::string, Limits> limits_;
+  std::set<std::string> signed_{"frame"};
   std::string tool_, usage_, summary_, example_;
   po::options_description tool_options_{"Options"};
   int min_inputs_ = 0, max_inputs_ = 0;
@@ -51,6 +71,13 @@ class Cli {
 
 // Runs `body` and turns exceptions into messages and exit status (1 data, 2 usage).
 int run_tool(const char* tool, const std::function<int()>& body);
+
+// The checks of Cli::check_output for a path given any other way (`inputs`: the input files).
+void check_output_path(const std::string& path, const std::string& option,
+                       const std::vector<std::string>& inputs);
+
+// A boost::any option value as text (provenance, messages).
+std::string any_to_string(const boost::any& v);
 
 // Library versions for --version.
 std::string library_versions();

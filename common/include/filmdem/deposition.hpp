@@ -13,6 +13,7 @@ struct DepositionParams {
   long target_primaries = 600000;         // stop at this many primaries (paper: 600,000) ...
   long target_aggregates = 0;             // ... or this many aggregates (> 0 wins) ...
   double target_height = 0;               // ... or once the film is this high (m, > 0 wins)
+  long max_primaries = 10000000;          // a film never grows beyond this (about 1 GB)
   void validate() const;
 };
 

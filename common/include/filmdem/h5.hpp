@@ -41,6 +41,10 @@ class Handle {
 // Silence HDF5's own error printing once per process; our messages replace it.
 void quiet_hdf5_errors();
 
+// Removes the temporaries (PATH.tmp.PID[.N]) that an interrupted write of PATH left behind, when
+// the process that wrote them is gone. Returns how many were removed.
+int remove_stale_temporaries(const std::string& path);
+
 // A file opened for reading. `-` reads the whole of stdin into an in-memory image.
 class Reader {
  public:

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "filmdem/cli.hpp"
 #include "filmdem/film.hpp"
 #include "filmdem/sphere_grid.hpp"
 
@@ -40,7 +41,7 @@ struct RegionOptions {
   double zmin = 0, zmax = 0, bin_width = 10e-9, tolerance = 0.1;
   int smooth = 5;
   bool manual = false;
-  void add_to(boost::program_options::options_description& d);
+  void add_to(Cli& cli);
   void resolve(const boost::program_options::variables_map& vm);
   // The region for this film; `label` receives bulk, walls, all or manual.
   Region select(const Film& film, const SphereGrid& grid, const SolidProfile& profile,

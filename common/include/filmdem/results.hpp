@@ -34,5 +34,8 @@ std::string results_tsv(const Results& r);
 std::string results_json(const Results& r, bool with_arrays);
 void write_results(const std::string& path, const Results& r,
                    const std::vector<ProvenanceEntry>& chain);
+// Prints the table (TSV or JSON text) on stdout, or on stderr when the results file itself goes
+// to stdout (-o -), so that the two never mix.
+void print_table(const std::string& text, const std::string& output);
 
 }  // namespace filmdem

@@ -21,3 +21,10 @@ struct Dimension {
 Dimension dimension(const std::string& unit);
 
 }  // namespace filmdem::units
+
+namespace filmdem {
+// A length for messages, in the unit a user reads: "4.5 nm", "1.2 um", "3 m".
+std::string length_text(double metres);
+// A pressure for messages: "0.4 MPa", "12 kPa".
+std::string pressure_text(double pascals);
+}  // namespace filmdem

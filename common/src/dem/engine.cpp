@@ -10,6 +10,8 @@
 #include <utility>
 
 #include "filmdem/error.hpp"
+#include "filmdem/memory_limit.hpp"
+#include "filmdem/units.hpp"
 
 namespace filmdem::dem {
 namespace {
@@ -56,6 +58,9 @@ class CellList {
         h_[k] = std::max(cut, span / nc_[k] + 1e-30);
       }
     }
+    const double cells = static_cast<double>(nc_[0]) * nc_[1] * nc_[2];
+    require_memory(4.0 * cells + 8.0 * static_cast<double>(n),
+                   "the neighbour-search grid (" + std::to_string(cells) + " cells)");
     const std::size_t ncell = static_cast<std::size_t>(nc_[0]) * nc_[1] * nc_[2];
     start_.assign(ncell + 1, 0);
     std::vector<std::uint32_t> cell(n);
@@ -151,8 +156,9 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   for (std::size_t i = 0; i < n_; ++i) {
     const double d = 2 * radius_[i];
     if (scene_.sizes.core_diameter(d) <= 0)
-      throw DataError("particle " + std::to_string(i) + ": diameter " + std::to_string(d) +
-                      " m is below the core offset (model valid for TiO2 of 5-20 nm)");
+      throw DataError("particle " + std::to_string(i) + ": diameter " + length_text(d) +
+                      " is below the core offset " + length_text(scene_.sizes.core_offset) +
+                      " (the model is valid for TiO2 primaries of 5-20 nm)");
     contact_radius_[i] = 0.5 * scene_.sizes.contact_diameter(d);
     mass_[i] = scene_.sizes.density * 4.0 / 3.0 * M_PI * std::pow(contact_radius_[i], 3);
     inertia_[i] = 0.4 * mass_[i] * contact_radius_[i] * contact_radius_[i];
@@ -189,8 +195,10 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     // Walls carried in the film by an earlier stage win over the defaults.
     auto lo = film.observables.find("wall_lower_position"),
          hi = film.observables.find("wall_upper_position");
+    // (A stage without walls records both at 0: those are not walls.)
     if (scene_.wall_lower == 0 && scene_.wall_upper == 0 && lo != film.observables.end() &&
-        hi != film.observables.end() && !lo->second.value.empty() && !hi->second.value.empty()) {
+        hi != film.observables.end() && !lo->second.value.empty() && !hi->second.value.empty() &&
+        hi->second.value.back() > lo->second.value.back()) {
       wall_lo_ = lo->second.value.back();
       wall_hi_ = hi->second.value.back();
     }
@@ -508,9 +516,10 @@ void Engine::build_neighbours() {
   const double cut = 2 * rmax + list_cut_extra_ + scene_.skin;
   for (int k = 0; k < 2; ++k)
     if (box.periodic[k] && box.edges[k] < 2 * cut)
-      throw DataError("the periodic box (" + std::to_string(box.edges[k]) +
-                      " m) is narrower than twice the interaction range (" + std::to_string(cut) +
-                      " m)");
+      throw DataError("the periodic box (" + length_text(box.edges[k]) + " along " +
+                      std::string(1, "xyz"[k]) +
+                      ") is narrower than twice the interaction range (" + length_text(cut) +
+                      ": the largest contact diameter, adhesion reach and skin)");
   // Each thread searches the pairs of its own block of rows, in order, into its own buffer:
   // entries (j << 1) | near, near: closer than contact + skin, so the pair may touch before the
   // next rebuild (each particle moves less than half the skin until then). The rows then lie in
@@ -908,10 +917,10 @@ void Engine::check_state() const {
       const double overlap = contact_radius_[i] + contact_radius_[j] - d.norm();
       const double limit = scene_.max_overlap * std::min(contact_radius_[i], contact_radius_[j]);
       if (overlap > limit)
-        throw DataError("step " + std::to_string(step_) + ": particles " + std::to_string(gid(i)) +
-                        " and " + std::to_string(gid(j)) + " overlap by " +
-                        std::to_string(overlap * 1e9) + " nm, beyond max-overlap " +
-                        std::to_string(limit * 1e9) + " nm (unstable?)");
+        throw OverlapError(
+            "step " + std::to_string(step_) + ": particles " + std::to_string(gid(i)) + " and " +
+            std::to_string(gid(j)) + " overlap by " + std::to_string(overlap * 1e9) +
+            " nm, beyond max-overlap " + std::to_string(limit * 1e9) + " nm (unstable?)");
     }
 }
 

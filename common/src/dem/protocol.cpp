@@ -5,6 +5,7 @@
 
 #include "filmdem/cli.hpp"
 #include "filmdem/error.hpp"
+#include "filmdem/units.hpp"
 
 namespace filmdem::dem {
 
@@ -119,7 +120,15 @@ StageState begin_stage(Engine& e, StageKind kind, const ProtocolParams& p, doubl
   s.start_step = e.step_count();
   s.start_time = e.time();
   s.target_pressure = target;
-  if (kind == StageKind::compact) e.set_wall_velocity(-p.wall_speed);
+  if (kind == StageKind::compact) {
+    const double now = e.observe().pressure_upper;
+    if (now >= target)
+      throw DataError("compact: the film already presses on the upper wall with " +
+                      pressure_text(now) + ", at or above the target " + pressure_text(target) +
+                      " (is it compacted already, or are the walls from an earlier stage inside "
+                      "it?)");
+    e.set_wall_velocity(-p.wall_speed);
+  }
   if (kind == StageKind::equilibrate) e.set_wall_velocity(0);
   if (kind == StageKind::release) {
     s.turning_point = e.upper_wall();

@@ -47,28 +47,29 @@ extern "C" void on_stop_signal(int sig) {
   pending_signal = sig;
 }
 
-// Installs the handlers for the lifetime of a stage and puts the previous ones back after.
-class SignalGuard {
- public:
-  SignalGuard() {
-    pending_signal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~SignalGuard() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  SignalGuard(const SignalGuard&) = delete;
-  SignalGuard& operator=(const SignalGuard&) = delete;
+int guard_depth = 0;
 
- private:
-  struct sigaction old_int_ {
-  }, old_term_{};
-};
+}  // namespace
+
+// Only the outermost guard installs the handlers (and clears the flag): a signal that arrives
+// while a command prepares its stage (reading, building tables) is kept for the stage loop.
+SignalGuard::SignalGuard() {
+  if (guard_depth++ > 0) return;
+  pending_signal = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old_int_);
+  sigaction(SIGTERM, &sa, &old_term_);
+}
+
+SignalGuard::~SignalGuard() {
+  if (--guard_depth > 0) return;
+  sigaction(SIGINT, &old_int_, nullptr);
+  sigaction(SIGTERM, &old_term_, nullptr);
+}
+
+namespace {
 
 // The stage's rows of the observables as TSV (rows recorded at or after `first_step`).
 std::string observables_table(const Film& film, long first_step) {
@@ -224,7 +225,10 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
         write_film(opt.diagnostic_path, dump);
       } catch (const std::exception&) {
       }
-      throw DataError(std::string(err.what()) + "; state written to " + opt.diagnostic_path);
+      const std::string what =
+          std::string(err.what()) + "; state written to " + opt.diagnostic_path;
+      if (dynamic_cast<const OverlapError*>(&err)) throw OverlapError(what);
+      throw DataError(what);
     }
     throw;
   }

@@ -10,6 +10,8 @@
 #include <set>
 
 #include "filmdem/error.hpp"
+#include "filmdem/h5.hpp"
+#include "filmdem/units.hpp"
 
 namespace filmdem::dem {
 
@@ -70,8 +72,28 @@ void check_same_settings(const std::string& path, const Film& ck, const Provenan
                      diff);
 }
 
+// What ties a checkpoint to the film its stage started from: the particle count and an FNV-1a
+// hash of the radii and positions, as two 32-bit halves (exact in doubles).
+Film::Extra input_fingerprint(const Film& f) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ull;
+  };
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    mix(&f.radius[i], sizeof(double));
+    mix(f.position[i].data(), 3 * sizeof(double));
+  }
+  Film::Extra x;
+  x.dims = {3};
+  x.values = {static_cast<double>(f.size()), static_cast<double>(h >> 32),
+              static_cast<double>(h & 0xffffffffu)};
+  return x;
+}
+
 void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> chain, double target,
-                const StageState* resumed, long trajectory_segments = 0) {
+                const StageState* resumed, long trajectory_segments = 0,
+                const Film::Extra* fingerprint = nullptr) {
   const std::string output = expand_target(c.output, target);
   std::string checkpoint = expand_target(c.checkpoint, target);
   if (checkpoint.empty() && output != "-") checkpoint = output + ".checkpoint.h5";
@@ -100,17 +122,29 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   so.steps = c.kind == StageKind::run ? c.run_steps : stage_max_steps(e, scene, st, c.protocol);
   so.checkpoint_path = checkpoint;
   so.diagnostic_path = output == "-" ? "" : output + ".diagnostic.h5";
+  const Film::Extra origin = fingerprint ? *fingerprint : input_fingerprint(film);
   so.add_to_checkpoint = [&](Film& ck) {
     StageState now = st;
     now.wall_velocity = e.wall_velocity();
     ck.extras["stage_state"] = now.to_extra();
+    ck.extras["stage_input"] = origin;
   };
   std::function<bool(const Observables&)> stop;
   if (c.kind != StageKind::run)
     stop = [&](const Observables& o) { return stage_done(e, st, c.protocol, film, o); };
   const long step0 = e.step_count();
   const auto t0 = std::chrono::steady_clock::now();
-  run_stage(e, so, film, chain, stop);
+  try {
+    run_stage(e, so, film, chain, stop);
+  } catch (const OverlapError& err) {
+    if (c.kind != StageKind::compact) throw;
+    double highest = 0;
+    for (double p : film.observables.at("pressure_upper").value) highest = std::max(highest, p);
+    throw DataError("compact: target pressure " + pressure_text(target) +
+                    " not reached: the film carried at most " + pressure_text(highest) +
+                    " before its particles overlapped beyond max-overlap (" + err.what() +
+                    "). A target the model cannot reach, or raise --max-overlap");
+  }
   const std::string report = e.parallel_report();
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Observables o = e.observe();
@@ -130,9 +164,9 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   if (c.kind == StageKind::compact && !st.converged) {
     double highest = 0;
     for (double p : film.observables.at("pressure_upper").value) highest = std::max(highest, p);
-    throw DataError("compact: target pressure " + std::to_string(target) +
-                    " Pa not reached within the stage's time limit (highest " +
-                    std::to_string(highest) + " Pa); raise --max-time or check the film");
+    throw DataError("compact: target pressure " + pressure_text(target) +
+                    " not reached within the stage's time limit (highest " +
+                    pressure_text(highest) + "); raise --max-time or check the film");
   }
   if (c.kind != StageKind::run && !st.converged && !so.quiet)
     std::cerr << "dem-run: warning: " << stage_name(c.kind)
@@ -150,8 +184,33 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
 
 void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
   if (c.comm) me.settings["mpi_ranks"] = std::to_string(c.comm->size());
+  SignalGuard signals;  // from the start: a signal while the stage prepares waits for its loop
+  h5::remove_stale_temporaries(c.output);
+  if (!c.checkpoint.empty()) h5::remove_stale_temporaries(c.checkpoint);
+  if (c.output != "-" && c.protocol.target_pressures.size() <= 1)
+    h5::remove_stale_temporaries(expand_target(c.output, c.protocol.target_pressures.empty()
+                                                             ? 0
+                                                             : c.protocol.target_pressures[0]) +
+                                 ".checkpoint.h5");
   if (!c.resume.empty()) {
     Film ck = read_everywhere(c.resume, ReadOptions{}, c.comm.get());
+    Film::Extra origin;
+    if (auto it = ck.extras.find("stage_input"); it != ck.extras.end()) {
+      origin = it->second;
+      if (!c.input.empty()) {
+        const Film in = read_everywhere(c.input, c.read, c.comm.get());
+        const Film::Extra now = input_fingerprint(in);
+        if (now.values != origin.values)
+          throw DataError("--resume " + c.resume + ": the checkpoint belongs to another film (" +
+                          std::to_string(static_cast<long>(origin.values.at(0))) +
+                          " particles) than " + c.input + " (" + std::to_string(in.size()) +
+                          " particles" + (in.size() == ck.size() ? ", other positions" : "") +
+                          "); give the input of the interrupted run");
+      }
+    } else {
+      origin = input_fingerprint(ck);  // a checkpoint from before the fingerprint: no check
+    }
+    ck.extras.erase("stage_input");
     StageState st;
     if (!StageState::from_film(ck, st))
       throw DataError(c.resume + ": /filmdem/stage_state is missing: not a dem-run checkpoint");
@@ -170,7 +229,7 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
         segments = static_cast<long>(it->second.values[0]);
       ck.extras.erase(it);
     }
-    run_branch(c, ck, chain, st.target_pressure, &st, segments);
+    run_branch(c, ck, chain, st.target_pressure, &st, segments, &origin);
     return;
   }
   Film film = read_everywhere(c.input, c.read, c.comm.get());

@@ -17,9 +17,16 @@
 #include "filmdem/dem/communicator.hpp"
 #include "filmdem/dem/rigid_body.hpp"
 #include "filmdem/dem/scene.hpp"
+#include "filmdem/error.hpp"
 #include "filmdem/film.hpp"
 
 namespace filmdem::dem {
+
+// A run stopped because two particles overlap beyond max-overlap (often: a load the film cannot
+// carry, or an unstable time step).
+struct OverlapError : DataError {
+  using DataError::DataError;
+};
 
 struct Observables {
   long step = 0;

@@ -2,6 +2,7 @@
 // Running the engine for a stage: observables every N steps into the film's /observables (and a
 // TSV table), trajectory frames every K steps, checkpoints every M steps and on SIGINT/SIGTERM, a
 // progress bar, a diagnostic dump on failure.
+#include <csignal>
 #include <functional>
 #include <string>
 
@@ -39,6 +40,20 @@ Film checkpoint_film(const Engine& e, const Film& film, const std::vector<Proven
 // Runs the stage up to opt.steps; `stop(o)` is asked at every observation and ends the stage
 // when it returns true. Returns the number of steps of the stage run so far. Observables are
 // appended to `film`. On SIGINT/SIGTERM it writes a checkpoint and throws Interrupted.
+// Catches SIGINT and SIGTERM for its lifetime (the stage loop then checkpoints and stops); the
+// previous handlers come back after. Nested guards share the outermost one's.
+class SignalGuard {
+ public:
+  SignalGuard();
+  ~SignalGuard();
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
+
 long run_stage(Engine& engine, const StageOptions& opt, Film& film,
                const std::vector<ProvenanceEntry>& chain,
                const std::function<bool(const Observables&)>& stop = nullptr);
