@@ -359,8 +359,9 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
   constexpr double coarse_stop = 1e-2, fine_stop = 1e-4;  // climb steps, relative to the radius
   thread_local Neighbourhood nb;
   thread_local std::vector<double> gx, gy, gz, gr;
-  nb.z_lo = grid.z_min() - p.z();
-  nb.z_hi = grid.z_max() - p.z();
+  // The substrate and the film top bound the pores of a film; a box periodic in z has neither.
+  nb.z_lo = grid.periodic_z() ? -1e300 : grid.z_min() - p.z();
+  nb.z_hi = grid.periodic_z() ? 1e300 : grid.z_max() - p.z();
   double reach = 6 * grid.max_radius();
   for (int round = 0; round < 40; ++round) {
     nb.clear();

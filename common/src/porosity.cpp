@@ -119,6 +119,8 @@ Region RegionOptions::select(const Film& film, const SphereGrid& grid, const Sol
   Region reg;
   if (manual)
     reg = {zmin, zmax};
+  else if (grid.periodic_z())  // a periodic packing is bulk everywhere: the whole box
+    reg = {grid.z_min(), grid.z_max()};
   else if (region == "bulk")
     reg = bulk_region(profile, tolerance, smooth);
   else if (region == "walls")

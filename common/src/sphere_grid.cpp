@@ -26,21 +26,30 @@ SphereGrid::SphereGrid(const Film& f, double cell) : box_(f.box) {
   z0_ = 1e300;
   z1_ = -1e300;
   double rsum = 0;
+  periodic_z_ = box_.periodic[2];
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 p = f.position[i] - box_.offset;
     x_[i] = p.x() - box_.edges.x() * std::floor(p.x() / box_.edges.x());
     y_[i] = p.y() - box_.edges.y() * std::floor(p.y() / box_.edges.y());
-    z_[i] = f.position[i].z();
+    // Periodic in z too (a bulk packing): z like x and y, from the box's bottom.
+    z_[i] = periodic_z_
+                ? box_.offset.z() + p.z() - box_.edges.z() * std::floor(p.z() / box_.edges.z())
+                : f.position[i].z();
     z0_ = std::min(z0_, z_[i] - r_[i]);
     z1_ = std::max(z1_, z_[i] + r_[i]);
     rmax_ = std::max(rmax_, r_[i]);
     rsum += r_[i];
   }
+  if (periodic_z_) {  // the region is the box, whatever the spheres
+    z0_ = box_.offset.z();
+    z1_ = box_.offset.z() + box_.edges.z();
+  }
   // Overlap table: cells about two mean radii, so a point tests few spheres and a sphere sits in
   // few cells. Centre table: coarser cells, since gather() scans ranges of many radii.
   if (cell <= 0) cell = 2 * rsum / static_cast<double>(n);
-  fine_.setup(box_.edges.x(), box_.edges.y(), z1_ - z0_, cell);
-  coarse_.setup(box_.edges.x(), box_.edges.y(), z1_ - z0_, std::max(4 * cell, 2 * rmax_));
+  fine_.setup(box_.edges.x(), box_.edges.y(), z1_ - z0_, cell, periodic_z_);
+  coarse_.setup(box_.edges.x(), box_.edges.y(), z1_ - z0_, std::max(4 * cell, 2 * rmax_),
+                periodic_z_);
   if (fine_.count() > (1ull << 31)) throw DataError("film too large for the analysis grid");
   {
     // Every sphere is listed in each fine cell it touches: estimate the lists before building.
@@ -68,17 +77,23 @@ SphereGrid::SphereGrid(const Film& f, double cell) : box_(f.box) {
     }
     b[0] = std::min(b[0], a[0] + fine_.n[0] - 1);
     b[1] = std::min(b[1], a[1] + fine_.n[1] - 1);
-    a[2] = std::max(a[2], 0);
-    b[2] = std::min(b[2], fine_.n[2] - 1);
+    if (periodic_z_) {
+      b[2] = std::min(b[2], a[2] + fine_.n[2] - 1);
+    } else {
+      a[2] = std::max(a[2], 0);
+      b[2] = std::min(b[2], fine_.n[2] - 1);
+    }
     for (int iz = a[2]; iz <= b[2]; ++iz)
       for (int iy = a[1]; iy <= b[1]; ++iy)
         for (int ix = a[0]; ix <= b[0]; ++ix)
-          visit(fine_.index(wrap(ix, fine_.n[0]), wrap(iy, fine_.n[1]), iz));
+          visit(fine_.index(wrap(ix, fine_.n[0]), wrap(iy, fine_.n[1]), wrap(iz, fine_.n[2])));
   };
   auto centre_cell = [&](std::size_t i) {
     const int cx = wrap(static_cast<int>(x_[i] / coarse_.h[0]), coarse_.n[0]);
     const int cy = wrap(static_cast<int>(y_[i] / coarse_.h[1]), coarse_.n[1]);
-    const int cz = std::clamp(static_cast<int>((z_[i] - z0_) / coarse_.h[2]), 0, coarse_.n[2] - 1);
+    const int cz = periodic_z_ ? wrap(static_cast<int>((z_[i] - z0_) / coarse_.h[2]), coarse_.n[2])
+                               : std::clamp(static_cast<int>((z_[i] - z0_) / coarse_.h[2]), 0,
+                                            coarse_.n[2] - 1);
     return coarse_.index(cx, cy, cz);
   };
   // Each table in two passes over the spheres: count per cell, then fill.
@@ -98,18 +113,24 @@ SphereGrid::SphereGrid(const Film& f, double cell) : box_(f.box) {
   }
 }
 
-void SphereGrid::Cells::setup(double lx, double ly, double lz, double cell) {
+void SphereGrid::Cells::setup(double lx, double ly, double lz, double cell, bool periodic_z) {
   n[0] = std::max(1, static_cast<int>(lx / cell));
   n[1] = std::max(1, static_cast<int>(ly / cell));
-  n[2] = std::max(1, static_cast<int>(std::ceil(lz / cell)));
+  // A periodic axis needs whole cells of at least `cell` (the searches wrap by cell counts).
+  n[2] = std::max(
+      1, periodic_z ? static_cast<int>(lz / cell) : static_cast<int>(std::ceil(lz / cell)));
   h[0] = lx / n[0];
   h[1] = ly / n[1];
   h[2] = std::max(lz / n[2], 1e-30);
 }
 
 bool SphereGrid::inside(const Vec3& p) const {
-  const double zr = p.z() - z0_;
-  if (zr < 0 || zr > z1_ - z0_) return false;
+  double zr = p.z() - z0_;
+  const double lz = z1_ - z0_;
+  if (periodic_z_)
+    zr -= lz * std::floor(zr / lz);
+  else if (zr < 0 || zr > lz)
+    return false;
   const double lx = box_.edges.x(), ly = box_.edges.y();
   double px = p.x() - box_.offset.x(), py = p.y() - box_.offset.y();
   px -= lx * std::floor(px / lx);
@@ -123,7 +144,11 @@ bool SphereGrid::inside(const Vec3& p) const {
     double dx = px - x_[i], dy = py - y_[i];
     dx -= lx * std::round(dx / lx);
     dy -= ly * std::round(dy / ly);
-    const double dz = p.z() - z_[i];
+    double dz = p.z() - z_[i];
+    if (periodic_z_) {
+      dz = z0_ + zr - z_[i];
+      dz -= lz * std::round(dz / lz);
+    }
     if (dx * dx + dy * dy + dz * dz <= r_[i] * r_[i]) return true;
   }
   return false;
@@ -142,19 +167,32 @@ std::size_t SphereGrid::gather(const Vec3& p, double reach, std::vector<double>&
   const int bx = std::min(static_cast<int>(std::floor((px + range) / g.h[0])), ax + g.n[0] - 1);
   const int ay = static_cast<int>(std::floor((py - range) / g.h[1]));
   const int by = std::min(static_cast<int>(std::floor((py + range) / g.h[1])), ay + g.n[1] - 1);
-  const int az = std::max(0, static_cast<int>(std::floor((p.z() - z0_ - range) / g.h[2])));
-  const int bz = std::min(g.n[2] - 1, static_cast<int>(std::floor((p.z() - z0_ + range) / g.h[2])));
+  const double lz = z1_ - z0_;
+  double pz = p.z() - z0_;
+  if (periodic_z_) pz -= lz * std::floor(pz / lz);
+  int az = static_cast<int>(std::floor((pz - range) / g.h[2]));
+  int bz = static_cast<int>(std::floor((pz + range) / g.h[2]));
+  if (periodic_z_) {
+    bz = std::min(bz, az + g.n[2] - 1);
+  } else {
+    az = std::max(0, az);
+    bz = std::min(g.n[2] - 1, bz);
+  }
   std::size_t found = 0;
   for (int iz = az; iz <= bz; ++iz)
     for (int iy = ay; iy <= by; ++iy)
       for (int ix = ax; ix <= bx; ++ix) {
-        const std::size_t c = g.index(wrap(ix, g.n[0]), wrap(iy, g.n[1]), iz);
+        const std::size_t c = g.index(wrap(ix, g.n[0]), wrap(iy, g.n[1]), wrap(iz, g.n[2]));
         for (std::uint32_t k = centre_start_[c]; k < centre_start_[c + 1]; ++k) {
           const std::uint32_t i = centre_[k];
           double dx = x_[i] - px, dy = y_[i] - py;
           dx -= lx * std::round(dx / lx);
           dy -= ly * std::round(dy / ly);
-          const double dz = z_[i] - p.z();
+          double dz = z_[i] - p.z();
+          if (periodic_z_) {
+            dz = z_[i] - z0_ - pz;
+            dz -= lz * std::round(dz / lz);
+          }
           const double lim = reach + r_[i];
           if (dx * dx + dy * dy + dz * dz > lim * lim) continue;
           dxs.push_back(dx);

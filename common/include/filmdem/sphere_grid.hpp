@@ -1,6 +1,7 @@
 #pragma once
 // Cell lists over a film's spheres for the analysers: "is this point inside any sphere" in one
-// cell, and "which spheres are near this point" over a range of cells. Periodic in x and y.
+// cell, and "which spheres are near this point" over a range of cells. Periodic in x and y, and in
+// z too when the box is (bulk packings of other codes).
 #include <cstdint>
 #include <vector>
 
@@ -22,9 +23,11 @@ class SphereGrid {
   std::size_t gather(const Vec3& p, double reach, std::vector<double>& dx, std::vector<double>& dy,
                      std::vector<double>& dz, std::vector<double>& r) const;
 
+  // The z range: the spheres' extent, or the box when it is periodic in z.
   double z_min() const { return z0_; }
   double z_max() const { return z1_; }
   double max_radius() const { return rmax_; }
+  bool periodic_z() const { return periodic_z_; }
   const Box& box() const { return box_; }
 
  private:
@@ -32,7 +35,7 @@ class SphereGrid {
   struct Cells {
     double h[3] = {0, 0, 0};
     int n[3] = {1, 1, 1};
-    void setup(double lx, double ly, double lz, double cell);
+    void setup(double lx, double ly, double lz, double cell, bool periodic_z);
     std::size_t index(int ix, int iy, int iz) const {
       return (static_cast<std::size_t>(iz) * n[1] + iy) * n[0] + ix;
     }
@@ -40,6 +43,7 @@ class SphereGrid {
   };
   Box box_;
   double z0_ = 0, z1_ = 0, rmax_ = 0;
+  bool periodic_z_ = false;
   Cells fine_, coarse_;  // fine: overlap table; coarse: centre table
   std::vector<double> x_, y_, z_, r_;
   // Compressed rows: spheres overlapping each cell (for inside()), spheres centred in each cell
