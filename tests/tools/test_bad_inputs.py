@@ -123,6 +123,17 @@ for name, pairs, frag in [("self_bridge", [[0, 1], [4, 4]], "joins particle 4 to
     case(f"fragments_{name}", [tool("fragments"), path, "-o", "{out}"], 1, frag)
     case(f"dem-run_{name}", [tool("dem-run"), "run", path, "--steps", "1", *FAST, "-o", "{out}"],
          1, frag)
+NARROW = os.path.join(D, "narrow_box.h5")
+write = __import__("common").write_film_h5py
+write(NARROW, np.array([[4e-9, 4e-9, 10e-9], [11e-9, 11e-9, 10e-9]]), [4.5e-9, 4.5e-9],
+      edges=(15e-9, 15e-9, 30e-9))
+case("dem-run_box_narrower_than_the_range", [tool("dem-run"), "run", NARROW, "--steps", "1",
+                                             *FAST, "-o", "{out}"], 1, "(15 nm along x)")
+TINY = os.path.join(D, "tiny_radius.h5")
+write(TINY, np.array([[5e-9, 5e-9, 10e-9], [45e-9, 45e-9, 10e-9]]), [0.2e-9, 4.5e-9],
+      edges=(100e-9, 100e-9, 30e-9))
+case("dem-run_radius_below_the_model", [tool("dem-run"), "run", TINY, "--steps", "1", *FAST,
+                                        "-o", "{out}"], 1, "diameter 0.4 nm")
 case("convert_missing_file", [tool("convert"), os.path.join(D, "nope.h5"), "-o", "{out}"], 1,
      "nope.h5", out=os.path.join(D, "cmf.h5"))
 case("porosity_not_hdf5", [tool("porosity"), os.path.join(D, "corpus_text.h5"), "-o", "{out}"],
