@@ -52,23 +52,45 @@ def stages_chain_through_pipes_and_record_their_observables():
 
 
 @test
-def several_targets_are_independent_branches_from_one_state():
+def several_targets_branch_from_one_descent_and_equal_lone_runs():
     eq = os.path.join(D, "eq.h5")
     pattern = os.path.join(D, "c{p}.h5")
-    run([tool("dem-run"), "compact", eq, "--target-pressure", "2e5,6e5", "--table",
-         os.path.join(D, "c{p}.tsv"), "-o", pattern] + FAST)
-    one = os.path.join(D, "single.h5")
-    run([tool("dem-run"), "compact", eq, "--target-pressure", "6e5", "-o", one] + FAST)
-    assert os.path.exists(os.path.join(D, "c0.2.h5")) and os.path.exists(os.path.join(D, "c0.6.h5"))
-    assert os.path.exists(os.path.join(D, "c0.6.tsv"))
-    # The 0.6 MPa branch does not start from the 0.2 MPa result: it equals a lone run.
-    assert not same_h5(one, os.path.join(D, "c0.6.h5")), same_h5(one, os.path.join(D, "c0.6.h5"))
+    run([tool("dem-run"), "compact", eq, "--target-pressure", "6e5,2e5", "--table",
+                  os.path.join(D, "c{p}.tsv"), "-o", pattern] + FAST)
+    for p, name in [("2e5", "c0.2.h5"), ("6e5", "c0.6.h5")]:
+        one = os.path.join(D, f"single{p}.h5")
+        run([tool("dem-run"), "compact", eq, "--target-pressure", p, "-o", one] + FAST)
+        # The branch equals a lone run to its target, bit for bit (provenance aside).
+        diffs = same_h5(one, os.path.join(D, name))
+        assert not diffs, diffs[:5]
+    assert os.path.exists(os.path.join(D, "c0.2.tsv")) and os.path.exists(os.path.join(D, "c0.6.tsv"))
     _, steps_low = series(os.path.join(D, "c0.2.h5"), "pressure_upper")
     _, steps_high = series(os.path.join(D, "c0.6.h5"), "pressure_upper")
     assert steps_low[-1] < steps_high[-1]
     _, err = run([tool("dem-run"), "compact", eq, "--target-pressure", "2e5,6e5", "-o",
                   os.path.join(D, "x.h5")], expect=2)
     assert "{p}" in err, err
+
+
+@test
+def a_descent_to_several_targets_resumes_after_its_first_branch():
+    eq = os.path.join(D, "eq.h5")
+    pattern = os.path.join(D, "r{p}.h5")
+    args = [tool("dem-run"), "compact", eq, "--target-pressure", "2e5,6e5", "--checkpoint-every",
+            "200", "-o", pattern] + FAST
+    ck = os.path.join(D, "r0.6.h5.checkpoint.h5")
+    p = subprocess.Popen(args, stderr=subprocess.PIPE)
+    while not os.path.exists(os.path.join(D, "r0.2.h5")) and p.poll() is None:
+        time.sleep(0.02)
+    while not os.path.exists(ck) and p.poll() is None:
+        time.sleep(0.02)
+    p.send_signal(signal.SIGTERM)
+    p.communicate()
+    assert p.returncode == 128 + signal.SIGTERM and os.path.exists(ck)
+    run(args + ["--resume", ck])
+    for name in ["0.2", "0.6"]:
+        diffs = same_h5(os.path.join(D, f"c{name}.h5"), os.path.join(D, f"r{name}.h5"))
+        assert not diffs, diffs[:5]
 
 
 def compact_command(out, extra=(), every="1000"):

@@ -48,8 +48,18 @@ $(OUT)/film_%.h5:
 $(OUT)/eq_%.h5: $(OUT)/film_$$(call part,1,$$*).h5
 	$(STAGE) equilibrate $< $(call scene,$*) --max-time $(EQ_MAX_TIME) $(RESUME) -o $@
 
-$(OUT)/compact_%.h5: $(OUT)/eq_$$(call part,1,$$*)_$$(call part,2,$$*)_$$(call part,3,$$*).h5
-	$(STAGE) compact $< $(call scene,$*) --target-pressure $(call part,4,$*)e6 $(RESUME) -o $@
+# One descent per case, branched at every pressure (listed ascending).
+comma := ,
+TARGETS = $(subst $(eval) ,$(comma),$(foreach p,$(PRESSURES),$(p)e6))
+LAST = $(lastword $(PRESSURES))
+$(OUT)/compact_%.stamp: $(OUT)/eq_%.h5
+	$(STAGE) compact $< $(call scene,$*) --target-pressure $(TARGETS) \
+	  $(if $(wildcard $(OUT)/compact_$*_$(LAST).h5.checkpoint.h5),--resume $(OUT)/compact_$*_$(LAST).h5.checkpoint.h5) \
+	  -o '$(OUT)/compact_$*_{p}.h5'
+	touch $@
+
+$(OUT)/compact_%.h5: $(OUT)/compact_$$(call part,1,$$*)_$$(call part,2,$$*)_$$(call part,3,$$*).stamp
+	@test -f $@
 
 $(OUT)/release_%.h5: $(OUT)/compact_%.h5
 	$(STAGE) release $< $(call scene,$*) $(RESUME) -o $@

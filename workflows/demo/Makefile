@@ -1,5 +1,5 @@
-# filmdem demo: generate aggregates, deposit a small film, equilibrate it, compact it to a few
-# pressures (independent branches, run in parallel by make -j), release each, analyse porosity,
+# filmdem demo: generate aggregates, deposit a small film, equilibrate it, compact it once with a
+# branch at each of a few pressures, release each (in parallel with make -j), analyse porosity,
 # pore sizes and fragmentation, and write a report. Every rule writes its target atomically and
 # a dem-run stage that was interrupted resumes from its checkpoint, so an interrupted make resumes.
 # Faster-than-paper settings (small film, fast wall, short windows): see the report and
@@ -49,8 +49,18 @@ $(OUT)/film.h5: $(OUT)/lib.h5
 $(OUT)/eq.h5: $(OUT)/film.h5 $(SCENE)
 	$(STAGE) equilibrate $< --table $@.tsv $(RESUME) -o $@
 
-$(OUT)/compact-%.h5: $(OUT)/eq.h5
-	$(STAGE) compact $< --target-pressure $*e6 --table $@.tsv $(RESUME) -o $@
+# One descent, branched at every pressure (listed ascending): dem-run compact writes
+# compact-PRESSURE.h5 as it passes each; its checkpoint is the last branch's.
+comma := ,
+TARGETS = $(subst $(eval) ,$(comma),$(foreach p,$(PRESSURES),$(p)e6))
+LAST = $(OUT)/compact-$(lastword $(PRESSURES)).h5
+$(OUT)/compact.stamp: $(OUT)/eq.h5
+	$(STAGE) compact $< --target-pressure $(TARGETS) --table '$(OUT)/compact-{p}.h5.tsv' \
+	  $(if $(wildcard $(LAST).checkpoint.h5),--resume $(LAST).checkpoint.h5) -o '$(OUT)/compact-{p}.h5'
+	touch $@
+
+$(OUT)/compact-%.h5: $(OUT)/compact.stamp
+	@test -f $@
 
 $(OUT)/release-%.h5: $(OUT)/compact-%.h5
 	$(STAGE) release $< --table $@.tsv $(RESUME) -o $@

@@ -1,6 +1,6 @@
 # The compaction study of the paper (Laube et al.): one deposited film, four model variants
-# (elastic bridges 15 and 4.2 GPa, rigid aggregates, single primaries), six target pressures,
-# each compacted as an independent branch from the variant's equilibrated film and released;
+# (elastic bridges 15 and 4.2 GPa, rigid aggregates, single primaries), six target pressures
+# (ascending), each variant compacted once with a branch at every pressure, each branch released;
 # porosity, pore sizes and fragmentation of every released film; a report with the analogues of
 # the paper's figures.
 #
@@ -12,7 +12,7 @@
 #        REGION=bulk -j64
 # On a cluster each dem-run stage can itself run on many ranks (the MPI build, docs/scaling.md):
 #   make -C workflows/paper BIN=$PWD/build DEMRUN="srun --ntasks=64 $PWD/build-mpi/dem-run" ...
-# `make -j` runs the independent variants and pressures in parallel; each rule writes its target
+# `make -j` runs the variants (and the releases) in parallel; each rule writes its target
 # atomically and an interrupted stage resumes from its checkpoint, so an interrupted make resumes.
 BIN ?= ../../build
 OUT ?= out
@@ -65,10 +65,20 @@ $(OUT)/film_porosity.json: $(OUT)/film.h5
 $(OUT)/eq_%.h5: $(OUT)/film.h5 scenes/%.ini
 	$(STAGE) equilibrate $< --config scenes/$*.ini --max-time $(EQ_MAX_TIME) $(RESUME) -o $@
 
-# compact_VARIANT_PRESSURE.h5 from eq_VARIANT.h5
+# One descent per variant, branched at every pressure (dem-run compact with several targets writes
+# compact_VARIANT_PRESSURE.h5 as it passes each); its checkpoint is the last branch's.
+comma := ,
+TARGETS = $(subst $(eval) ,$(comma),$(foreach p,$(PRESSURES),$(p)e6))
+LAST = $(lastword $(PRESSURES))
+$(OUT)/compact_%.stamp: $(OUT)/eq_%.h5
+	$(STAGE) compact $< --config scenes/$*.ini --target-pressure $(TARGETS) \
+	  $(if $(wildcard $(OUT)/compact_$*_$(LAST).h5.checkpoint.h5),--resume $(OUT)/compact_$*_$(LAST).h5.checkpoint.h5) \
+	  -o '$(OUT)/compact_$*_{p}.h5'
+	touch $@
+
 .SECONDEXPANSION:
-$(OUT)/compact_%.h5: $(OUT)/eq_$$(firstword $$(subst _, ,$$*)).h5
-	$(STAGE) compact $< --config scenes/$(variant).ini --target-pressure $(lastword $(subst _, ,$*))e6 $(RESUME) -o $@
+$(OUT)/compact_%.h5: $(OUT)/compact_$$(firstword $$(subst _, ,$$*)).stamp
+	@test -f $@
 
 $(OUT)/release_%.h5: $(OUT)/compact_%.h5
 	$(STAGE) release $< --config scenes/$(variant).ini $(RESUME) -o $@

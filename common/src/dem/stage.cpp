@@ -69,9 +69,6 @@ SignalGuard::~SignalGuard() {
   sigaction(SIGTERM, &old_term_, nullptr);
 }
 
-namespace {
-
-// The stage's rows of the observables as TSV (rows recorded at or after `first_step`).
 std::string observables_table(const Film& film, long first_step) {
   std::ostringstream t;
   t.precision(10);
@@ -97,7 +94,6 @@ std::string observables_table(const Film& film, long first_step) {
   }
   return t.str();
 }
-}  // namespace
 
 Film checkpoint_film(const Engine& e, const Film& film, const std::vector<ProvenanceEntry>& chain,
                      const StageOptions& opt) {

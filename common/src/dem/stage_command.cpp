@@ -1,5 +1,6 @@
 #include "filmdem/dem/stage_command.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -11,6 +12,7 @@
 
 #include "filmdem/error.hpp"
 #include "filmdem/h5.hpp"
+#include "filmdem/text_formats.hpp"
 #include "filmdem/units.hpp"
 
 namespace filmdem::dem {
@@ -72,6 +74,14 @@ void check_same_settings(const std::string& path, const Film& ck, const Provenan
                      diff);
 }
 
+// The compaction targets, ascending, each once.
+std::vector<double> sorted_targets(const StageCommand& c) {
+  std::vector<double> t = c.protocol.target_pressures;
+  std::sort(t.begin(), t.end());
+  t.erase(std::unique(t.begin(), t.end()), t.end());
+  return t;
+}
+
 // What ties a checkpoint to the film its stage started from: the particle count and an FNV-1a
 // hash of the radii and positions, as two 32-bit halves (exact in doubles).
 Film::Extra input_fingerprint(const Film& f) {
@@ -91,12 +101,19 @@ Film::Extra input_fingerprint(const Film& f) {
   return x;
 }
 
-void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> chain, double target,
-                const StageState* resumed, long trajectory_segments = 0,
-                const Film::Extra* fingerprint = nullptr) {
-  const std::string output = expand_target(c.output, target);
-  std::string checkpoint = expand_target(c.checkpoint, target);
-  if (checkpoint.empty() && output != "-") checkpoint = output + ".checkpoint.h5";
+// One run of the stage. A compaction to several targets is one descent: on the way down, the
+// state at the first observation at or above each target is written as that target's output
+// (what an independent run to that target alone would write, bit for bit), and the descent goes
+// on to the next; `targets` holds the ones still to reach, ascending.
+void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> chain,
+                std::vector<double> targets, const StageState* resumed,
+                long trajectory_segments = 0, const Film::Extra* fingerprint = nullptr) {
+  if (targets.empty()) targets = {0.0};
+  const double last = targets.back();
+  std::size_t next = 0;  // the target pursued
+  const std::string final_output = expand_target(c.output, last);
+  std::string checkpoint = expand_target(c.checkpoint, last);
+  if (checkpoint.empty() && final_output != "-") checkpoint = final_output + ".checkpoint.h5";
   const Scene scene = stage_scene(c.scene, c.kind);
   Engine e(film, scene, c.comm);
   e.set_rebalance_threshold(c.rebalance_threshold, c.rebalance_by_time);
@@ -105,7 +122,7 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
     throw DataError(c.resume +
                     ": /filmdem/engine_*: the engine state is missing or does not "
                     "match the film (step, particle count): not a usable checkpoint");
-  StageState st = resumed ? *resumed : begin_stage(e, c.kind, c.protocol, target);
+  StageState st = resumed ? *resumed : begin_stage(e, c.kind, c.protocol, targets[0]);
   if (resumed) resume_stage(e, st);
   const double limit = e.stability_limit();
   if (scene.dt > scene.dt_safety * limit && !c.stage.quiet && root)
@@ -113,15 +130,15 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
               << " of the stability limit " << limit << " s\n";
   StageOptions so = c.stage;
   so.quiet = so.quiet || !root;
-  so.table_path = expand_target(so.table_path, target);
-  so.trajectory_path = expand_target(so.trajectory_path, target);
+  so.table_path = expand_target(so.table_path, last);
+  so.trajectory_path = expand_target(so.trajectory_path, last);
   so.label = stage_name(c.kind);
   so.first_step = st.start_step;
   so.resumed = resumed != nullptr;
   so.trajectory_segments = trajectory_segments;
   so.steps = c.kind == StageKind::run ? c.run_steps : stage_max_steps(e, scene, st, c.protocol);
   so.checkpoint_path = checkpoint;
-  so.diagnostic_path = output == "-" ? "" : output + ".diagnostic.h5";
+  so.diagnostic_path = final_output == "-" ? "" : final_output + ".diagnostic.h5";
   const Film::Extra origin = fingerprint ? *fingerprint : input_fingerprint(film);
   so.add_to_checkpoint = [&](Film& ck) {
     StageState now = st;
@@ -129,9 +146,36 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
     ck.extras["stage_state"] = now.to_extra();
     ck.extras["stage_input"] = origin;
   };
+  // The output of a finished branch (every rank takes part in the gather; rank 0 writes).
+  auto write_output = [&](double target) {
+    auto ch = chain;
+    ch.back().settings["stage_converged"] = st.converged ? "true" : "false";
+    ch.back().end_time = utc_now();
+    e.gather_to_root(true);
+    if (!root) return;
+    write_film(expand_target(c.output, target), checkpoint_film(e, film, ch, so));
+  };
   std::function<bool(const Observables&)> stop;
-  if (c.kind != StageKind::run)
+  if (c.kind == StageKind::compact) {
+    stop = [&](const Observables& o) {
+      for (;;) {
+        if (!stage_done(e, st, c.protocol, film, o)) return false;
+        if (next + 1 == targets.size()) return true;  // the last one is written at the end
+        write_output(targets[next]);
+        if (!so.quiet)
+          std::fprintf(stderr, "dem-run compact: %s reached at step %ld (%s)\n",
+                       pressure_text(targets[next]).c_str(), o.step,
+                       expand_target(c.output, targets[next]).c_str());
+        if (root && !c.stage.table_path.empty() && c.stage.table_path != "-")
+          write_text_atomic(expand_target(c.stage.table_path, targets[next]),
+                            observables_table(film, st.start_step));
+        st.target_pressure = targets[++next];
+        st.converged = 0;
+      }
+    };
+  } else if (c.kind != StageKind::run) {
     stop = [&](const Observables& o) { return stage_done(e, st, c.protocol, film, o); };
+  }
   const long step0 = e.step_count();
   const auto t0 = std::chrono::steady_clock::now();
   try {
@@ -140,7 +184,7 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
     if (c.kind != StageKind::compact) throw;
     double highest = 0;
     for (double p : film.observables.at("pressure_upper").value) highest = std::max(highest, p);
-    throw DataError("compact: target pressure " + pressure_text(target) +
+    throw DataError("compact: target pressure " + pressure_text(targets[next]) +
                     " not reached: the film carried at most " + pressure_text(highest) +
                     " before its particles overlapped beyond max-overlap (" + err.what() +
                     "). A target the model cannot reach, or raise --max-overlap");
@@ -164,20 +208,15 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   if (c.kind == StageKind::compact && !st.converged) {
     double highest = 0;
     for (double p : film.observables.at("pressure_upper").value) highest = std::max(highest, p);
-    throw DataError("compact: target pressure " + pressure_text(target) +
+    throw DataError("compact: target pressure " + pressure_text(targets[next]) +
                     " not reached within the stage's time limit (highest " +
                     pressure_text(highest) + "); raise --max-time or check the film");
   }
   if (c.kind != StageKind::run && !st.converged && !so.quiet)
     std::cerr << "dem-run: warning: " << stage_name(c.kind)
               << " reached its time limit before its steady criterion\n";
-  chain.back().settings["stage_converged"] = st.converged ? "true" : "false";
-  chain.back().end_time = utc_now();
-  e.gather_to_root(true);
-  if (!root) return;
-  Film out = checkpoint_film(e, film, chain, so);
-  write_film(output, out);
-  if (!checkpoint.empty()) std::remove(checkpoint.c_str());
+  write_output(last);
+  if (root && !checkpoint.empty()) std::remove(checkpoint.c_str());
 }
 
 }  // namespace
@@ -187,11 +226,12 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
   SignalGuard signals;  // from the start: a signal while the stage prepares waits for its loop
   h5::remove_stale_temporaries(c.output);
   if (!c.checkpoint.empty()) h5::remove_stale_temporaries(c.checkpoint);
-  if (c.output != "-" && c.protocol.target_pressures.size() <= 1)
-    h5::remove_stale_temporaries(expand_target(c.output, c.protocol.target_pressures.empty()
-                                                             ? 0
-                                                             : c.protocol.target_pressures[0]) +
+  if (c.output != "-") {
+    const auto t = sorted_targets(c);
+    for (double p : t) h5::remove_stale_temporaries(expand_target(c.output, p));
+    h5::remove_stale_temporaries(expand_target(c.output, t.empty() ? 0 : t.back()) +
                                  ".checkpoint.h5");
+  }
   if (!c.resume.empty()) {
     Film ck = read_everywhere(c.resume, ReadOptions{}, c.comm.get());
     Film::Extra origin;
@@ -218,8 +258,6 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
       throw UsageError("--resume " + c.resume + ": the checkpoint is of stage " +
                        stage_name(st.kind) + ", not " + stage_name(c.kind));
     check_same_settings(c.resume, ck, me);
-    if (c.kind == StageKind::compact && c.protocol.target_pressures.size() != 1)
-      throw UsageError("--resume continues one branch: give the one --target-pressure");
     auto chain = ck.provenance;
     me.settings.erase("stage_converged");
     chain.back() = me;
@@ -229,7 +267,17 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
         segments = static_cast<long>(it->second.values[0]);
       ck.extras.erase(it);
     }
-    run_branch(c, ck, chain, st.target_pressure, &st, segments, &origin);
+    // A descent to several targets continues with those it had not reached (written already:
+    // the ones below).
+    std::vector<double> rest;
+    for (double p : sorted_targets(c)) {
+      if (p >= st.target_pressure) rest.push_back(p);
+    }
+    if (c.kind == StageKind::compact && (rest.empty() || rest.front() != st.target_pressure))
+      throw UsageError("--resume " + c.resume + ": the checkpoint pursues " +
+                       pressure_text(st.target_pressure) +
+                       ", which --target-pressure does not list; give the interrupted command");
+    run_branch(c, ck, chain, rest, &st, segments, &origin);
     return;
   }
   Film film = read_everywhere(c.input, c.read, c.comm.get());
@@ -240,11 +288,7 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
     throw UsageError("several --target-pressure values need {p} in -o (one file per target)");
   if (targets.size() > 1 && c.output == "-")
     throw UsageError("several --target-pressure values cannot all go to stdout");
-  if (targets.empty()) {
-    run_branch(c, film, chain, 0, nullptr);
-    return;
-  }
-  for (double p : targets) run_branch(c, film, chain, p, nullptr);
+  run_branch(c, film, chain, sorted_targets(c), nullptr);
 }
 
 }  // namespace filmdem::dem

@@ -54,6 +54,9 @@ class SignalGuard {
   }, old_term_{};
 };
 
+// The stage's rows of the observables as TSV (rows recorded at or after `first_step`).
+std::string observables_table(const Film& film, long first_step);
+
 long run_stage(Engine& engine, const StageOptions& opt, Film& film,
                const std::vector<ProvenanceEntry>& chain,
                const std::function<bool(const Observables&)>& stop = nullptr);
