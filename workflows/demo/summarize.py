@@ -29,8 +29,8 @@ with h5py.File(os.path.join(out, "film.h5"), "r") as f:
     edges = f["particles/all/box/edges"][()]
 print("# filmdem demo report\n")
 print(f"A film of {primaries} primaries in a {edges[0] * 1e9:.0f} x {edges[1] * 1e9:.0f} nm periodic "
-      "box, generated, deposited, equilibrated (`dem-run equilibrate`), compacted to each pressure "
-      "as an independent branch (`dem-run compact`) and released (`dem-run release`).\n")
+      "box, generated, deposited, equilibrated (`dem-run equilibrate`), compacted once with a "
+      "branch at each pressure (`dem-run compact`) and each branch released (`dem-run release`).\n")
 print(f"Faster than the paper: {settings} (paper: 0.5 m/s, 250 nm, 200 ns, equilibration about "
       "5 us) and a film far thinner than the paper's 6 um, so boundaries matter. "
       "What the fast wall changes, measured (docs/accuracy.md, small films, 1 MPa): the porosity "
