@@ -42,31 +42,48 @@ SolidProfile solid_fraction_profile(const Film& f, double w) {
   return p;
 }
 
-Region bulk_region(const SolidProfile& p, double tol, int smooth) {
+Region bulk_region(const SolidProfile& p, double tol, double smooth_length) {
   const int nb = static_cast<int>(p.solid_fraction.size());
-  if (smooth < 1) throw UsageError("--smooth must be >= 1");
-  if (!(tol > 0)) throw UsageError("--flat-tolerance must be > 0");
-  std::vector<double> s(nb, 0.0);
+  const double w = p.bin_width, z0 = p.z.front() - 0.5 * w;
+  if (!(smooth_length > 0)) throw UsageError("--smooth-length must be > 0");
+  if (!(tol > 0 && tol < 1)) throw UsageError("--flat-tolerance must lie in (0, 1)");
+  // Running mean over the smoothing length (odd number of bins): it averages out the layering of
+  // primaries, so "flat" means flat on the scale of a few primaries, whatever the bin width.
+  const int half = std::max(0, static_cast<int>(std::lround(0.5 * smooth_length / w)));
+  std::vector<double> sum(nb + 1, 0.0), s(nb, 0.0);
+  for (int b = 0; b < nb; ++b) sum[b + 1] = sum[b] + p.solid_fraction[b];
   for (int b = 0; b < nb; ++b) {
-    const int lo = std::max(0, b - smooth / 2), hi = std::min(nb - 1, b + smooth / 2);
-    for (int k = lo; k <= hi; ++k) s[b] += p.solid_fraction[k];
-    s[b] /= (hi - lo + 1);
+    const int lo = std::max(0, b - half), hi = std::min(nb - 1, b + half);
+    s[b] = (sum[hi + 1] - sum[lo]) / (hi - lo + 1);
   }
-  std::vector<double> middle(s.begin() + nb / 4, s.begin() + std::max(nb / 4 + 1, 3 * nb / 4));
+  // The plateau: the median of the smoothed profile over the middle half of the film's solid
+  // (between the 25% and 75% points of its cumulative volume), which a sparse top or the
+  // substrate layer cannot move.
+  const double total = sum[nb];
+  if (!(total > 0)) throw DataError("the film has no solid: no bulk region");
+  int q1 = 0, q3 = nb - 1;
+  while (q1 < nb - 1 && sum[q1 + 1] < 0.25 * total) ++q1;
+  while (q3 > q1 && sum[q3] > 0.75 * total) --q3;
+  std::vector<double> middle(s.begin() + q1, s.begin() + q3 + 1);
   std::nth_element(middle.begin(), middle.begin() + middle.size() / 2, middle.end());
   const double plateau = middle[middle.size() / 2];
   // Outside in: the bulk starts at the first bin from the substrate, and ends at the first bin
-  // from the top, where the smoothed profile reaches (1 - tol) of the plateau. Fluctuations inside
-  // the bulk do not cut it short.
+  // from the top, where the smoothed profile reaches (1 - tol) of the plateau (fluctuations
+  // inside do not cut it short); both ends then move in by half the window, which still saw the
+  // outside there.
   const double threshold = (1 - tol) * plateau;
   int lo = 0, hi = nb - 1;
   while (lo < nb && s[lo] < threshold) ++lo;
   while (hi >= 0 && s[hi] < threshold) --hi;
-  if (!(plateau > 0) || hi - lo + 1 < 3)
-    throw DataError(
-        "the bulk region (flat solid-fraction profile) is thinner than three bins; "
-        "give --zmin/--zmax or a smaller --bin-width");
-  const double w = p.bin_width, z0 = p.z.front() - 0.5 * w;
+  lo += half;
+  hi -= half;
+  const double thick = (hi - lo + 1) * w, least = 2 * smooth_length;
+  if (!(plateau > 0) || thick < least)
+    throw DataError("the film has no bulk region: its flat part (solid fraction within " +
+                    std::to_string(static_cast<int>(std::lround(100 * tol))) +
+                    "% of the plateau) is " + length_text(std::max(0.0, thick)) +
+                    " thick, less than twice the smoothing length (" + length_text(least) +
+                    "); analyse --region all, give --zmin/--zmax, or use a thicker film");
   return {z0 + lo * w, z0 + (hi + 1) * w};
 }
 
@@ -86,7 +103,7 @@ namespace po = boost::program_options;
 void RegionOptions::add_to(Cli& cli) {
   // A profile of more than about a million bins is a typing error, not a finer analysis.
   cli.within("bin-width", 1e-10, 1e-3);
-  cli.at_least("smooth", 1);
+  cli.within("smooth-length", 1e-10, 1e-3);
   cli.within("flat-tolerance", 0, 1, true, true);
   po::options_description& d = cli.options();
   po::options_description r("Region");
@@ -95,9 +112,9 @@ void RegionOptions::add_to(Cli& cli) {
       "zmin", po::value(&zmin), "lower end of the region (m); with --zmax overrides --region")(
       "zmax", po::value(&zmax), "upper end of the region (m)")(
       "bin-width", po::value(&bin_width)->default_value(bin_width),
-      "bin width of the solid-fraction profile (m)")("smooth",
-                                                     po::value(&smooth)->default_value(smooth),
-                                                     "running-mean width of the profile (bins)")(
+      "bin width of the solid-fraction profile (m)")(
+      "smooth-length", po::value(&smooth_length)->default_value(smooth_length),
+      "running-mean width of the profile for the bulk rule (m)")(
       "flat-tolerance", po::value(&tolerance)->default_value(tolerance),
       "relative deviation still counted as flat");
   d.add(r);
@@ -122,7 +139,7 @@ Region RegionOptions::select(const Film& film, const SphereGrid& grid, const Sol
   else if (grid.periodic_z())  // a periodic packing is bulk everywhere: the whole box
     reg = {grid.z_min(), grid.z_max()};
   else if (region == "bulk")
-    reg = bulk_region(profile, tolerance, smooth);
+    reg = bulk_region(profile, tolerance, smooth_length);
   else if (region == "walls")
     reg = wall_region(film, where);
   else

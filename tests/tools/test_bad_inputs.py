@@ -156,7 +156,7 @@ for t, opt, val, frag in [
         ("porosity", "--target-error", "nan", "--target-error"),
         ("porosity", "--bin-width", "1e-30", "--bin-width"),
         ("porosity", "--flat-tolerance", "2", "--flat-tolerance"),
-        ("porosity", "--smooth", "0", "--smooth"),
+        ("porosity", "--smooth-length", "0", "--smooth-length"),
         ("porosity", "--points-per-10nm", "0", "--points-per-10nm"),
         ("psd", "--min-points", "-1", "--min-points"), ("psd", "--max-points", "0", "--max-points"),
         ("psd", "--tolerance", "inf", "--tolerance"), ("psd", "--batch", "0", "--batch"),

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "check.hpp"
+#include "filmdem/error.hpp"
 #include "filmdem/pore_size.hpp"
 #include "filmdem/porosity.hpp"
 #include "filmdem/rng.hpp"
@@ -231,8 +232,52 @@ TEST(bulk_region_excludes_the_thin_surface_layers) {
     f.id.push_back(9999 + i);
   }
   const auto prof = solid_fraction_profile(f, 2e-9);
-  const Region r = bulk_region(prof, 0.1, 5);
-  CHECK(r.zmin < 1.5 * d);  // the lattice starts at z = 0.5 d
+  const Region r = bulk_region(prof, 0.1, 10e-9);
+  CHECK(r.zmin < 2 * d);  // the lattice starts at z = 0.5 d
   CHECK(r.zmax > 19 * d);
   CHECK(r.zmax < 21 * d);
+}
+
+namespace {
+// A synthetic profile: solid fraction 0 below z = 0, rising linearly to `plateau` at `a`, flat with
+// a +-3% ripple of period 9 nm (the layering of primaries) to `b`, falling linearly to 0 at `c`.
+SolidProfile synthetic_profile(double bin, double plateau, double a, double b, double c) {
+  SolidProfile p;
+  p.bin_width = bin;
+  for (double z = 0.5 * bin; z < c + 20e-9; z += bin) {
+    double v = z < a ? plateau * z / a : z < b ? plateau : z < c ? plateau * (c - z) / (c - b) : 0;
+    if (z >= a && z < b) v *= 1 + 0.03 * std::sin(2 * M_PI * z / 9e-9);
+    p.z.push_back(z);
+    p.solid_fraction.push_back(v);
+  }
+  return p;
+}
+}  // namespace
+
+TEST(bulk_rule_finds_a_known_flat_part_whatever_the_bin_width) {
+  // Flat from 40 to 400 nm, a ramp below it (the substrate layer) and a slow one above it to
+  // 600 nm (a rough top). Within 10% of the plateau: from 36 nm (0.9 of the way up the first ramp)
+  // to 420 nm (0.1 of the way down the second); the rule moves both ends in by half the smoothing
+  // length (10 nm): [46, 410] nm, to a bin or two.
+  for (double bin : {0.5e-9, 1e-9, 2e-9, 5e-9}) {
+    const Region r = bulk_region(synthetic_profile(bin, 0.2, 40e-9, 400e-9, 600e-9), 0.1, 20e-9);
+    CHECK_NEAR(r.zmin, 46e-9, 2 * bin + 0.5e-9);
+    CHECK_NEAR(r.zmax, 410e-9, 2 * bin + 0.5e-9);
+  }
+  // The ends do not depend on the bin width beyond a bin or two.
+  const Region fine = bulk_region(synthetic_profile(0.5e-9, 0.2, 40e-9, 400e-9, 600e-9), 0.1, 20e-9);
+  const Region coarse = bulk_region(synthetic_profile(5e-9, 0.2, 40e-9, 400e-9, 600e-9), 0.1, 20e-9);
+  CHECK(std::fabs(fine.zmin - coarse.zmin) <= 10e-9);
+  CHECK(std::fabs(fine.zmax - coarse.zmax) <= 10e-9);
+}
+
+TEST(bulk_rule_refuses_a_film_without_a_flat_part) {
+  // Ramps up and straight down again: no bulk, a clear refusal naming the thickness found.
+  bool refused = false;
+  try {
+    bulk_region(synthetic_profile(1e-9, 0.2, 50e-9, 60e-9, 110e-9), 0.1, 20e-9);
+  } catch (const filmdem::DataError& e) {
+    refused = std::string(e.what()).find("no bulk region") != std::string::npos;
+  }
+  CHECK(refused);
 }

@@ -25,11 +25,12 @@ struct SolidProfile {
 // highest sphere surface. Overlaps are counted twice: this profile only locates the bulk.
 SolidProfile solid_fraction_profile(const Film& film, double bin_width);
 
-// The bulk: with the profile smoothed over `smooth_bins` bins and its plateau taken as the median
-// over the middle half of the film, the range from the first bin (counted from the substrate) to
-// the last bin (counted from the top) where the smoothed profile reaches (1 - tolerance) times the
-// plateau. Throws DataError when that range is thinner than three bins.
-Region bulk_region(const SolidProfile& profile, double tolerance, int smooth_bins);
+// The bulk, where the solid-fraction profile is flat (docs/model.md, Analysis): the profile
+// smoothed by a running mean over `smooth_length`, its plateau the median over the middle half of
+// the film's solid, the bulk from the first bin (from the substrate) to the last bin (from the top)
+// where the smoothed profile reaches (1 - tolerance) of the plateau, each end moved in by half the
+// smoothing length. Throws DataError when that is thinner than two smoothing lengths.
+Region bulk_region(const SolidProfile& profile, double tolerance, double smooth_length);
 
 // The region between the walls, from the film's last wall_lower_position / wall_upper_position
 // observables (written by dem-run). Throws DataError when the film has none.
@@ -38,8 +39,8 @@ Region wall_region(const Film& film, const std::string& where);
 // The region options shared by porosity and psd (--region, --zmin/--zmax, the bulk rule's knobs).
 struct RegionOptions {
   std::string region = "bulk";
-  double zmin = 0, zmax = 0, bin_width = 10e-9, tolerance = 0.1;
-  int smooth = 5;
+  double zmin = 0, zmax = 0, bin_width = 2e-9, tolerance = 0.1;
+  double smooth_length = 20e-9;  // about two primary diameters
   bool manual = false;
   void add_to(Cli& cli);
   void resolve(const boost::program_options::variables_map& vm);
