@@ -306,7 +306,7 @@ def stale_temporaries_of_a_killed_write_are_removed_at_the_next_start():
 
 @test
 def the_table_moves_to_stderr_when_the_results_file_goes_to_stdout():
-    out, err = run([tool("porosity"), FILM, "--samples", "20000", "-o", "-"])
+    out, err = run([tool("porosity"), FILM, "--region", "all", "--samples", "20000", "-o", "-"])
     assert out[:8] == b"\x89HDF\r\n\x1a\n"
     assert "porosity" in err and "standard_error" in err
 
