@@ -1,0 +1,99 @@
+# Film size as an accuracy knob: the same protocol on films of several areal densities (a thicker
+# film at a fixed box) and several box widths (a wider film at a fixed density), several seeds
+# each: porosity after release (whole film and bulk) and d50 (Q2) for elastic bridges of 15 GPa, the
+# broken-bridge fraction for 4.2 GPa, at 0.4 and 3.4 MPa, and the time of every run. Summary (with
+# the smallest film each quantity has converged at) in OUT/summary.md.
+#   make -C workflows/film-size BIN=$PWD/build -j2
+#   make -C workflows/film-size BIN=$PWD/build DENSITIES="12500 37500" WIDTHS=250 SEEDS="1 2"
+# A case is DENSITY_WIDTH_SEED_STRENGTH: primaries per um^2, box width (nm), seed, bridge strength.
+BIN ?= ../../build
+OUT ?= out
+DENSITIES ?= 12500 37500 75000 150000
+WIDTHS ?= 250 400 600
+# The widths are run at this density, the densities at the first width.
+WIDTH_DENSITY ?= 37500
+SEEDS ?= 1 2 3
+PRESSURES ?= 0.4 3.4
+WALL_SPEED ?= 5
+EQ_MAX_TIME ?= 1e-7
+KE_WINDOW ?= 5e-9
+RELEASE_HEIGHT ?= 30e-9
+STEADY_TIME ?= 10e-9
+POROSITY_TOL ?= 1e-3
+THREADS ?= 1
+CHECKPOINT_EVERY ?= 200000
+export OMP_WAIT_POLICY ?= passive
+PYTHON ?= $(firstword $(wildcard /usr/bin/python3) python3)
+PAPER = ../paper/scenes
+Q = -q --threads $(THREADS)
+STAGE = $(BIN)/dem-run --observe-every 500 --wall-speed $(WALL_SPEED) --ke-window $(KE_WINDOW) \
+  --release-height $(RELEASE_HEIGHT) --steady-time $(STEADY_TIME) \
+  --porosity-tolerance $(POROSITY_TOL) --checkpoint-every $(CHECKPOINT_EVERY) $(Q)
+RESUME = $(if $(wildcard $@.checkpoint.h5),--resume $@.checkpoint.h5)
+part = $(word $(1),$(subst _, ,$(2)))
+# Every stage's start and end (s since the epoch) go to TARGET.time; the summary adds them up.
+TIMED = date +%s.%N >> $@.time; trap 'date +%s.%N >> $@.time' EXIT;
+comma := ,
+TARGETS = $(subst $(eval) ,$(comma),$(foreach p,$(PRESSURES),$(p)e6))
+LAST = $(lastword $(PRESSURES))
+FIRST_WIDTH = $(firstword $(WIDTHS))
+
+FILMS = $(sort $(foreach d,$(DENSITIES),$(foreach s,$(SEEDS),$(d)_$(FIRST_WIDTH)_$(s))) \
+  $(foreach w,$(WIDTHS),$(foreach s,$(SEEDS),$(WIDTH_DENSITY)_$(w)_$(s))))
+CASES = $(foreach f,$(FILMS),$(f)_15 $(f)_4.2)
+RELEASED = $(foreach c,$(CASES),$(foreach p,$(PRESSURES),$(OUT)/release_$(c)_$(p)))
+RESULTS = $(foreach r,$(RELEASED),$(r)_all.json $(r)_bulk.json $(r)_fragments.h5) \
+  $(foreach r,$(filter %_15_$(firstword $(PRESSURES)) %_15_$(LAST),$(RELEASED)),$(r)_psd.h5)
+
+all: $(OUT)/summary.md
+	@cat $<
+
+# N = density x width^2 (the box is periodic in x and y).
+$(OUT)/film_%.h5:
+	@mkdir -p $(OUT)
+	$(TIMED) $(BIN)/deposit --primaries $$(( $(call part,1,$*) * $(call part,2,$*) * $(call part,2,$*) / 1000000 )) \
+	  --box $(call part,2,$*)e-9,$(call part,2,$*)e-9 --seed $(call part,3,$*) $(Q) -o $@
+
+.SECONDEXPANSION:
+$(OUT)/eq_%.h5: $(OUT)/film_$$(call part,1,$$*)_$$(call part,2,$$*)_$$(call part,3,$$*).h5
+	$(TIMED) $(STAGE) equilibrate $< --config $(PAPER)/elastic$(call part,4,$*).ini \
+	  --max-time $(EQ_MAX_TIME) $(RESUME) -o $@
+
+$(OUT)/compact_%.stamp: $(OUT)/eq_%.h5
+	$(TIMED) $(STAGE) compact $< --config $(PAPER)/elastic$(call part,4,$*).ini \
+	  --target-pressure $(TARGETS) \
+	  $(if $(wildcard $(OUT)/compact_$*_$(LAST).h5.checkpoint.h5),--resume $(OUT)/compact_$*_$(LAST).h5.checkpoint.h5) \
+	  -o '$(OUT)/compact_$*_{p}.h5'
+	touch $@
+
+$(OUT)/compact_%.h5: $(OUT)/compact_$$(call part,1,$$*)_$$(call part,2,$$*)_$$(call part,3,$$*)_$$(call part,4,$$*).stamp
+	@test -f $@
+
+$(OUT)/release_%.h5: $(OUT)/compact_%.h5
+	$(TIMED) $(STAGE) release $< --config $(PAPER)/elastic$(call part,4,$*).ini $(RESUME) -o $@
+
+$(OUT)/%_all.json: $(OUT)/%.h5
+	$(BIN)/porosity $< --region all --target-error 1e-3 --json $(Q) > $@.tmp && mv $@.tmp $@
+
+# A film without a bulk region is recorded as such (the summary says so), not a failure.
+$(OUT)/%_bulk.json: $(OUT)/%.h5
+	if $(BIN)/porosity $< --region bulk --target-error 1e-3 --json $(Q) > $@.tmp 2> $@.err; \
+	then mv $@.tmp $@; else echo '{"refused": true}' > $@; rm -f $@.tmp; fi; rm -f $@.err
+
+$(OUT)/%_psd.h5: $(OUT)/%.h5
+	$(BIN)/psd $< --region bulk --tolerance 0.01 --min-points 2000 $(Q) -o $@ > /dev/null 2>&1 || \
+	  $(BIN)/psd $< --region all --tolerance 0.01 --min-points 2000 $(Q) -o $@ > /dev/null
+
+$(OUT)/%_fragments.h5: $(OUT)/%.h5
+	$(BIN)/fragments $< $(Q) -o $@ > /dev/null
+
+$(OUT)/summary.md: summary.py $(RESULTS)
+	$(PYTHON) summary.py $(OUT) --films "$(FILMS)" --pressures "$(PRESSURES)" \
+	  --settings "wall $(WALL_SPEED) m/s, release $(RELEASE_HEIGHT) m, steady $(STEADY_TIME) s, $(THREADS) thread(s) per run" \
+	  > $@.tmp && mv $@.tmp $@
+
+clean:
+	rm -rf $(OUT)
+.PHONY: all clean
+.DELETE_ON_ERROR:
+.SECONDARY:
