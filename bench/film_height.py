@@ -20,6 +20,7 @@ ap = argparse.ArgumentParser()
 ap.add_argument("build")
 ap.add_argument("--primaries", type=int, default=600000)
 ap.add_argument("--seeds", type=int, default=3)
+ap.add_argument("--only", default="", help="run only the candidates whose label contains this")
 a = ap.parse_args()
 D = tempfile.mkdtemp(prefix="film_height_")
 BOX = 2e-6
@@ -35,7 +36,16 @@ CANDIDATES = [
     ("primaries narrower (gsd 1.2)", ["--dp-gsd", "1.2"]),
     ("primaries of 9 nm only", ["--dp-gsd", "1.0001"]),
     ("fractal dimension 1.6", ["--df", "1.6"]),
+    ("N uniform in 13-128 (number median 70)", "uniform"),
 ]
+
+
+def size_list(seed):
+    """Aggregate sizes drawn uniformly from 13-128, enough for the film."""
+    path = os.path.join(D, f"uniform_{seed}.txt")
+    rng = np.random.default_rng(seed)
+    np.savetxt(path, rng.integers(13, 129, size=a.primaries // 13 + 100), fmt="%d")
+    return ["--size-list", path]
 
 
 def heights(path):
@@ -59,12 +69,15 @@ print("| candidate | highest top | 99% of tops | 90% of tops | surface (100 nm c
       "porosity (highest top) | time per film (s) |")
 print("|---|---|---|---|---|---|---|")
 for label, extra in CANDIDATES:
+    if a.only not in label:
+        continue
     rows, times = [], []
     for seed in range(1, a.seeds + 1):
         out = os.path.join(D, "film.h5")
         t0 = time.time()
+        args = size_list(seed) if extra == "uniform" else extra
         subprocess.run([os.path.join(a.build, "deposit"), "--primaries", str(a.primaries),
-                        "--box", f"{BOX},{BOX}", "--seed", str(seed), "-q", "-o", out, *extra],
+                        "--box", f"{BOX},{BOX}", "--seed", str(seed), "-q", "-o", out, *args],
                        check=True)
         times.append(time.time() - t0)
         rows.append(heights(out))

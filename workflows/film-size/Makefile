@@ -14,6 +14,8 @@ WIDTHS ?= 250 400 600
 WIDTH_DENSITY ?= 37500
 SEEDS ?= 1 2 3
 PRESSURES ?= 0.4 3.4
+# Extra deposit options (e.g. another aggregate size distribution, as bench/film_height.py tries).
+DEPOSIT_ARGS ?=
 WALL_SPEED ?= 5
 EQ_MAX_TIME ?= 1e-7
 KE_WINDOW ?= 5e-9
@@ -52,7 +54,7 @@ all: $(OUT)/summary.md
 $(OUT)/film_%.h5:
 	@mkdir -p $(OUT)
 	$(TIMED) $(BIN)/deposit --primaries $$(( $(call part,1,$*) * $(call part,2,$*) * $(call part,2,$*) / 1000000 )) \
-	  --box $(call part,2,$*)e-9,$(call part,2,$*)e-9 --seed $(call part,3,$*) $(Q) -o $@
+	  --box $(call part,2,$*)e-9,$(call part,2,$*)e-9 --seed $(call part,3,$*) $(DEPOSIT_ARGS) $(Q) -o $@
 
 .SECONDEXPANSION:
 $(OUT)/eq_%.h5: $(OUT)/film_$$(call part,1,$$*)_$$(call part,2,$$*)_$$(call part,3,$$*).h5
