@@ -7,8 +7,9 @@
 #   make -C workflows/demo BIN=$PWD/build -j2        # a few minutes on 2 cores
 BIN ?= ../../build
 OUT ?= out
-PRIMARIES ?= 3000
-BOX ?= 6e-7,6e-7
+# 37,500 primaries per square micrometre: thick enough to have a bulk after compaction.
+PRIMARIES ?= 2344
+BOX ?= 2.5e-7,2.5e-7
 SEED ?= 1
 PRESSURES ?= 0.4 1.2 3.4
 WALL_SPEED ?= 5
@@ -33,7 +34,7 @@ STAGE = $(BIN)/dem-run --config $(SCENE) --observe-every 500 --wall-speed $(WALL
 RESUME = $(if $(wildcard $@.checkpoint.h5),--resume $@.checkpoint.h5)
 
 RELEASED = $(foreach p,$(PRESSURES),$(OUT)/release-$(p).h5)
-ANALYSES = $(foreach s,film eq $(foreach p,$(PRESSURES),release-$(p)),$(OUT)/$(s)_porosity.json $(OUT)/$(s)_psd.json) \
+ANALYSES = $(foreach s,film eq $(foreach p,$(PRESSURES),release-$(p)),$(OUT)/$(s)_porosity.json $(OUT)/$(s)_bulk.json $(OUT)/$(s)_psd.json) \
   $(foreach p,$(PRESSURES),$(OUT)/release-$(p)_fragments.json)
 
 all: $(OUT)/report.md
@@ -68,8 +69,14 @@ $(OUT)/release-%.h5: $(OUT)/compact-%.h5
 $(OUT)/%_porosity.json: $(OUT)/%.h5
 	$(BIN)/porosity $< --region all --target-error 1e-3 --json $(Q) > $@.tmp && mv $@.tmp $@
 
+# The bulk (where the solid-fraction profile is flat); a film too thin for one is recorded as such.
+$(OUT)/%_bulk.json: $(OUT)/%.h5
+	if $(BIN)/porosity $< --region bulk --target-error 1e-3 --json $(Q) > $@.tmp 2> $@.err; \
+	then mv $@.tmp $@; else echo '{"refused": true}' > $@; rm -f $@.tmp; fi; rm -f $@.err
+
 $(OUT)/%_psd.json: $(OUT)/%.h5
-	$(BIN)/psd $< --region all --tolerance $(PSD_TOL) --min-points $(PSD_MIN) --json $(Q) > $@.tmp && mv $@.tmp $@
+	$(BIN)/psd $< --region bulk --tolerance $(PSD_TOL) --min-points $(PSD_MIN) --json $(Q) > $@.tmp 2> /dev/null || \
+	  $(BIN)/psd $< --region all --tolerance $(PSD_TOL) --min-points $(PSD_MIN) --json $(Q) > $@.tmp; mv $@.tmp $@
 
 $(OUT)/%_fragments.json: $(OUT)/%.h5
 	$(BIN)/fragments $< --json $(Q) > $@.tmp && mv $@.tmp $@

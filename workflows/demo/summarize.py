@@ -29,20 +29,31 @@ with h5py.File(os.path.join(out, "film.h5"), "r") as f:
     edges = f["particles/all/box/edges"][()]
 print("# filmdem demo report\n")
 print(f"A film of {primaries} primaries in a {edges[0] * 1e9:.0f} x {edges[1] * 1e9:.0f} nm periodic "
-      "box, generated, deposited, equilibrated (`dem-run equilibrate`), compacted once with a "
+      f"box ({primaries / (edges[0] * edges[1] * 1e12):,.0f} per square micrometre) "
+      "generated, deposited, equilibrated (`dem-run equilibrate`), compacted once with a "
       "branch at each pressure (`dem-run compact`) and each branch released (`dem-run release`).\n")
 print(f"Faster than the paper: {settings} (paper: 0.5 m/s, 250 nm, 200 ns, equilibration about "
-      "5 us) and a film far thinner than the paper's 6 um, so boundaries matter. "
+      "5 us) and a film of a quarter of the paper's areal density (600,000 primaries on 2 x 2 um): thick "
+      "enough for a bulk region (where the solid-fraction profile is flat) once compacted, but its "
+      "numbers still depend on the film's size (docs/accuracy.md). "
       "What the fast wall changes, measured (docs/accuracy.md, small films, 1 MPa): the porosity "
       "after release comes out about 0.0014 higher at 5 m/s and 0.0025 higher at 10-20 m/s than at "
       "0.5 m/s, within the spread between films (standard errors 0.001-0.002); the time step, "
       "skin and table resolution change it by no more than that spread.\n")
-print("| state | porosity (Monte Carlo) | transient porosity between walls | film height (nm) | "
-      "pore d50 (nm, Q2) | bridges broken normal / tangential | median aggregate | single primaries |")
-print("|---|---|---|---|---|---|---|---|")
-print(f"| deposited | {film['porosity']:.4f} | | {film['film_height'] * 1e9:.1f} | "
+
+
+def bulk(name):
+    b = load(f"{name}_bulk.json")
+    return "no bulk" if b.get("refused") else f"{b['porosity']:.4f} ({b['zmin'] * 1e9:.0f}-{b['zmax'] * 1e9:.0f} nm)"
+
+
+print("| state | porosity, bulk (region) | porosity, whole film | transient porosity between walls | "
+      "film height (nm) | pore d50 (nm, Q2) | bridges broken normal / tangential | median aggregate | "
+      "single primaries |")
+print("|---|---|---|---|---|---|---|---|---|")
+print(f"| deposited | {bulk('film')} | {film['porosity']:.4f} | | {film['film_height'] * 1e9:.1f} | "
       f"{psd_film['d50'] * 1e9:.1f} | | | |")
-print(f"| equilibrated | {eq['porosity']:.4f} | | {eq['film_height'] * 1e9:.1f} | "
+print(f"| equilibrated | {bulk('eq')} | {eq['porosity']:.4f} | | {eq['film_height'] * 1e9:.1f} | "
       f"{psd_eq['d50'] * 1e9:.1f} | | | |")
 rows = []
 for p in pressures:
@@ -50,7 +61,7 @@ for p in pressures:
                     load(f"release-{p}_fragments.json"))
     _, phi_walls = series(f"compact-{p}.h5", "porosity_walls")
     rows.append((float(p), r["porosity"]))
-    print(f"| released from {p} MPa | {r['porosity']:.4f} +- {r['standard_error']:.1e} | "
+    print(f"| released from {p} MPa | {bulk(f'release-{p}')} | {r['porosity']:.4f} +- {r['standard_error']:.1e} | "
           f"{phi_walls[-1]:.4f} | {r['film_height'] * 1e9:.1f} | {psd['d50'] * 1e9:.1f} | "
           f"{int(frag['bridges_broken_normal'])} / {int(frag['bridges_broken_tangential'])} of "
           f"{int(frag['bridges_initial'])} | {frag['median_size_initial']:.0f} -> "
