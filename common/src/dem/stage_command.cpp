@@ -153,7 +153,9 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
     ch.back().end_time = utc_now();
     e.gather_to_root(true);
     if (!root) return;
-    write_film(expand_target(c.output, target), checkpoint_film(e, film, ch, so));
+    Film out = checkpoint_film(e, film, ch, so);
+    out.extras.erase("stage_input");  // what ties a checkpoint to its input; an output is free
+    write_film(expand_target(c.output, target), out);
   };
   std::function<bool(const Observables&)> stop;
   if (c.kind == StageKind::compact) {
