@@ -32,7 +32,7 @@ CANDIDATES = [
     ("aggregate sizes wider (N gsd 2.5)", ["--n-gsd", "2.5"]),
     ("all aggregates of 35 primaries", ["--size", "35"]),
     ("all aggregates of 128 primaries", ["--size", "128"]),
-    ("primaries untruncated (1-50 nm)", ["--dp-min", "1", "--dp-max", "50"]),
+    ("primaries less truncated (4-30 nm)", ["--dp-min", "4", "--dp-max", "30"]),
     ("primaries narrower (gsd 1.2)", ["--dp-gsd", "1.2"]),
     ("primaries of 9 nm only", ["--dp-gsd", "1.0001"]),
     ("fractal dimension 1.6", ["--df", "1.6"]),

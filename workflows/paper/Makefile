@@ -4,7 +4,8 @@
 # porosity, pore sizes and fragmentation of every released film; a report with the analogues of
 # the paper's figures.
 #
-# Make variables scale it. The defaults (2,000 primaries) run here, on 2 cores, in about 12 minutes:
+# Make variables scale it. The default (2,344 primaries) runs here, on 2 cores, in about an hour (SCALE=quick:
+# minutes):
 #   make -C workflows/paper BIN=$PWD/build -j2
 # The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
@@ -16,8 +17,17 @@
 # atomically and an interrupted stage resumes from its checkpoint, so an interrupted make resumes.
 BIN ?= ../../build
 OUT ?= out
+# The default: 37,500 primaries per square micrometre (a quarter of the paper's areal density) in a
+# 250 x 250 nm box, thick enough for a bulk region; SCALE=quick is the earlier reduced film (2,000
+# primaries on 400 x 400 nm, 12,500 per square micrometre, no bulk: the whole film is analysed).
+SCALE ?= default
+ifeq ($(SCALE),quick)
 PRIMARIES ?= 2000
 BOX ?= 4e-7,4e-7
+REGION ?= all
+endif
+PRIMARIES ?= 2344
+BOX ?= 2.5e-7,2.5e-7
 SEED ?= 1
 VARIANTS ?= elastic15 elastic4.2 rigid single
 PRESSURES ?= 0.4 1.2 1.7 2.3 2.7 3.4
@@ -34,9 +44,9 @@ THREADS ?= 0
 export OMP_WAIT_POLICY ?= passive
 CHECKPOINT_EVERY ?= 200000
 PSD_TOL ?= 0.01
-# The bulk region (flat solid-fraction profile) needs a film many aggregates thick: at the reduced
-# default scale the whole film is analysed; at the paper's scale use REGION=bulk.
-REGION ?= all
+# The bulk region (flat solid-fraction profile) needs a film several aggregates thick after
+# compaction; REGION=all analyses the whole film.
+REGION ?= bulk
 PYTHON ?= $(firstword $(wildcard /usr/bin/python3) python3)
 Q = -q --threads $(THREADS)
 DEMRUN ?= $(BIN)/dem-run

@@ -207,30 +207,79 @@ print(f"Scale and settings: {a.settings}. The paper: 600,000 primaries, 2 x 2 um
       "small film's boundaries matter more).\n")
 print(f"Deposited film: porosity {film['porosity']:.4f} (region {film['region']}, {round(film['zmin'] * 1e9)}-"
       f"{film['zmax'] * 1e9:.0f} nm).\n")
-print("| quantity | paper | ours |\n|---|---|---|")
+# Each row beside the paper's value, with the tolerance counted as agreement (the paper gives its
+# numbers without spreads: these are ours, stated in the table).
+print("| quantity | paper | tolerance | ours | within |\n|---|---|---|---|---|")
+
+
+def row(quantity, paper, tol, ours, ok):
+    print(f"| {quantity} | {paper} | {tol} | {ours} | {'yes' if ok else 'no'} |")
+
+
 i0, i1 = 0, len(P) - 1
+P_EXP = {0.4: 0.83, 3.4: 0.76}
+D_EXP = {0.4: 50e-9, 3.4: 30e-9}
 for v in VARIANTS:
-    print(f"| porosity {PRESSURES[i0]} -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | experiment 0.83 -> 0.76 | "
-          f"{phi[v][i0]:.3f} -> {phi[v][i1]:.3f} |")
+    for i in (i0, i1):
+        if P[i] in P_EXP:
+            row(f"porosity after {PRESSURES[i]} MPa, {LABEL.get(v, v)}",
+                f"experiment {P_EXP[P[i]]:.2f}", "± 0.02", f"{phi[v][i]:.3f}",
+                abs(phi[v][i] - P_EXP[P[i]]) <= 0.02)
 for v in VARIANTS:
-    print(f"| median pore d50 {PRESSURES[i0]} -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | experiment ~50 -> ~30 nm | "
-          f"{psd[v][i0]['d50'] * 1e9:.1f} -> {psd[v][i1]['d50'] * 1e9:.1f} nm |")
+    for i in (i0, i1):
+        if P[i] in D_EXP:
+            d = psd[v][i]["d50"]
+            row(f"median pore d50 (Q2) after {PRESSURES[i]} MPa, {LABEL.get(v, v)}",
+                f"experiment ~{D_EXP[P[i]] * 1e9:.0f} nm (15 GPa: < 3 nm below)", "± 5 nm",
+                f"{d * 1e9:.1f} nm", abs(d - D_EXP[P[i]]) <= 5e-9)
 for v in elastic:
     fr = frag[v][i1]
-    paper = "1.5% (4.2 GPa), none (15 GPa)"
-    print(f"| bridges broken at {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | {paper} | "
-          f"{100 * (fr['broken_fraction_normal'] + fr['broken_fraction_tangential']):.2f}% "
-          f"({100 * fr['broken_fraction_normal']:.2f}% normal) |")
-    # The paper quotes 1.10 MPa as its middle point: ours is the pressure nearest to it.
-    im = min(range(len(P)), key=lambda k: abs(P[k] - 1.1))
-    fm = frag[v][im]
-    print(f"| median aggregate, initial -> {PRESSURES[im]} -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | "
-          f"35 -> 31 (1.10 MPa) -> 27 (3.40 MPa), 4.2 GPa | {fr['median_size_initial']:.0f} -> "
-          f"{fm['median_size']:.0f} -> {fr['median_size']:.0f} |")
-    print(f"| single primaries, initial -> {PRESSURES[im]} -> {PRESSURES[i1]} MPa, {LABEL.get(v, v)} | "
-          f"0 -> 6 -> 10%, 4.2 GPa | {100 * fr['single_fraction_initial']:.1f} -> "
-          f"{100 * fm['single_fraction']:.1f} -> {100 * fr['single_fraction']:.1f}% of aggregates |")
-print("\nOrdering in the paper: rigid aggregates give the highest porosity, single primaries the "
-      "lowest, elastic bridges lie between.\n")
+    total = fr["broken_fraction_normal"] + fr["broken_fraction_tangential"]
+    weak = "4.2" in v
+    row(f"bridges broken at {PRESSURES[i1]} MPa, {LABEL.get(v, v)}",
+        "1.5%, almost all normal" if weak else "none", "± 0.5%" if weak else "0",
+        f"{100 * total:.2f}% ({100 * fr['broken_fraction_normal']:.2f}% normal)",
+        abs(total - 0.015) <= 0.005 if weak else total == 0)
+    if weak:
+        im = min(range(len(P)), key=lambda k: abs(P[k] - 1.1))
+        fm = frag[v][im]
+        row(f"median aggregate initially / at {PRESSURES[im]} / {PRESSURES[i1]} MPa, "
+            f"{LABEL.get(v, v)}", "35 / 31 (1.10 MPa) / 27", "± 3",
+            f"{fr['median_size_initial']:.0f} / {fm['median_size']:.0f} / {fr['median_size']:.0f}",
+            abs(fr["median_size_initial"] - 35) <= 3 and abs(fr["median_size"] - 27) <= 3)
+        row(f"single primaries at {PRESSURES[im]} / {PRESSURES[i1]} MPa, {LABEL.get(v, v)}",
+            "6% / 10% of aggregates", "± 3%",
+            f"{100 * fm['single_fraction']:.1f}% / {100 * fr['single_fraction']:.1f}%",
+            abs(fr["single_fraction"] - 0.10) <= 0.03 and abs(fm["single_fraction"] - 0.06) <= 0.03)
+
+print("\nThe paper's trends:\n")
+print("| trend | holds here |\n|---|---|")
+
+
+def trend(text, ok):
+    print(f"| {text} | {'yes' if ok else 'no'} |")
+
+
+if {"rigid", "single"} <= set(VARIANTS) and elastic:
+    order = all(phi["rigid"][k] > max(phi[v][k] for v in elastic) > phi["single"][k]
+                for k in range(len(P)))
+    trend("porosity: rigid aggregates > elastic bridges > single primaries, at every pressure", order)
+trend("porosity falls with the pressure (every variant, every step)",
+      all(all(a > b for a, b in zip(phi[v], phi[v][1:])) for v in VARIANTS))
+for v in elastic:
+    fr = frag[v][i1]
+    total = fr["broken_fraction_normal"] + fr["broken_fraction_tangential"]
+    if "4.2" in v:
+        trend(f"{LABEL.get(v, v)}: about 1.5% of bridges broken at {PRESSURES[i1]} MPa "
+              "(0.5-3%), almost all (>= 90%) in normal mode",
+              0.005 <= total <= 0.03 and fr["broken_fraction_normal"] >= 0.9 * total)
+        broken = [f["broken_fraction_normal"] + f["broken_fraction_tangential"] for f in frag[v]]
+        trend(f"{LABEL.get(v, v)}: broken bridges grow with the pressure",
+              all(a <= b for a, b in zip(broken, broken[1:])))
+        trend(f"{LABEL.get(v, v)}: the median aggregate shrinks and single primaries appear",
+              fr["median_size"] < fr["median_size_initial"] and fr["single_fraction"] > 0)
+    else:
+        trend(f"{LABEL.get(v, v)}: no bridge breaks", total == 0)
+print()
 for name, caption in figures:
     print(f"![{caption}]({name})\n\n{caption}\n")
