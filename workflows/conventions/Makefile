@@ -35,7 +35,7 @@ scene = --config $(PAPER)/elastic$(call part,2,$(1)).ini \
 CASES = $(foreach s,$(SEEDS),$(foreach g,15 4.2,$(foreach c,ours authors,$(s)_$(g)_$(c))))
 RELEASED = $(foreach c,$(CASES),$(foreach p,$(PRESSURES),$(OUT)/release_$(c)_$(p)))
 RESULTS = $(foreach r,$(RELEASED),$(r)_all.json $(r)_bulk.json $(r)_fragments.h5) \
-  $(foreach r,$(filter %_15_ours_% %_15_authors_%,$(RELEASED)),$(r)_psd.h5)
+  $(foreach s,$(SEEDS),$(foreach c,ours authors,$(foreach p,$(PRESSURES),$(OUT)/release_$(s)_15_$(c)_$(p)_psd.h5)))
 
 all: $(OUT)/summary.md
 	@cat $<
