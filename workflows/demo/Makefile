@@ -4,15 +4,17 @@
 # a dem-run stage that was interrupted resumes from its checkpoint, so an interrupted make resumes.
 # Faster-than-paper settings (small film, fast wall, short windows): see the report and
 # docs/accuracy.md for what they change.
-#   make -C workflows/demo BIN=$PWD/build -j2        # a few minutes on 2 cores
+#   make -C workflows/demo BIN=$PWD/build            # under 10 minutes on 2 cores, build included
+# Two pressures and a wall at 10 m/s keep it there (docs/accuracy.md: 10 m/s leaves the porosity after
+# release about 0.0025 above 0.5 m/s, within the spread between films); PRESSURES="0.4 1.2 3.4" adds one.
 BIN ?= ../../build
 OUT ?= out
 # 37,500 primaries per square micrometre: thick enough to have a bulk after compaction.
 PRIMARIES ?= 2344
 BOX ?= 2.5e-7,2.5e-7
 SEED ?= 1
-PRESSURES ?= 0.4 1.2 3.4
-WALL_SPEED ?= 5
+PRESSURES ?= 0.4 3.4
+WALL_SPEED ?= 10
 KE_WINDOW ?= 2e-9
 RELEASE_HEIGHT ?= 30e-9
 STEADY_TIME ?= 10e-9
