@@ -265,8 +265,10 @@ TEST(bulk_rule_finds_a_known_flat_part_whatever_the_bin_width) {
     CHECK_NEAR(r.zmax, 410e-9, 2 * bin + 0.5e-9);
   }
   // The ends do not depend on the bin width beyond a bin or two.
-  const Region fine = bulk_region(synthetic_profile(0.5e-9, 0.2, 40e-9, 400e-9, 600e-9), 0.1, 20e-9);
-  const Region coarse = bulk_region(synthetic_profile(5e-9, 0.2, 40e-9, 400e-9, 600e-9), 0.1, 20e-9);
+  const Region fine =
+      bulk_region(synthetic_profile(0.5e-9, 0.2, 40e-9, 400e-9, 600e-9), 0.1, 20e-9);
+  const Region coarse =
+      bulk_region(synthetic_profile(5e-9, 0.2, 40e-9, 400e-9, 600e-9), 0.1, 20e-9);
   CHECK(std::fabs(fine.zmin - coarse.zmin) <= 10e-9);
   CHECK(std::fabs(fine.zmax - coarse.zmax) <= 10e-9);
 }
