@@ -4,8 +4,8 @@
 # porosity, pore sizes and fragmentation of every released film; a report with the analogues of
 # the paper's figures.
 #
-# Make variables scale it. The default (2,344 primaries) runs here, on 2 cores, in about an hour (SCALE=quick:
-# minutes):
+# Make variables scale it. SCALE=quick (2,000 primaries, no bulk) took 16.4 min here with -j2 on 2
+# cores; the default (2,344 primaries on a quarter of the box, bulk region) takes longer:
 #   make -C workflows/paper BIN=$PWD/build -j2
 # The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
