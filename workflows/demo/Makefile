@@ -4,7 +4,7 @@
 # a dem-run stage that was interrupted resumes from its checkpoint, so an interrupted make resumes.
 # Faster-than-paper settings (small film, fast wall, short windows): see the report and
 # docs/accuracy.md for what they change.
-#   make -C workflows/demo BIN=$PWD/build            # under 10 minutes on 2 cores, build included
+#   make -C workflows/demo BIN=$PWD/build     # ./quickstart demo: under 10 minutes on 2 cores, build included
 # Two pressures and a wall at 10 m/s keep it there (docs/accuracy.md: 10 m/s leaves the porosity after
 # release about 0.0025 above 0.5 m/s, within the spread between films); PRESSURES="0.4 1.2 3.4" adds one.
 BIN ?= ../../build

@@ -216,6 +216,10 @@ def row(quantity, paper, tol, ours, ok):
     print(f"| {quantity} | {paper} | {tol} | {ours} | {'yes' if ok else 'no'} |")
 
 
+def broken_total(fr):
+    return fr["broken_fraction_normal"] + fr["broken_fraction_tangential"]
+
+
 i0, i1 = 0, len(P) - 1
 P_EXP = {0.4: 0.83, 3.4: 0.76}
 D_EXP = {0.4: 50e-9, 3.4: 30e-9}
@@ -234,7 +238,7 @@ for v in VARIANTS:
                 f"{d * 1e9:.1f} nm", abs(d - D_EXP[P[i]]) <= 5e-9)
 for v in elastic:
     fr = frag[v][i1]
-    total = fr["broken_fraction_normal"] + fr["broken_fraction_tangential"]
+    total = broken_total(fr)
     weak = "4.2" in v
     row(f"bridges broken at {PRESSURES[i1]} MPa, {LABEL.get(v, v)}",
         "1.5%, almost all normal" if weak else "none", "± 0.5%" if weak else "0",
@@ -268,12 +272,12 @@ trend("porosity falls with the pressure (every variant, every step)",
       all(all(a > b for a, b in zip(phi[v], phi[v][1:])) for v in VARIANTS))
 for v in elastic:
     fr = frag[v][i1]
-    total = fr["broken_fraction_normal"] + fr["broken_fraction_tangential"]
+    total = broken_total(fr)
     if "4.2" in v:
         trend(f"{LABEL.get(v, v)}: about 1.5% of bridges broken at {PRESSURES[i1]} MPa "
               "(0.5-3%), almost all (>= 90%) in normal mode",
               0.005 <= total <= 0.03 and fr["broken_fraction_normal"] >= 0.9 * total)
-        broken = [f["broken_fraction_normal"] + f["broken_fraction_tangential"] for f in frag[v]]
+        broken = [broken_total(f) for f in frag[v]]
         trend(f"{LABEL.get(v, v)}: broken bridges grow with the pressure",
               all(a <= b for a, b in zip(broken, broken[1:])))
         trend(f"{LABEL.get(v, v)}: the median aggregate shrinks and single primaries appear",
