@@ -176,19 +176,22 @@ make_film() {  # name -> $T/NAME.h5
     100k) "$B/deposit" --primaries 100000 --box 8.94e-7,8.94e-7 --seed 5 -q -o "$f" ;;
     compacted)
       # The demo's film (2,344 primaries, 250 nm box) compacted to 3.4 MPa, tiled 3 x 3 laterally
-      # (the film is periodic in x and y, so the tiles join without seams): 21,096 primaries.
+      # (the film is periodic in x and y, so the tiles join without seams): 21,258 primaries.
       make -s -C "$HERE/workflows/demo" BIN="$B" OUT="$T/demo" PRESSURES=3.4 "$T/demo/compact-3.4.h5" >&2
       "$B/convert" "$T/demo/compact-3.4.h5" --to lammps --atom-style "hybrid sphere bond" -q -o "$T/c1.data"
-      # Atoms rows: id type x y z diameter density molecule (the aggregate); each tile gets its own
-      # aggregates; the film is at rest after the tiling (velocities are not carried).
+      # Atoms rows: id type x y z diameter density molecule (the aggregate), written tile after
+      # tile (each tile's primaries together, as in one larger deposited film); each tile gets
+      # its own aggregates; the film is at rest after the tiling (velocities are not carried).
       awk -v n=3 '
-        FNR==NR {if (a && NF==8 && $8+0>m) m=$8; if (/^Atoms/) a=1; if (/^Velocities/) a=0; next}
-        /^Velocities/{exit}
         /xlo xhi/{lx=$2-$1; $2=$1+n*lx; print; next} /ylo yhi/{ly=$2-$1; $2=$1+n*ly; print; next}
         / atoms$/{print $1*n*n, "atoms"; next}
+        /^Velocities/{exit}
         /^Atoms/{atoms=1; print; next}
-        atoms && NF==8 {for(a=0;a<n;a++) for(b=0;b<n;b++) {t=a*n+b; printf "%d %s %.17g %.17g %s %s %s %d\n", ++k, $2, $3+a*lx, $4+b*ly, $5, $6, $7, $8+t*(m+1)}; next}
-        {print}' "$T/c1.data" "$T/c1.data" > "$T/c3.data"
+        atoms && NF==8 {row[++na]=$0; if ($8+0>m) m=$8; next}
+        !atoms || na==0 {print}
+        END {for(a=0;a<n;a++) for(b=0;b<n;b++) for(q=1;q<=na;q++) {split(row[q],c," ");
+          printf "%d %s %.17g %.17g %s %s %s %d\n", ++k, c[2], c[3]+a*lx, c[4]+b*ly, c[5], c[6], c[7], c[8]+(a*n+b)*(m+1)}}' \
+        "$T/c1.data" > "$T/c3.data"
       "$B/convert" "$T/c3.data" -q -o "$f" ;;
   esac
 }

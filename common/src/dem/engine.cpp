@@ -78,6 +78,10 @@ class CellList {
     std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i)
       if (!mask || mask[i]) items_[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+    // The positions in cell order: a search reads each cell's candidates from one run of memory
+    // rather than gathering them across the film.
+    sorted_x_.resize(binned);
+    for (std::size_t q = 0; q < binned; ++q) sorted_x_[q] = x[items_[q]];
     cut2_ = cut * cut;
   }
 
@@ -96,20 +100,26 @@ class CellList {
         span[k][1] = std::min(span[k][1], nc_[k] - 1);
       }
     }
-    for (int az = span[2][0]; az <= span[2][1]; ++az)
-      for (int ay = span[1][0]; ay <= span[1][1]; ++ay)
+    // The spans reach at most one cell beyond the grid: wrapping is one add or subtract (an
+    // integer modulo per visited cell cost more than the distance tests).
+    auto wrap_cell = [](int a, int n) { return a < 0 ? a + n : (a >= n ? a - n : a); };
+    for (int az = span[2][0]; az <= span[2][1]; ++az) {
+      const std::size_t wz = static_cast<std::size_t>(wrap_cell(az, nc_[2]));
+      for (int ay = span[1][0]; ay <= span[1][1]; ++ay) {
+        const std::size_t row = (wz * nc_[1] + static_cast<std::size_t>(wrap_cell(ay, nc_[1]))) *
+                                static_cast<std::size_t>(nc_[0]);
         for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
-          const int wx = (ax % nc_[0] + nc_[0]) % nc_[0], wy = (ay % nc_[1] + nc_[1]) % nc_[1],
-                    wz = (az % nc_[2] + nc_[2]) % nc_[2];
-          const std::size_t cc = (static_cast<std::size_t>(wz) * nc_[1] + wy) * nc_[0] + wx;
+          const std::size_t cc = row + static_cast<std::size_t>(wrap_cell(ax, nc_[0]));
           for (std::uint32_t q = start_[cc]; q < start_[cc + 1]; ++q) {
             const std::uint32_t j = items_[q];
             if (j <= i) continue;
-            Vec3 d = x_[i] - x_[j];
+            Vec3 d = x_[i] - sorted_x_[q];
             minimum_image(d, box_);
             if (d.squaredNorm() < cut2_) visit(i, j, d);
           }
         }
+      }
+    }
   }
 
  private:
@@ -123,6 +133,7 @@ class CellList {
   int nc_[3] = {1, 1, 1};
   double h_[3] = {0, 0, 0}, origin_[3] = {0, 0, 0}, cut2_ = 0;
   std::vector<std::uint32_t> start_, items_;
+  std::vector<Vec3> sorted_x_;  // x of items_[q]
 };
 
 template <class Visit>
@@ -590,7 +601,6 @@ void Engine::build_neighbours() {
   const std::size_t m = nl_.size(), contacts = slip_.size();
   // Every pair's force and every slot's torques are written by each force evaluation: no fill.
   pair_force_.resize(m);
-  pair_torque_i_.resize(contacts);
   pair_torque_j_.resize(contacts);
   in_contact_.assign(contacts, 0);
   // Transposed index, pairs of each j in increasing i: each thread counts and then fills the
@@ -644,6 +654,10 @@ void Engine::pair_forces() {
     for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = x_[i];
       const double ri = radius_[i], rci = contact_radius_[i];
+      // Row i's share of f_i and t_i, summed here in row order (the order compute_forces adds the
+      // other rows' shares after it): the same bits as summing stored values later, without the
+      // per-slot torque on i.
+      Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
       for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
         const std::uint32_t j = nl_[k], s = slot_[k];
         Vec3 d = xi - x_[j];
@@ -706,12 +720,15 @@ void Engine::pair_forces() {
           if (s != no_slot) slip_[s].setZero();
         }
         pair_force_[k] = force;
+        f_row += force;
         if (s != no_slot) {
-          pair_torque_i_[s] = ti;
+          t_row += ti;
           pair_torque_j_[s] = tj;
           in_contact_[s] = touching;
         }
       }
+      f_[i] = f_row;
+      t_[i] = t_row;
     }
   });
 }
@@ -839,11 +856,7 @@ void Engine::compute_forces() {
   if (comm_) exchange_cross_forces();
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-        f += pair_force_[k];
-        if (slot_[k] != no_slot) t += pair_torque_i_[slot_[k]];
-      }
+      Vec3 f = f_[i], t = t_[i];  // row i's pairs (pair_forces)
       for (std::uint32_t q = tr_start_[i]; q < tr_start_[i + 1]; ++q) {
         const std::uint32_t k = tr_[q];
         f -= pair_force_[k];

@@ -237,11 +237,11 @@ class Engine {
   // Half neighbour list (j > i, sorted), its transposed index and per-pair forces. Pairs that can
   // touch before the next rebuild (closer than contact + skin at the build) also own a contact
   // slot: tangential history, the two torques and the contact flag. The others only ever feel
-  // central forces, so they carry 36 bytes instead of 109.
+  // central forces, so they carry 36 bytes instead of 85.
   static constexpr std::uint32_t no_slot = 0xffffffffu;
   std::vector<std::uint32_t> nl_start_, nl_, tr_start_, tr_, slot_;
   std::vector<Vec3> pair_force_;
-  std::vector<Vec3> slip_, pair_torque_i_, pair_torque_j_;  // per contact slot
+  std::vector<Vec3> slip_, pair_torque_j_;  // per contact slot (the torque on j)
   std::vector<std::uint8_t> in_contact_;                    // per contact slot
   double list_cut_extra_ = 0;  // pair range beyond contact: table reach or contact offset
   // Bridges.

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Before/after of an engine change: two dem-run binaries on the same film, run alternately ROUNDS
+# times per effect set and thread count; prints each one's median particle-steps/s (the stage's
+# own rate, setup excluded) and the median of the per-round ratios NEW / OLD with their range.
+# Usage: bench/paired.sh OLD_DEM_RUN NEW_DEM_RUN FILM.h5 [STEPS] [ROUNDS]
+# Environment: SETS (effect sets separated by spaces; default contacts-only, bonded, full),
+# THREADS (default "1 2").
+set -euo pipefail
+OLD=$1 NEW=$2 FILM=$3
+STEPS=${4:-1000}
+ROUNDS=${5:-5}
+SETS=${SETS:-hertz,damping,sliding,rolling hertz,damping,sliding,rolling,bridges,walls capillary,solvation,hertz,damping,sliding,rolling,bridges,walls}
+THREADS=${THREADS:-1 2}
+export OMP_WAIT_POLICY=passive
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+rate() { OMP_NUM_THREADS=$2 "$1" run "$FILM" --steps "$STEPS" --observe-every "$STEPS" --effects "$3" -o "$T/o.h5" 2>&1 |
+  grep -o '([0-9.e+]* particle-steps/s)' | tr -d '(' | awk '{print $1}'; }
+med() { sort -g | awk '{a[NR]=$1} END{m=(NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2; printf "%.3g", m}'; }
+echo "film: $FILM, $STEPS steps per run, $ROUNDS rounds; $(nproc) cores, $(date -u +%F)"
+echo
+echo "| effects | threads | before | after | after / before (median, range) |"
+echo "|---|---|---|---|---|"
+for set in $SETS; do
+  for th in $THREADS; do
+    : > "$T/old"; : > "$T/new"; : > "$T/ratio"
+    for r in $(seq "$ROUNDS"); do
+      a=$(rate "$OLD" "$th" "$set"); b=$(rate "$NEW" "$th" "$set")
+      echo "$a" >> "$T/old"; echo "$b" >> "$T/new"
+      awk -v a="$a" -v b="$b" 'BEGIN{printf "%.4f\n", b / a}' >> "$T/ratio"
+    done
+    range=$(sort -g "$T/ratio" | awk 'NR==1{lo=$1} {hi=$1} END{printf "%.2f-%.2f", lo, hi}')
+    echo "| $set | $th | $(med < "$T/old") | $(med < "$T/new") | $(med < "$T/ratio") ($range) |"
+  done
+done
