@@ -15,9 +15,10 @@
 #    friction). Prints particle-steps/s per core (the codes' own loop timers: setup excluded) and
 #    the ratio to each peer per round, with medians. docs/performance.md says what cannot match.
 set -euo pipefail
-B=$(cd "${1:-build}" && pwd)
-ROUNDS=${2:-3}
 HERE=$(cd "$(dirname "$0")/.." && pwd)
+mkdir -p "${1:-$HERE/build}"
+B=$(cd "${1:-$HERE/build}" && pwd)
+ROUNDS=${2:-3}
 FILMS=${FILMS:-20k 100k compacted}
 THREADS=${THREADS:-1 2}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_WAIT_POLICY=passive
@@ -37,7 +38,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   fi
 fi
 for t in dem-run deposit convert gen-aggregates bench/peer_stiffness; do
-  [ -x "$B/$t" ] || { echo "peers: $B/$t not built (cmake --build $B)" >&2; exit 1; }
+  if [ ! -x "$B/$t" ]; then  # a fresh clone: build the Release tools first
+    command -v cmake >/dev/null || { echo "peers: needs cmake and the build packages: run ./quickstart test once, or see README.md" >&2; exit 1; }
+    echo "peers: building the Release tools in $B" >&2
+    cmake -S "$HERE" -B "$B" -DCMAKE_BUILD_TYPE=Release >/dev/null
+    cmake --build "$B" -j "$(nproc)" --target dem-run deposit convert gen-aggregates peer_stiffness >/dev/null
+    break
+  fi
 done
 if [ -n "${WORK:-}" ]; then mkdir -p "$WORK"; T=$(cd "$WORK" && pwd); else
   T=$(mktemp -d); trap 'rm -rf "$T"' EXIT; fi

@@ -106,6 +106,21 @@ TEST(hertz_force_is_minus_the_energy_derivative) {
   }
 }
 
+// The engine evaluates Hertz as C delta^1.5 with C per pair of size classes: the same force as
+// k_n sqrt(R* delta) delta with k_n from hertz_stiffness, and C scales with stiffness_scale.
+TEST(hertz_constant_form_is_the_stiffness_form) {
+  const double F0 = -2.1e-9, R = 2.3e-9, d0 = 0.15e-9;
+  HertzParams p;
+  const double k = hertz_stiffness(F0, R, d0), C = hertz_constant(p, F0, d0);
+  CHECK_REL(C, k * std::sqrt(R), 1e-14);
+  for (double delta : {1e-12, 1e-11, 1.5e-10, 5e-10})
+    CHECK_REL(hertz_force_from_constant(C, delta), hertz_force(k, R, delta), 1e-14);
+  // At delta_0 the repulsion balances the adhesion at nominal contact (the stiffness's definition).
+  CHECK_REL(hertz_force_from_constant(C, d0), -F0, 1e-14);
+  p.stiffness_scale = 3;
+  CHECK_REL(hertz_constant(p, F0, d0), 3 * C, 1e-15);
+}
+
 TEST(stick_slip_sawtooth_has_period_half_a_nanometre_and_peak_tau_s_area) {
   const SlidingParams p;
   const double area = contact_area(5e-9, 5e-9, 9.8e-9);

@@ -38,7 +38,21 @@ inline bool sphere_intersection_point(const Vec3& c1, double r1, const Vec3& c2,
   return true;
 }
 
-// Minimum-image difference a - b in a box with the given periodic axes.
+// The nearest image of a difference d of two positions inside the box (|d| < the box edge along
+// a periodic axis, so one shift suffices), in place: the engine's form, a compare instead of a
+// division. z is never periodic for films.
+inline void minimum_image(Vec3& d, const Box& box) {
+  for (int k = 0; k < 2; ++k)
+    if (box.periodic[k]) {
+      const double L = box.edges[k];
+      if (d[k] > 0.5 * L)
+        d[k] -= L;
+      else if (d[k] < -0.5 * L)
+        d[k] += L;
+    }
+}
+
+// Minimum-image difference a - b in a box with the given periodic axes, for any a and b.
 inline Vec3 minimum_image(const Vec3& a, const Vec3& b, const Box& box) {
   Vec3 d = a - b;
   for (int k = 0; k < 3; ++k)

@@ -16,17 +16,6 @@
 namespace filmdem::dem {
 namespace {
 
-inline void minimum_image(Vec3& d, const Box& box) {
-  for (int k = 0; k < 2; ++k)
-    if (box.periodic[k]) {
-      const double L = box.edges[k];
-      if (d[k] > 0.5 * L)
-        d[k] -= L;
-      else if (d[k] < -0.5 * L)
-        d[k] += L;
-    }
-}
-
 // Cell list over the particles for pair searches up to `cut`: visit(i, j, d) for each j > i with
 // |d| < cut, d = x_i - x_j (minimum image), in a fixed order for each i.
 class CellList {
@@ -153,40 +142,43 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   if (n_ == 0) throw DataError("the film has no particles");
   const Box& box = film_.box;
   if (box.periodic[2]) throw DataError("z must not be periodic: films are open in z");
-  x_ = film.position;
-  v_ = film.velocity.empty() ? std::vector<Vec3>(n_, Vec3::Zero()) : film.velocity;
-  w_ = film.angular_velocity.empty() ? std::vector<Vec3>(n_, Vec3::Zero()) : film.angular_velocity;
-  f_.assign(n_, Vec3::Zero());
-  t_.assign(n_, Vec3::Zero());
-  frozen_.assign(n_, 0);
-  radius_ = film.radius;
-  contact_radius_.resize(n_);
-  mass_.resize(n_);
-  inertia_.resize(n_);
+  particles_.position = film.position;
+  particles_.velocity = film.velocity.empty() ? std::vector<Vec3>(n_, Vec3::Zero()) : film.velocity;
+  particles_.angular_velocity =
+      film.angular_velocity.empty() ? std::vector<Vec3>(n_, Vec3::Zero()) : film.angular_velocity;
+  particles_.force.assign(n_, Vec3::Zero());
+  particles_.torque.assign(n_, Vec3::Zero());
+  particles_.frozen.assign(n_, 0);
+  particles_.radius = film.radius;
+  particles_.contact_radius.resize(n_);
+  particles_.mass.resize(n_);
+  particles_.inertia.resize(n_);
   std::vector<double> diameters(n_);
   for (std::size_t i = 0; i < n_; ++i) {
-    const double d = 2 * radius_[i];
+    const double d = 2 * particles_.radius[i];
     if (scene_.sizes.core_diameter(d) <= 0)
       throw DataError("particle " + std::to_string(i) + ": diameter " + length_text(d) +
                       " is below the core offset " + length_text(scene_.sizes.core_offset) +
                       " (the model is valid for TiO2 primaries of 5-20 nm)");
-    contact_radius_[i] = 0.5 * scene_.sizes.contact_diameter(d);
-    mass_[i] = scene_.sizes.density * 4.0 / 3.0 * M_PI * std::pow(contact_radius_[i], 3);
-    inertia_[i] = 0.4 * mass_[i] * contact_radius_[i] * contact_radius_[i];
+    particles_.contact_radius[i] = 0.5 * scene_.sizes.contact_diameter(d);
+    particles_.mass[i] =
+        scene_.sizes.density * 4.0 / 3.0 * M_PI * std::pow(particles_.contact_radius[i], 3);
+    particles_.inertia[i] =
+        0.4 * particles_.mass[i] * particles_.contact_radius[i] * particles_.contact_radius[i];
     diameters[i] = d;
   }
   const bool adhesion = scene_.effects & (effect::capillary | effect::solvation);
   table_ = std::make_unique<AdhesionTable>(
       scene_.sizes, scene_.capillary, scene_.solvation, scene_.table, diameters,
       scene_.effects & effect::capillary, scene_.effects & effect::solvation);
-  class_.resize(n_);
-  for (std::size_t i = 0; i < n_; ++i) class_[i] = table_->classify(2 * radius_[i]);
+  particles_.size_class.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i)
+    particles_.size_class[i] = table_->classify(2 * particles_.radius[i]);
   const int pairs = table_->classes() * (table_->classes() + 1) / 2;
   hertz_coef_.resize(pairs);
   const double d0 = scene_.sizes.contact_offset;
   for (int k = 0; k < pairs; ++k)
-    hertz_coef_[k] =
-        -scene_.hertz.stiffness_scale * table_->contact_force(k) / (d0 * std::sqrt(d0));
+    hertz_coef_[k] = hertz_constant(scene_.hertz, table_->contact_force(k), d0);
   list_cut_extra_ = adhesion ? table_->reach() : scene_.sizes.contact_offset;
   drag_ = (scene_.effects & effect::drag) ? scene_.drag_coefficient : 0.0;
   wall_velocity_ = scene_.wall_upper_velocity;
@@ -194,8 +186,8 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     if (scene_.wall_lower == 0 && scene_.wall_upper == 0) {
       double lo = 1e300, hi = -1e300;
       for (std::size_t i = 0; i < n_; ++i) {
-        lo = std::min(lo, x_[i].z() - contact_radius_[i]);
-        hi = std::max(hi, x_[i].z() + contact_radius_[i]);
+        lo = std::min(lo, particles_.position[i].z() - particles_.contact_radius[i]);
+        hi = std::max(hi, particles_.position[i].z() + particles_.contact_radius[i]);
       }
       wall_lo_ = lo - scene_.wall_gap_margin;
       wall_hi_ = hi + scene_.wall_gap_margin;
@@ -213,10 +205,10 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
       wall_lo_ = lo->second.value.back();
       wall_hi_ = hi->second.value.back();
     }
-    wall_hist_lo_.assign(n_, {});
-    wall_hist_hi_.assign(n_, {});
-    wall_fn_lo_.assign(n_, 0.0);
-    wall_fn_hi_.assign(n_, 0.0);
+    particles_.wall_history_lower.assign(n_, {});
+    particles_.wall_history_upper.assign(n_, {});
+    particles_.wall_force_lower.assign(n_, 0.0);
+    particles_.wall_force_upper.assign(n_, 0.0);
   }
   step_ = film.step;
   steps_at_start_ = step_;
@@ -229,9 +221,9 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
       bridge_k_[b] =
           bridge_stiffness(scene_.bridge, bridges_[b].bridge_radius, bridges_[b].rest_length);
     build_bridge_incidence();
-    br_force_.assign(bridges_.size(), Vec3::Zero());
-    br_torque_i_.assign(bridges_.size(), Vec3::Zero());
-    br_torque_j_.assign(bridges_.size(), Vec3::Zero());
+    bridge_force_.assign(bridges_.size(), Vec3::Zero());
+    bridge_torque_i_.assign(bridges_.size(), Vec3::Zero());
+    bridge_torque_j_.assign(bridges_.size(), Vec3::Zero());
   } else {
     bridges_ = film.bridges;  // kept in the output unchanged
   }
@@ -239,23 +231,23 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     rigid_ = true;
     build_bodies();
   }
-  owned_.assign(n_, 1);
-  local_.assign(n_, 1);
+  particles_.owned.assign(n_, 1);
+  particles_.local.assign(n_, 1);
   local_count_ = n_;
   if (comm_) {
     // The ghost layer covers the list range of any owned primary and the longest bridge
     // (stretched by a quarter before it is reported), plus the motion until the next build.
     double rmax = 0, longest = 0;
-    for (double r : contact_radius_) rmax = std::max(rmax, r);
+    for (double r : particles_.contact_radius) rmax = std::max(rmax, r);
     if (scene_.effects & effect::bridges)
       for (const auto& b : bridges_) longest = std::max(longest, b.rest_length);
     const double width =
         std::max(2 * rmax + list_cut_extra_ + scene_.skin, 1.25 * longest + scene_.skin);
     decomp_ = ColumnDecomposition(box, comm_->size(), width);
     for (std::size_t i = 0; i < n_; ++i) {
-      Vec3 p = x_[i];
+      Vec3 p = particles_.position[i];
       wrap(p);
-      owned_[i] = decomp_.owner(p) == comm_->rank();
+      particles_.owned[i] = decomp_.owner(p) == comm_->rank();
     }
   }
   if (!restore(film)) {
@@ -291,11 +283,12 @@ void Engine::apply_contact_rows(const std::vector<double>& v, std::size_t cols) 
   for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
     const auto gi = static_cast<std::size_t>(v[r]), gj = static_cast<std::size_t>(v[r + 1]);
     if (gi >= n_ || gj >= n_) continue;
-    const auto i = static_cast<std::uint32_t>(iid(gi)), j = static_cast<std::uint32_t>(iid(gj));
-    auto first = nl_.begin() + nl_start_[i], last = nl_.begin() + nl_start_[i + 1];
+    const auto i = static_cast<std::uint32_t>(engine_index(gi)),
+               j = static_cast<std::uint32_t>(engine_index(gj));
+    auto first = list_j_.begin() + list_start_[i], last = list_j_.begin() + list_start_[i + 1];
     auto it = std::lower_bound(first, last, j);
     if (it == last || *it != j) continue;
-    const std::uint32_t slot = slot_[static_cast<std::size_t>(it - nl_.begin())];
+    const std::uint32_t slot = contact_slot_[static_cast<std::size_t>(it - list_j_.begin())];
     if (slot == no_slot) continue;  // too far apart to touch: no history to keep
     slip_[slot] = Vec3(v[r + 2], v[r + 3], v[r + 4]);
     if (cols == 6) in_contact_[slot] = v[r + 5] != 0;
@@ -342,23 +335,23 @@ bool Engine::restore(const Film& film) {
           Vec3(offset->values[3 * q], offset->values[3 * q + 1], offset->values[3 * q + 2]);
   }
   // The neighbour list exactly as it was last built (positions then were already wrapped).
-  std::vector<Vec3> now = std::move(x_);
-  x_.resize(n_);
+  std::vector<Vec3> now = std::move(particles_.position);
+  particles_.position.resize(n_);
   for (std::size_t i = 0; i < n_; ++i) {
-    x_[i] = Vec3(bx->values[3 * i], bx->values[3 * i + 1], bx->values[3 * i + 2]);
-    f_[i] = Vec3(fx->values[3 * i], fx->values[3 * i + 1], fx->values[3 * i + 2]);
-    t_[i] = Vec3(tx->values[3 * i], tx->values[3 * i + 1], tx->values[3 * i + 2]);
+    particles_.position[i] = Vec3(bx->values[3 * i], bx->values[3 * i + 1], bx->values[3 * i + 2]);
+    particles_.force[i] = Vec3(fx->values[3 * i], fx->values[3 * i + 1], fx->values[3 * i + 2]);
+    particles_.torque[i] = Vec3(tx->values[3 * i], tx->values[3 * i + 1], tx->values[3 * i + 2]);
   }
   build_neighbours();
-  for (std::size_t k = 0; k < n_; ++k) x_[k] = now[gid(k)];
+  for (std::size_t k = 0; k < n_; ++k) particles_.position[k] = now[film_index(k)];
   load_contact_history(film);
   if ((scene_.effects & effect::walls) && wx) {
     const auto& v = wx->values;
     for (std::size_t r = 0; r + 9 <= v.size(); r += 9) {
       if (static_cast<std::size_t>(v[r]) >= n_) continue;
-      const std::size_t i = iid(static_cast<std::size_t>(v[r]));
-      auto& h = v[r + 1] == 0 ? wall_hist_lo_[i] : wall_hist_hi_[i];
-      (v[r + 1] == 0 ? wall_fn_lo_[i] : wall_fn_hi_[i]) = v[r + 2];
+      const std::size_t i = engine_index(static_cast<std::size_t>(v[r]));
+      auto& h = v[r + 1] == 0 ? particles_.wall_history_lower[i] : particles_.wall_history_upper[i];
+      (v[r + 1] == 0 ? particles_.wall_force_lower[i] : particles_.wall_force_upper[i]) = v[r + 2];
       h.slip = Vec3(v[r + 3], v[r + 4], v[r + 5]);
       h.rolling_torque = Vec3(v[r + 6], v[r + 7], v[r + 8]);
     }
@@ -367,8 +360,9 @@ bool Engine::restore(const Film& film) {
   const double old_drag = st->second.values[1];
   if (old_drag != drag_)
     for (std::size_t i = 0; i < n_; ++i) {
-      f_[i] += (old_drag - drag_) * v_[i];
-      t_[i] += (old_drag - drag_) * contact_radius_[i] * contact_radius_[i] * w_[i];
+      particles_.force[i] += (old_drag - drag_) * particles_.velocity[i];
+      particles_.torque[i] += (old_drag - drag_) * particles_.contact_radius[i] *
+                              particles_.contact_radius[i] * particles_.angular_velocity[i];
     }
   if (scene_.effects & effect::walls) {
     wall_lo_ = st->second.values[2];
@@ -383,23 +377,23 @@ Engine::~Engine() = default;
 void Engine::build_bridge_incidence() {
   // Incidence lists: bridges where a particle is first (own) or second (transposed), each in
   // bridge order.
-  br_start_.assign(n_ + 1, 0);
-  brt_start_.assign(n_ + 1, 0);
+  bridges_of_i_start_.assign(n_ + 1, 0);
+  bridges_of_j_start_.assign(n_ + 1, 0);
   for (const auto& b : bridges_) {
-    ++br_start_[b.i + 1];
-    ++brt_start_[b.j + 1];
+    ++bridges_of_i_start_[b.i + 1];
+    ++bridges_of_j_start_[b.j + 1];
   }
   for (std::size_t i = 0; i < n_; ++i) {
-    br_start_[i + 1] += br_start_[i];
-    brt_start_[i + 1] += brt_start_[i];
+    bridges_of_i_start_[i + 1] += bridges_of_i_start_[i];
+    bridges_of_j_start_[i + 1] += bridges_of_j_start_[i];
   }
-  br_.resize(bridges_.size());
-  brt_.resize(bridges_.size());
-  std::vector<std::uint32_t> fa(br_start_.begin(), br_start_.end() - 1),
-      fb(brt_start_.begin(), brt_start_.end() - 1);
+  bridges_of_i_.resize(bridges_.size());
+  bridges_of_j_.resize(bridges_.size());
+  std::vector<std::uint32_t> fa(bridges_of_i_start_.begin(), bridges_of_i_start_.end() - 1),
+      fb(bridges_of_j_start_.begin(), bridges_of_j_start_.end() - 1);
   for (std::size_t b = 0; b < bridges_.size(); ++b) {
-    br_[fa[bridges_[b].i]++] = static_cast<std::uint32_t>(b);
-    brt_[fb[bridges_[b].j]++] = static_cast<std::uint32_t>(b);
+    bridges_of_i_[fa[bridges_[b].i]++] = static_cast<std::uint32_t>(b);
+    bridges_of_j_[fb[bridges_[b].j]++] = static_cast<std::uint32_t>(b);
   }
 }
 
@@ -412,25 +406,29 @@ std::vector<Vec3> Engine::film_order(const std::vector<Vec3>& a) const {
 
 void Engine::create_bridges() {
   double rmax = 0;
-  for (double r : radius_) rmax = std::max(rmax, r);
+  for (double r : particles_.radius) rmax = std::max(rmax, r);
   const double f = scene_.bridge.create_factor;
   std::vector<std::vector<SinterBridge>> found(n_);
   long long coincident = -1;
-  for_pairs_within(x_, film_.box, 2 * f * rmax, [&](std::size_t i, std::size_t j, const Vec3& d) {
-    const double r = d.norm();
-    if (r < 1e-3 * (radius_[i] + radius_[j])) {
+  for_pairs_within(particles_.position, film_.box, 2 * f * rmax,
+                   [&](std::size_t i, std::size_t j, const Vec3& d) {
+                     const double r = d.norm();
+                     if (r < 1e-3 * (particles_.radius[i] + particles_.radius[j])) {
 #pragma omp critical
-      coincident = (static_cast<long long>(i) << 32) | j;
-    }
-    if (film_.aggregate[i] != film_.aggregate[j]) return;
-    if (r >= f * (radius_[i] + radius_[j]) || r < 1e-3 * (radius_[i] + radius_[j])) return;
-    SinterBridge b;
-    b.i = static_cast<std::int64_t>(i);
-    b.j = static_cast<std::int64_t>(j);
-    b.rest_length = r;
-    b.bridge_radius = scene_.bridge.radius_factor * std::min(radius_[i], radius_[j]);
-    found[i].push_back(b);
-  });
+                       coincident = (static_cast<long long>(i) << 32) | j;
+                     }
+                     if (film_.aggregate[i] != film_.aggregate[j]) return;
+                     if (r >= f * (particles_.radius[i] + particles_.radius[j]) ||
+                         r < 1e-3 * (particles_.radius[i] + particles_.radius[j]))
+                       return;
+                     SinterBridge b;
+                     b.i = static_cast<std::int64_t>(i);
+                     b.j = static_cast<std::int64_t>(j);
+                     b.rest_length = r;
+                     b.bridge_radius = scene_.bridge.radius_factor *
+                                       std::min(particles_.radius[i], particles_.radius[j]);
+                     found[i].push_back(b);
+                   });
   if (coincident >= 0)
     throw DataError("particles " + std::to_string(coincident >> 32) + " and " +
                     std::to_string(coincident & 0xffffffff) + " sit at nearly the same centre");
@@ -450,8 +448,8 @@ int Engine::block_count() const {
 
 void Engine::balance_blocks() {
   const int nb = block_count();
-  make_chunks(chunks_, owned_, nb);
-  if (comm_) make_chunks(held_chunks_, local_, nb);
+  make_chunks(chunks_, particles_.owned, nb);
+  if (comm_) make_chunks(held_chunks_, particles_.local, nb);
   thread_moved_.assign(static_cast<std::size_t>(nb), 0.0);
 }
 
@@ -520,10 +518,10 @@ void Engine::for_chunks(const Chunks& ch, Body&& body) {
 
 void Engine::build_neighbours() {
   const Box& box = film_.box;
-  for (std::size_t i = 0; i < n_; ++i) wrap(x_[i]);
+  for (std::size_t i = 0; i < n_; ++i) wrap(particles_.position[i]);
   if (comm_) redistribute();
   double rmax = 0;
-  for (double r : contact_radius_) rmax = std::max(rmax, r);
+  for (double r : particles_.contact_radius) rmax = std::max(rmax, r);
   const double cut = 2 * rmax + list_cut_extra_ + scene_.skin;
   for (int k = 0; k < 2; ++k)
     if (box.periodic[k] && box.edges[k] < 2 * cut)
@@ -535,22 +533,24 @@ void Engine::build_neighbours() {
   // entries (j << 1) | near, near: closer than contact + skin, so the pair may touch before the
   // next rebuild (each particle moves less than half the skin until then). The rows then lie in
   // the buffers in list order, and the list is their concatenation.
-  const CellList cells(x_, box, cut, comm_ ? local_.data() : nullptr);
+  const CellList cells(particles_.position, box, cut, comm_ ? particles_.local.data() : nullptr);
   std::vector<std::uint32_t> start(n_ + 1, 0), slot_start(n_ + 1, 0);
   // The first build, or the held set changed.
   if (chunks_.block.empty() || comm_) balance_blocks();
   std::vector<std::vector<std::uint32_t>> rows(held_chunks().lo.size());
   for_held_blocks([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
     auto& buf = rows[c];
-    buf.reserve(nl_start_.size() == n_ + 1 ? nl_start_[hi] - nl_start_[lo] + (hi - lo) : hi - lo);
+    buf.reserve(list_start_.size() == n_ + 1 ? list_start_[hi] - list_start_[lo] + (hi - lo)
+                                             : hi - lo);
     for (std::size_t i = lo; i < hi; ++i) {
       const std::size_t first = buf.size();
       cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
         // Within a rigid body contacts are internal forces: they would cancel, so they are left
         // out.
         if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
-        if (!owned_[i] && !owned_[j]) return;  // two ghosts: their owners compute the pair
-        const double contact = contact_radius_[i] + contact_radius_[j];
+        if (!particles_.owned[i] && !particles_.owned[j])
+          return;  // two ghosts: their owners compute the pair
+        const double contact = particles_.contact_radius[i] + particles_.contact_radius[j];
         const double range = contact + list_cut_extra_ + scene_.skin, near = contact + scene_.skin;
         const double r2 = d.squaredNorm();
         if (r2 < range * range)
@@ -577,16 +577,17 @@ void Engine::build_neighbours() {
         nl[k] = *entry >> 1;
         slot[k] = (*entry & 1u) ? next++ : no_slot;
       }
-      if (nl_start_.empty()) continue;
+      if (list_start_.empty()) continue;
       // Carry the tangential history of pairs that stay in the list (both lists sorted by j).
-      std::uint32_t a = nl_start_[i], b = start[i];
-      while (a < nl_start_[i + 1] && b < start[i + 1]) {
-        if (nl_[a] < nl[b]) {
+      std::uint32_t a = list_start_[i], b = start[i];
+      while (a < list_start_[i + 1] && b < start[i + 1]) {
+        if (list_j_[a] < nl[b]) {
           ++a;
-        } else if (nl_[a] > nl[b]) {
+        } else if (list_j_[a] > nl[b]) {
           ++b;
         } else {
-          if (slot_[a] != no_slot && slot[b] != no_slot) slip[slot[b]] = slip_[slot_[a]];
+          if (contact_slot_[a] != no_slot && slot[b] != no_slot)
+            slip[slot[b]] = slip_[contact_slot_[a]];
           ++a;
           ++b;
         }
@@ -594,11 +595,11 @@ void Engine::build_neighbours() {
     }
     rows[c] = {};  // freed as soon as copied, before the list arrays below grow
   });
-  nl_start_ = std::move(start);
-  nl_ = std::move(nl);
-  slot_ = std::move(slot);
+  list_start_ = std::move(start);
+  list_j_ = std::move(nl);
+  contact_slot_ = std::move(slot);
   slip_ = std::move(slip);
-  const std::size_t m = nl_.size(), contacts = slip_.size();
+  const std::size_t m = list_j_.size(), contacts = slip_.size();
   // Every pair's force and every slot's torques are written by each force evaluation: no fill.
   pair_force_.resize(m);
   pair_torque_j_.resize(contacts);
@@ -608,32 +609,33 @@ void Engine::build_neighbours() {
   // the fill order must follow the rows).
   const int threads = n_ >= 512 ? omp_get_max_threads() : 1;
   std::vector<std::uint32_t> count(static_cast<std::size_t>(threads) * (n_ + 1), 0);
-  tr_start_.assign(n_ + 1, 0);
-  tr_.resize(m);
+  transposed_start_.assign(n_ + 1, 0);
+  transposed_.resize(m);
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     const std::size_t lo = n_ * t / nt, hi = n_ * (t + 1) / nt;
     std::uint32_t* mine = count.data() + static_cast<std::size_t>(t) * (n_ + 1);
-    for (std::size_t k = nl_start_[lo]; k < nl_start_[hi]; ++k) ++mine[nl_[k]];
+    for (std::size_t k = list_start_[lo]; k < list_start_[hi]; ++k) ++mine[list_j_[k]];
 #pragma omp barrier
 #pragma omp single
     {
       for (std::size_t j = 0; j < n_; ++j) {
-        std::uint32_t at = tr_start_[j];
+        std::uint32_t at = transposed_start_[j];
         for (int u = 0; u < nt; ++u) {
           std::uint32_t& c = count[static_cast<std::size_t>(u) * (n_ + 1) + j];
           const std::uint32_t here = c;
           c = at;
           at += here;
         }
-        tr_start_[j + 1] = at;
+        transposed_start_[j + 1] = at;
       }
     }
     for (std::size_t i = lo; i < hi; ++i)
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) tr_[mine[nl_[k]]++] = k;
+      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
+        transposed_[mine[list_j_[k]]++] = k;
   }
-  x_at_build_ = x_;
+  particles_.position_at_build = particles_.position;
   ++builds_;
   balance_blocks();
   if (!pending_rows_.empty()) {  // the history of primaries that arrived from other ranks
@@ -652,48 +654,51 @@ void Engine::pair_forces() {
   (void)arm_shift;
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
-      const Vec3 xi = x_[i];
-      const double ri = radius_[i], rci = contact_radius_[i];
+      const Vec3 xi = particles_.position[i];
+      const double ri = particles_.radius[i], rci = particles_.contact_radius[i];
       // Row i's share of f_i and t_i, summed here in row order (the order compute_forces adds the
       // other rows' shares after it): the same bits as summing stored values later, without the
       // per-slot torque on i.
       Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-        const std::uint32_t j = nl_[k], s = slot_[k];
-        Vec3 d = xi - x_[j];
+      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k) {
+        const std::uint32_t j = list_j_[k], s = contact_slot_[k];
+        Vec3 d = xi - particles_.position[j];
         minimum_image(d, box);
         const double r2 = d.squaredNorm();
-        const double rcj = contact_radius_[j];
+        const double rcj = particles_.contact_radius[j];
         const double contact = rci + rcj;
-        const double range = std::max(radius_[j] + ri + list_cut_extra_, contact);
+        const double range = std::max(particles_.radius[j] + ri + list_cut_extra_, contact);
         Vec3 force = Vec3::Zero(), ti = Vec3::Zero(), tj = Vec3::Zero();
         std::uint8_t touching = 0;
         if (r2 < range * range) {
           const double r = std::sqrt(r2);
           if (r < 1e-3 * contact) {  // reported after the loop: no exceptions inside OpenMP
 #pragma omp critical
-            bad_pair_ = (static_cast<long long>(gid(i)) << 32) | gid(j);
+            bad_pair_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
             continue;
           }
           const Vec3 n = d / r;
-          const int pair = table.pair_index(class_[i], class_[j]);
+          const int pair = table.pair_index(particles_.size_class[i], particles_.size_class[j]);
           double fn = 0;
           if constexpr ((E & (effect::capillary | effect::solvation)) != 0)
-            fn += table.force(pair, r - ri - radius_[j]);
+            fn += table.force(pair, r - ri - particles_.radius[j]);
           const double overlap = contact - r;
           if (overlap > 0 && s == no_slot) {  // cannot happen while the list is rebuilt in time
 #pragma omp critical
-            bad_slot_ = (static_cast<long long>(gid(i)) << 32) | gid(j);
+            bad_slot_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
             continue;
           }
           if (overlap > 0) {
             touching = 1;
             const double reff = rci * rcj / contact;
             if constexpr ((E & effect::hertz) != 0)
-              fn += hertz_coef_[pair] * overlap * std::sqrt(overlap);
+              fn += hertz_force_from_constant(hertz_coef_[pair], overlap);
             if constexpr ((E & (effect::damping | effect::sliding)) != 0) {
               const double arm_i = rci - arm_shift * overlap, arm_j = rcj - arm_shift * overlap;
-              const Vec3 vrel = v_[i] - v_[j] - (arm_i * w_[i] + arm_j * w_[j]).cross(n);
+              const Vec3 vrel =
+                  particles_.velocity[i] - particles_.velocity[j] -
+                  (arm_i * particles_.angular_velocity[i] + arm_j * particles_.angular_velocity[j])
+                      .cross(n);
               const double vn = vrel.dot(n);
               if constexpr ((E & effect::damping) != 0)
                 fn += normal_damping_force(scene_.damping, reff, vn);
@@ -708,7 +713,9 @@ void Engine::pair_forces() {
             }
             if constexpr ((E & effect::rolling) != 0) {
               const double area = contact_area(rci, rcj, r);
-              const Vec3 m = rolling_torque(scene_.rolling, area, reff, n, w_[i] - w_[j]);
+              const Vec3 m =
+                  rolling_torque(scene_.rolling, area, reff, n,
+                                 particles_.angular_velocity[i] - particles_.angular_velocity[j]);
               ti += m;
               tj -= m;
             }
@@ -727,8 +734,8 @@ void Engine::pair_forces() {
           in_contact_[s] = touching;
         }
       }
-      f_[i] = f_row;
-      t_[i] = t_row;
+      particles_.force[i] = f_row;
+      particles_.torque[i] = t_row;
     }
   });
 }
@@ -762,23 +769,23 @@ void Engine::bridge_forces() {
   // Each bridge is computed by the thread that owns its first particle (see for_blocks), on the
   // rank that owns it.
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
-    for (std::uint32_t q = br_start_[lo]; q < br_start_[hi]; ++q) {
-      const std::uint32_t b = br_[q];
+    for (std::uint32_t q = bridges_of_i_start_[lo]; q < bridges_of_i_start_[hi]; ++q) {
+      const std::uint32_t b = bridges_of_i_[q];
       SinterBridge& br = bridges_[b];
-      br_force_[b].setZero();
-      br_torque_i_[b].setZero();
-      br_torque_j_[b].setZero();
+      bridge_force_[b].setZero();
+      bridge_torque_i_[b].setZero();
+      bridge_torque_j_[b].setZero();
       if (br.status != BridgeStatus::intact) continue;
       const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
-      Vec3 d = x_[i] - x_[j];
+      Vec3 d = particles_.position[i] - particles_.position[j];
       minimum_image(d, box);
       const double r = d.norm();
       const Vec3 n = d / r;
-      double Ri = radius_[i], Rj = radius_[j];
+      double Ri = particles_.radius[i], Rj = particles_.radius[j];
       double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
       BridgeUpdate update;
       if constexpr (Conventions) {
-        const double Rci = contact_radius_[i], Rcj = contact_radius_[j];
+        const double Rci = particles_.contact_radius[i], Rcj = particles_.contact_radius[j];
         if (bp.dem_lever_arms) {
           li = Rci;
           lj = Rcj;
@@ -790,11 +797,16 @@ void Engine::bridge_forces() {
         if (bp.twist_gap_defect && r > Rci + Rcj) update.axial_scale = r;
         update.incremental = bp.incremental_loads;
       }
-      const Vec3 vrel = v_[i] - v_[j] - (li * w_[i] + lj * w_[j]).cross(n);
+      const Vec3 vrel =
+          particles_.velocity[i] - particles_.velocity[j] -
+          (li * particles_.angular_velocity[i] + lj * particles_.angular_velocity[j]).cross(n);
       const double vn = vrel.dot(n);
       const Vec3 vt = vrel - vn * n;
-      const Vec3 wrel = bp.rotation == BridgeRotation::authors ? Vec3((Ri * w_[i] - Rj * w_[j]) / r)
-                                                               : Vec3(w_[i] - w_[j]);
+      const Vec3 wrel =
+          bp.rotation == BridgeRotation::authors
+              ? Vec3((Ri * particles_.angular_velocity[i] - Rj * particles_.angular_velocity[j]) /
+                     r)
+              : Vec3(particles_.angular_velocity[i] - particles_.angular_velocity[j]);
       sinter_bridge_step(bridge_k_[b], br, n, r, vn, vt, wrel, dt, update);
       if (bp.breakable) {
         double sigma, tau;
@@ -803,17 +815,17 @@ void Engine::bridge_forces() {
         if (normal || tangential) {
           br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
           br.break_time = time_;
-          Vec3 mid = x_[j] + 0.5 * d;
+          Vec3 mid = particles_.position[j] + 0.5 * d;
           br.break_position = mid;
           br.break_sigma = sigma;
           br.break_tau = tau;
           if (!Conventions || !bp.force_on_break_step) continue;
         }
       }
-      br_force_[b] = br.normal_force + br.shear_force;
+      bridge_force_[b] = br.normal_force + br.shear_force;
       const Vec3 moment = br.twist_moment + br.bend_moment;
-      br_torque_i_[b] = moment + (-li * n).cross(br.shear_force);
-      br_torque_j_[b] = -moment - (lj * n).cross(br.shear_force);
+      bridge_torque_i_[b] = moment + (-li * n).cross(br.shear_force);
+      bridge_torque_j_[b] = -moment - (lj * n).cross(br.shear_force);
     }
   });
 }
@@ -830,17 +842,19 @@ void Engine::wall_forces() {
       return;
     }
     Vec3 force, torque;
-    fn = wall_contact(scene_.wall, contact_radius_[i], mass_[i], depth, nrm,
-                      v_[i] - Vec3(0, 0, speed), w_[i], dt, h, force, torque);
-    f_[i] += force;
-    t_[i] += torque;
+    fn = wall_contact(scene_.wall, particles_.contact_radius[i], particles_.mass[i], depth, nrm,
+                      particles_.velocity[i] - Vec3(0, 0, speed), particles_.angular_velocity[i],
+                      dt, h, force, torque);
+    particles_.force[i] += force;
+    particles_.torque[i] += torque;
   };
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
-      const double R = contact_radius_[i];
-      one_wall(i, R - (x_[i].z() - wall_lo_), Vec3::UnitZ(), 0.0, wall_hist_lo_[i], wall_fn_lo_[i]);
-      one_wall(i, R - (wall_hi_ - x_[i].z()), -Vec3::UnitZ(), wall_velocity_, wall_hist_hi_[i],
-               wall_fn_hi_[i]);
+      const double R = particles_.contact_radius[i];
+      one_wall(i, R - (particles_.position[i].z() - wall_lo_), Vec3::UnitZ(), 0.0,
+               particles_.wall_history_lower[i], particles_.wall_force_lower[i]);
+      one_wall(i, R - (wall_hi_ - particles_.position[i].z()), -Vec3::UnitZ(), wall_velocity_,
+               particles_.wall_history_upper[i], particles_.wall_force_upper[i]);
     }
   });
 }
@@ -856,33 +870,34 @@ void Engine::compute_forces() {
   if (comm_) exchange_cross_forces();
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
-      Vec3 f = f_[i], t = t_[i];  // row i's pairs (pair_forces)
-      for (std::uint32_t q = tr_start_[i]; q < tr_start_[i + 1]; ++q) {
-        const std::uint32_t k = tr_[q];
+      Vec3 f = particles_.force[i], t = particles_.torque[i];  // row i's pairs (pair_forces)
+      for (std::uint32_t q = transposed_start_[i]; q < transposed_start_[i + 1]; ++q) {
+        const std::uint32_t k = transposed_[q];
         f -= pair_force_[k];
-        if (slot_[k] != no_slot) t += pair_torque_j_[slot_[k]];
+        if (contact_slot_[k] != no_slot) t += pair_torque_j_[contact_slot_[k]];
       }
       if (!bridges_.empty() && (scene_.effects & effect::bridges)) {
-        for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
-          f += br_force_[br_[q]];
-          t += br_torque_i_[br_[q]];
+        for (std::uint32_t q = bridges_of_i_start_[i]; q < bridges_of_i_start_[i + 1]; ++q) {
+          f += bridge_force_[bridges_of_i_[q]];
+          t += bridge_torque_i_[bridges_of_i_[q]];
         }
-        for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q) {
-          f -= br_force_[brt_[q]];
-          t += br_torque_j_[brt_[q]];
+        for (std::uint32_t q = bridges_of_j_start_[i]; q < bridges_of_j_start_[i + 1]; ++q) {
+          f -= bridge_force_[bridges_of_j_[q]];
+          t += bridge_torque_j_[bridges_of_j_[q]];
         }
       }
       if (drag_ > 0) {
-        f -= drag_ * v_[i];
-        t -= drag_ * contact_radius_[i] * contact_radius_[i] * w_[i];
+        f -= drag_ * particles_.velocity[i];
+        t -= drag_ * particles_.contact_radius[i] * particles_.contact_radius[i] *
+             particles_.angular_velocity[i];
       }
-      f_[i] = f;
-      t_[i] = t;
+      particles_.force[i] = f;
+      particles_.torque[i] = t;
     }
   });
   if (scene_.effects & effect::walls) wall_forces();
   for (const auto& [g, fe] : external_)
-    if (owned_[iid(g)]) f_[iid(g)] += fe;
+    if (particles_.owned[engine_index(g)]) particles_.force[engine_index(g)] += fe;
 }
 
 void Engine::set_external_force(std::size_t i, const Vec3& f) {
@@ -898,7 +913,8 @@ double Engine::bridge_energy() const {
   double e = 0;
   for (std::size_t b = 0; b < bridges_.size() && b < bridge_k_.size(); ++b) {
     const auto& br = bridges_[b];
-    if (br.status != BridgeStatus::intact || !owned_[static_cast<std::size_t>(br.i)]) continue;
+    if (br.status != BridgeStatus::intact || !particles_.owned[static_cast<std::size_t>(br.i)])
+      continue;
     const auto& k = bridge_k_[b];
     e += 0.5 * (br.normal_force.squaredNorm() / k.normal + br.shear_force.squaredNorm() / k.shear +
                 br.twist_moment.squaredNorm() / k.twist + br.bend_moment.squaredNorm() / k.bend);
@@ -913,32 +929,39 @@ double Engine::bridge_energy() const {
 
 void Engine::check_state() const {
   for (std::size_t i = 0; i < n_; ++i)
-    if (owned_[i] && (!x_[i].allFinite() || !v_[i].allFinite() || !w_[i].allFinite()))
-      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(gid(i)) +
+    if (particles_.owned[i] &&
+        (!particles_.position[i].allFinite() || !particles_.velocity[i].allFinite() ||
+         !particles_.angular_velocity[i].allFinite()))
+      throw DataError("step " + std::to_string(step_) + ": particle " +
+                      std::to_string(film_index(i)) +
                       " has a non-finite position or velocity (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
-    if (owned_[i] && v_[i].norm() > scene_.max_speed)
-      throw DataError("step " + std::to_string(step_) + ": particle " + std::to_string(gid(i)) +
-                      " moves at " + std::to_string(v_[i].norm()) +
+    if (particles_.owned[i] && particles_.velocity[i].norm() > scene_.max_speed)
+      throw DataError("step " + std::to_string(step_) + ": particle " +
+                      std::to_string(film_index(i)) + " moves at " +
+                      std::to_string(particles_.velocity[i].norm()) +
                       " m/s, beyond max-speed (unstable: reduce dt?)");
   for (std::size_t i = 0; i < n_; ++i)
-    for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
-      if (slot_[k] == no_slot || !in_contact_[slot_[k]] || !owned_[i]) continue;
-      const std::uint32_t j = nl_[k];
-      Vec3 d = x_[i] - x_[j];
+    for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k) {
+      if (contact_slot_[k] == no_slot || !in_contact_[contact_slot_[k]] || !particles_.owned[i])
+        continue;
+      const std::uint32_t j = list_j_[k];
+      Vec3 d = particles_.position[i] - particles_.position[j];
       minimum_image(d, film_.box);
-      const double overlap = contact_radius_[i] + contact_radius_[j] - d.norm();
-      const double limit = scene_.max_overlap * std::min(contact_radius_[i], contact_radius_[j]);
+      const double overlap = particles_.contact_radius[i] + particles_.contact_radius[j] - d.norm();
+      const double limit =
+          scene_.max_overlap * std::min(particles_.contact_radius[i], particles_.contact_radius[j]);
       if (overlap > limit)
-        throw OverlapError(
-            "step " + std::to_string(step_) + ": particles " + std::to_string(gid(i)) + " and " +
-            std::to_string(gid(j)) + " overlap by " + std::to_string(overlap * 1e9) +
-            " nm, beyond max-overlap " + std::to_string(limit * 1e9) + " nm (unstable?)");
+        throw OverlapError("step " + std::to_string(step_) + ": particles " +
+                           std::to_string(film_index(i)) + " and " + std::to_string(film_index(j)) +
+                           " overlap by " + std::to_string(overlap * 1e9) +
+                           " nm, beyond max-overlap " + std::to_string(limit * 1e9) +
+                           " nm (unstable?)");
     }
 }
 
 double Engine::moved_since_build(std::size_t i) const {
-  Vec3 d = x_[i] - x_at_build_[i];
+  Vec3 d = particles_.position[i] - particles_.position_at_build[i];
   minimum_image(d, film_.box);
   return d.squaredNorm();
 }
@@ -949,7 +972,8 @@ void Engine::step() {
     balance_blocks();  // the thread count changed since the last build
   std::fill(thread_moved_.begin(), thread_moved_.end(), 0.0);
   // Displacement since the last build, as the minimum image (a rigid body's primaries are
-  // wrapped into the box as they go); measured in the drift pass, which reads x_ anyway.
+  // wrapped into the box as they go); measured in the drift pass, which reads particles_.position
+  // anyway.
   if (rigid_) {
     rigid_step();
     for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
@@ -962,11 +986,11 @@ void Engine::step() {
       double m = thread_moved_[t];
       // Owned primaries only: ghosts get their new state from their owners.
       for (std::size_t i = lo; i < hi; ++i) {
-        if (!frozen_[i]) {
-          v_[i] += 0.5 * dt / mass_[i] * f_[i];
-          w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+        if (!particles_.frozen[i]) {
+          particles_.velocity[i] += 0.5 * dt / particles_.mass[i] * particles_.force[i];
+          particles_.angular_velocity[i] += 0.5 * dt / particles_.inertia[i] * particles_.torque[i];
         }
-        x_[i] += dt * v_[i];
+        particles_.position[i] += dt * particles_.velocity[i];
         m = std::max(m, moved_since_build(i));
       }
       thread_moved_[t] = m;
@@ -989,9 +1013,9 @@ void Engine::step() {
   } else {
     for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
       for (std::size_t i = lo; i < hi; ++i) {
-        if (frozen_[i]) continue;
-        v_[i] += 0.5 * dt / mass_[i] * f_[i];
-        w_[i] += 0.5 * dt / inertia_[i] * t_[i];
+        if (particles_.frozen[i]) continue;
+        particles_.velocity[i] += 0.5 * dt / particles_.mass[i] * particles_.force[i];
+        particles_.angular_velocity[i] += 0.5 * dt / particles_.inertia[i] * particles_.torque[i];
       }
     });
   }
@@ -1009,32 +1033,33 @@ Observables Engine::observe() const {
   o.time = time_;
   double ke = 0, top = -1e300, bottom = 1e300, vp = 0;
   for (std::size_t i = 0; i < n_; ++i) {
-    if (!owned_[i]) continue;
-    ke += 0.5 * mass_[i] * v_[i].squaredNorm() + 0.5 * inertia_[i] * w_[i].squaredNorm();
-    top = std::max(top, x_[i].z() + radius_[i]);
-    bottom = std::min(bottom, x_[i].z() - radius_[i]);
-    vp += 4.0 / 3.0 * M_PI * std::pow(radius_[i], 3);
+    if (!particles_.owned[i]) continue;
+    ke += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
+          0.5 * particles_.inertia[i] * particles_.angular_velocity[i].squaredNorm();
+    top = std::max(top, particles_.position[i].z() + particles_.radius[i]);
+    bottom = std::min(bottom, particles_.position[i].z() - particles_.radius[i]);
+    vp += 4.0 / 3.0 * M_PI * std::pow(particles_.radius[i], 3);
   }
   long contacts = 0;
   if (!comm_) {
     for (std::uint8_t c : in_contact_) contacts += c;
   } else {  // each pair once: on the owner of its first primary
     for (std::size_t i = 0; i < n_; ++i)
-      if (owned_[i])
-        for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
-          if (slot_[k] != no_slot) contacts += in_contact_[slot_[k]];
+      if (particles_.owned[i])
+        for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
+          if (contact_slot_[k] != no_slot) contacts += in_contact_[contact_slot_[k]];
   }
   for (const auto& b : bridges_) {
-    if (!owned_[static_cast<std::size_t>(b.i)]) continue;
+    if (!particles_.owned[static_cast<std::size_t>(b.i)]) continue;
     if (b.status == BridgeStatus::intact) ++o.bridges_intact;
     if (b.status == BridgeStatus::broken_normal) ++o.bridges_broken_normal;
     if (b.status == BridgeStatus::broken_tangential) ++o.bridges_broken_tangential;
   }
   if (scene_.effects & effect::walls)
     for (std::size_t i = 0; i < n_; ++i) {  // sequential: the same sum whatever the threads
-      if (!owned_[i]) continue;
-      o.force_lower += wall_fn_lo_[i];
-      o.force_upper += wall_fn_hi_[i];
+      if (!particles_.owned[i]) continue;
+      o.force_lower += particles_.wall_force_lower[i];
+      o.force_upper += particles_.wall_force_upper[i];
     }
   if (comm_) {
     // Counts and extremes are exact in any order; the sums are taken over the particles in film
@@ -1053,11 +1078,13 @@ Observables Engine::observe() const {
     const bool walls = (scene_.effects & effect::walls) != 0;
     std::vector<double> terms;
     for (std::size_t i = 0; i < n_; ++i) {
-      if (!owned_[i]) continue;
+      if (!particles_.owned[i]) continue;
       terms.insert(terms.end(),
-                   {0.5 * mass_[i] * v_[i].squaredNorm() + 0.5 * inertia_[i] * w_[i].squaredNorm(),
-                    4.0 / 3.0 * M_PI * std::pow(radius_[i], 3), walls ? wall_fn_lo_[i] : 0.0,
-                    walls ? wall_fn_hi_[i] : 0.0});
+                   {0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
+                        0.5 * particles_.inertia[i] * particles_.angular_velocity[i].squaredNorm(),
+                    4.0 / 3.0 * M_PI * std::pow(particles_.radius[i], 3),
+                    walls ? particles_.wall_force_lower[i] : 0.0,
+                    walls ? particles_.wall_force_upper[i] : 0.0});
     }
     const std::vector<double> s = sums_in_film_order(terms, 4);
     ke = s[0];
@@ -1084,17 +1111,18 @@ Observables Engine::observe() const {
 
 Film Engine::state() const {
   Film f = film_;
-  f.position = film_order(x_);
-  f.velocity = film_order(v_);
-  f.angular_velocity = film_order(w_);
+  f.position = film_order(particles_.position);
+  f.velocity = film_order(particles_.velocity);
+  f.angular_velocity = film_order(particles_.angular_velocity);
   f.bridges.resize(bridges_.size());
-  for (std::size_t k = 0; k < bridges_.size(); ++k) f.bridges[bgid(k)] = bridge_in_film_indices(k);
+  for (std::size_t k = 0; k < bridges_.size(); ++k)
+    f.bridges[bridge_film_index(k)] = bridge_in_film_indices(k);
   f.step = step_;
   f.time = time_;
   if (rigid_) {  // each primary turns with its body: the body's principal frame -> world
     f.orientation.resize(n_);
     for (std::size_t i = 0; i < n_; ++i) {
-      const auto& q = bodies_.state[bodies_.body_of[iid(i)]].orientation;
+      const auto& q = bodies_.state[bodies_.body_of[engine_index(i)]].orientation;
       f.orientation[i] = {q.w(), q.x(), q.y(), q.z()};
     }
   }
@@ -1102,7 +1130,7 @@ Film Engine::state() const {
   for (int k = 0; k < 3; ++k) {
     if (f.box.periodic[k]) continue;
     double lo = f.box.offset[k], hi = f.box.offset[k] + f.box.edges[k];
-    for (const Vec3& p : x_) {
+    for (const Vec3& p : particles_.position) {
       lo = std::min(lo, p[k]);
       hi = std::max(hi, p[k]);
     }
@@ -1132,11 +1160,11 @@ Film Engine::checkpoint_state() const {
     for (const Vec3& p : a) x.values.insert(x.values.end(), {p.x(), p.y(), p.z()});
     return x;
   };
-  f.extras["engine_force"] = vec3s(film_order(f_));
+  f.extras["engine_force"] = vec3s(film_order(particles_.force));
   f.extras["engine_force"].unit = "N";
-  f.extras["engine_torque"] = vec3s(film_order(t_));
+  f.extras["engine_torque"] = vec3s(film_order(particles_.torque));
   f.extras["engine_torque"].unit = "N m";
-  f.extras["engine_position_at_build"] = vec3s(film_order(x_at_build_));
+  f.extras["engine_position_at_build"] = vec3s(film_order(particles_.position_at_build));
   f.extras["engine_position_at_build"].unit = "m";
   if (rigid_) {
     Film::Extra b;
@@ -1165,9 +1193,11 @@ Film Engine::checkpoint_state() const {
     long rows = 0;
     for (std::size_t g = 0; g < n_; ++g)
       for (int side = 0; side < 2; ++side) {
-        const std::size_t i = iid(g);
-        const WallHistory& h = side == 0 ? wall_hist_lo_[i] : wall_hist_hi_[i];
-        const double fn = side == 0 ? wall_fn_lo_[i] : wall_fn_hi_[i];
+        const std::size_t i = engine_index(g);
+        const WallHistory& h =
+            side == 0 ? particles_.wall_history_lower[i] : particles_.wall_history_upper[i];
+        const double fn =
+            side == 0 ? particles_.wall_force_lower[i] : particles_.wall_force_upper[i];
         if (fn == 0 && h.slip.squaredNorm() == 0 && h.rolling_torque.squaredNorm() == 0) continue;
         w.values.insert(w.values.end(), {static_cast<double>(g), static_cast<double>(side), fn,
                                          h.slip.x(), h.slip.y(), h.slip.z(), h.rolling_torque.x(),
@@ -1184,7 +1214,7 @@ double Engine::rayleigh_step() const {
   // Rayleigh step with the bridge material's shear modulus (model notes sec. 5).
   const double G = scene_.bridge.shear_modulus(), nu = scene_.bridge.poisson_ratio;
   double rmin = 1e300;
-  for (double r : contact_radius_) rmin = std::min(rmin, r);
+  for (double r : particles_.contact_radius) rmin = std::min(rmin, r);
   return M_PI * rmin * std::sqrt(scene_.sizes.density / G) / (0.1631 * nu + 0.8766);
 }
 
@@ -1194,8 +1224,9 @@ double Engine::stability_limit() const {
   for (std::size_t b = 0; b < bridges_.size(); ++b) {
     const auto i = static_cast<std::size_t>(bridges_[b].i),
                j = static_cast<std::size_t>(bridges_[b].j);
-    const double m = mass_[i] * mass_[j] / (mass_[i] + mass_[j]);
-    const double I = std::min(inertia_[i], inertia_[j]);
+    const double m =
+        particles_.mass[i] * particles_.mass[j] / (particles_.mass[i] + particles_.mass[j]);
+    const double I = std::min(particles_.inertia[i], particles_.inertia[j]);
     const auto& k = bridge_k_.empty() ? bridge_stiffness(scene_.bridge, bridges_[b].bridge_radius,
                                                          bridges_[b].rest_length)
                                       : bridge_k_[b];
@@ -1205,7 +1236,7 @@ double Engine::stability_limit() const {
   }
   // Contacts: the Hertz tangent stiffness at the nominal overlap of the stiffest class pair.
   double mmin = 1e300;
-  for (double m : mass_) mmin = std::min(mmin, m);
+  for (double m : particles_.mass) mmin = std::min(mmin, m);
   const double d0 = scene_.sizes.contact_offset;
   for (double c : hertz_coef_)
     limit = std::min(limit, 2 * std::sqrt(0.5 * mmin / (1.5 * std::fabs(c) * std::sqrt(d0))));

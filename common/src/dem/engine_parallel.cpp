@@ -46,40 +46,42 @@ struct Unpacker {
 void Engine::add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
                              std::uint32_t slot) const {
   if (!has_history(slot)) return;
-  rows.insert(rows.end(),
-              {static_cast<double>(gid(i)), static_cast<double>(gid(j)), slip_[slot].x(),
-               slip_[slot].y(), slip_[slot].z(), static_cast<double>(in_contact_[slot])});
+  rows.insert(rows.end(), {static_cast<double>(film_index(i)), static_cast<double>(film_index(j)),
+                           slip_[slot].x(), slip_[slot].y(), slip_[slot].z(),
+                           static_cast<double>(in_contact_[slot])});
 }
 
 std::vector<double> Engine::contact_rows() const {
   std::vector<double> rows;
   for (std::size_t i = 0; i < n_; ++i)
-    if (owned_[i])
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
-        add_contact_row(rows, i, nl_[k], slot_[k]);
+    if (particles_.owned[i])
+      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
+        add_contact_row(rows, i, list_j_[k], contact_slot_[k]);
   return rows;
 }
 
 SinterBridge Engine::bridge_in_film_indices(std::size_t b) const {
   SinterBridge x = bridges_[b];
-  x.i = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.i)));
-  x.j = static_cast<std::int64_t>(gid(static_cast<std::size_t>(x.j)));
+  x.i = static_cast<std::int64_t>(film_index(static_cast<std::size_t>(x.i)));
+  x.j = static_cast<std::int64_t>(film_index(static_cast<std::size_t>(x.j)));
   return x;
 }
 
-void Engine::set_bridge_from_film_indices(std::size_t film_index, SinterBridge x) {
-  x.i = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.i)));
-  x.j = static_cast<std::int64_t>(iid(static_cast<std::size_t>(x.j)));
-  bridges_[biid(film_index)] = x;
+void Engine::set_bridge_from_film_indices(std::size_t film_bridge, SinterBridge x) {
+  x.i = static_cast<std::int64_t>(engine_index(static_cast<std::size_t>(x.i)));
+  x.j = static_cast<std::int64_t>(engine_index(static_cast<std::size_t>(x.j)));
+  bridges_[bridge_engine_index(film_bridge)] = x;
 }
 
 double Engine::particle_work(std::size_t i) const {
   // Pairs and bridges evaluated (4 each: on the development machine a pair and a bridge cost
   // about the same, 4 times a term of the sums), pairs and bridges summed, integration.
-  if (nl_start_.size() != n_ + 1 || tr_start_.size() != n_ + 1) return 1.0;
-  double w = 4.0 * (nl_start_[i + 1] - nl_start_[i]) + (tr_start_[i + 1] - tr_start_[i]) + 8.0;
-  if (br_start_.size() == n_ + 1 && (scene_.effects & effect::bridges))
-    w += 4.0 * (br_start_[i + 1] - br_start_[i]) + (brt_start_[i + 1] - brt_start_[i]);
+  if (list_start_.size() != n_ + 1 || transposed_start_.size() != n_ + 1) return 1.0;
+  double w = 4.0 * (list_start_[i + 1] - list_start_[i]) +
+             (transposed_start_[i + 1] - transposed_start_[i]) + 8.0;
+  if (bridges_of_i_start_.size() == n_ + 1 && (scene_.effects & effect::bridges))
+    w += 4.0 * (bridges_of_i_start_[i + 1] - bridges_of_i_start_[i]) +
+         (bridges_of_j_start_[i + 1] - bridges_of_j_start_[i]);
   return w;
 }
 
@@ -88,14 +90,16 @@ void Engine::rebalance(double weight) {
   // relative to the others; 1 by work): by time the new columns take equal time, not equal pairs.
   std::vector<double> hx(decomp_.x_bins(), 0.0);
   for (std::size_t i = 0; i < n_; ++i)
-    if (owned_[i]) hx[decomp_.x_bin(x_[i].x())] += weight * particle_work(i);
+    if (particles_.owned[i])
+      hx[decomp_.x_bin(particles_.position[i].x())] += weight * particle_work(i);
   comm_->sum(hx);
   decomp_.balance_x(hx);
   const auto yb = static_cast<std::size_t>(decomp_.y_bins());
   std::vector<double> hy(static_cast<std::size_t>(decomp_.px()) * yb, 0.0);
   for (std::size_t i = 0; i < n_; ++i)
-    if (owned_[i])
-      hy[decomp_.slab(x_[i].x()) * yb + decomp_.y_bin(x_[i].y())] += weight * particle_work(i);
+    if (particles_.owned[i])
+      hy[decomp_.slab(particles_.position[i].x()) * yb +
+         decomp_.y_bin(particles_.position[i].y())] += weight * particle_work(i);
   comm_->sum(hy);
   decomp_.balance_y(hy);
 }
@@ -114,7 +118,7 @@ void Engine::redistribute() {
     const double waited = comm_->seconds_waiting();
     double work = 0;
     for (std::size_t i = 0; i < n_; ++i)
-      if (owned_[i]) work += particle_work(i);
+      if (particles_.owned[i]) work += particle_work(i);
     const bool first = redistributions_ == 0;
     if (!first) window_busy_ += (clock - clock_at_build_) - (waited - wait_at_build_);
     clock_at_build_ = clock;
@@ -148,46 +152,42 @@ void Engine::redistribute() {
   // wall history, and the history of the contacts and bridges it is the first primary of (this
   // rank computed those; the others, their first primary's owner computes and keeps).
   std::vector<std::vector<char>> out(P), in;
-  const bool walls = (scene_.effects & effect::walls) != 0;
+  // A primary's state goes with it; its per-step outputs are recomputed by the new owner.
+  const unsigned migrated = ParticleStore::bit(ParticleRole::state);
   const bool bridges = (scene_.effects & effect::bridges) != 0 && !bridges_.empty();
   auto put_bridge = [&](Packer& pk, std::uint32_t b) {
-    pk.put(static_cast<std::uint32_t>(bgid(b)));
+    pk.put(static_cast<std::uint32_t>(bridge_film_index(b)));
     pk.put(bridge_in_film_indices(b));
   };
   for (std::size_t i = 0; i < n_; ++i) {
-    if (!owned_[i]) continue;
-    const int r = decomp_.owner(x_[i]);
+    if (!particles_.owned[i]) continue;
+    const int r = decomp_.owner(particles_.position[i]);
     if (r == me) continue;
-    owned_[i] = 0;
+    particles_.owned[i] = 0;
     ++migrated_;
     Packer pk{out[r]};
-    pk.put(static_cast<std::uint32_t>(gid(i)));
-    pk.put(x_[i]);
-    pk.put(v_[i]);
-    pk.put(w_[i]);
-    if (walls) pk.put(wall_state(i));
+    pk.put(static_cast<std::uint32_t>(film_index(i)));
+    particles_.pack(i, migrated, [&](const auto& v) { pk.put(v); });
     std::vector<double> rows;
-    if (nl_start_.size() == n_ + 1) {
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
-        add_contact_row(rows, i, nl_[k], slot_[k]);
+    if (list_start_.size() == n_ + 1) {
+      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
+        add_contact_row(rows, i, list_j_[k], contact_slot_[k]);
     }
     pk.put(static_cast<std::uint32_t>(rows.size()));
     for (double v : rows) pk.put(v);
-    const std::uint32_t nb = bridges ? br_start_[i + 1] - br_start_[i] : 0;
+    const std::uint32_t nb = bridges ? bridges_of_i_start_[i + 1] - bridges_of_i_start_[i] : 0;
     pk.put(nb);
     if (bridges)
-      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) put_bridge(pk, br_[q]);
+      for (std::uint32_t q = bridges_of_i_start_[i]; q < bridges_of_i_start_[i + 1]; ++q)
+        put_bridge(pk, bridges_of_i_[q]);
   }
   comm_->exchange(out, in);
   for (int r = 0; r < P; ++r) {
     Unpacker up{in[r]};
     while (!up.done()) {
-      const std::size_t i = iid(up.get<std::uint32_t>());
-      owned_[i] = 1;
-      x_[i] = up.get<Vec3>();
-      v_[i] = up.get<Vec3>();
-      w_[i] = up.get<Vec3>();
-      if (walls) set_wall_state(i, up.get<WallState>());
+      const std::size_t i = engine_index(up.get<std::uint32_t>());
+      particles_.owned[i] = 1;
+      particles_.unpack(i, migrated, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
       const auto nrows = up.get<std::uint32_t>();
       for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
       const auto nb = up.get<std::uint32_t>();
@@ -201,9 +201,9 @@ void Engine::redistribute() {
   ghost_send_.assign(P, {});
   std::vector<int> ranks;
   for (std::size_t i = 0; i < n_; ++i) {
-    if (!owned_[i]) continue;
-    decomp_.ghost_ranks(x_[i], me, ranks);
-    for (int r : ranks) ghost_send_[r].push_back(static_cast<std::uint32_t>(gid(i)));
+    if (!particles_.owned[i]) continue;
+    decomp_.ghost_ranks(particles_.position[i], me, ranks);
+    for (int r : ranks) ghost_send_[r].push_back(static_cast<std::uint32_t>(film_index(i)));
   }
   for (int r = 0; r < P; ++r) {
     out[r].resize(ghost_send_[r].size() * sizeof(std::uint32_t));
@@ -211,17 +211,18 @@ void Engine::redistribute() {
   }
   comm_->exchange(out, in);
   ghost_recv_.assign(P, {});
-  local_ = owned_;
+  particles_.local = particles_.owned;
   for (int r = 0; r < P; ++r) {
     ghost_recv_[r].resize(in[r].size() / sizeof(std::uint32_t));
     if (!in[r].empty()) std::memcpy(ghost_recv_[r].data(), in[r].data(), in[r].size());
-    for (std::uint32_t g : ghost_recv_[r]) local_[iid(g)] = 1;
+    for (std::uint32_t g : ghost_recv_[r]) particles_.local[engine_index(g)] = 1;
   }
-  local_count_ = static_cast<std::size_t>(std::count(local_.begin(), local_.end(), 1));
+  local_count_ =
+      static_cast<std::size_t>(std::count(particles_.local.begin(), particles_.local.end(), 1));
   // The held primaries first, each group in film order.
   {
     std::vector<std::uint8_t> held(n_);
-    for (std::size_t k = 0; k < n_; ++k) held[gid(k)] = local_[k];
+    for (std::size_t k = 0; k < n_; ++k) held[film_index(k)] = particles_.local[k];
     std::vector<std::uint32_t> order;
     order.reserve(n_);
     for (std::size_t g = 0; g < n_; ++g)
@@ -231,8 +232,8 @@ void Engine::redistribute() {
     if (order != perm_) permute_particles(order);
   }
   for (int r = 0; r < P; ++r) {
-    for (auto& g : ghost_send_[r]) g = static_cast<std::uint32_t>(iid(g));
-    for (auto& g : ghost_recv_[r]) g = static_cast<std::uint32_t>(iid(g));
+    for (auto& g : ghost_send_[r]) g = static_cast<std::uint32_t>(engine_index(g));
+    for (auto& g : ghost_recv_[r]) g = static_cast<std::uint32_t>(engine_index(g));
   }
   exchange_ghosts(ghost_send_, ghost_recv_);
   redistribute_seconds_ +=
@@ -241,7 +242,7 @@ void Engine::redistribute() {
     local_bodies_.clear();
     for (std::size_t b = 0; b < bodies_.size(); ++b)
       for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q)
-        if (local_[bodies_.member[q]]) {
+        if (particles_.local[bodies_.member[q]]) {
           local_bodies_.push_back(static_cast<std::uint32_t>(b));
           break;
         }
@@ -254,8 +255,8 @@ std::vector<double> Engine::sums_in_film_order(const std::vector<double>& terms,
   Packer pk{mine};
   std::size_t t = 0;
   for (std::size_t i = 0; i < n_; ++i) {
-    if (!owned_[i]) continue;
-    pk.put(static_cast<std::uint32_t>(gid(i)));
+    if (!particles_.owned[i]) continue;
+    pk.put(static_cast<std::uint32_t>(film_index(i)));
     for (std::size_t c = 0; c < w; ++c) pk.put(terms[t++]);
   }
   const auto all = comm_->gather(mine);
@@ -287,35 +288,11 @@ void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
   from.resize(n_);
   to.resize(n_);
   for (std::size_t k = 0; k < n_; ++k) {
-    from[k] = static_cast<std::uint32_t>(iid(order[k]));
+    from[k] = static_cast<std::uint32_t>(engine_index(order[k]));
     to[from[k]] = static_cast<std::uint32_t>(k);
   }
-  auto apply = [&](auto& a) {
-    if (a.size() != n_) return;
-    auto& out = std::get<std::decay_t<decltype(a)>>(reorder_.by_type);
-    out.resize(n_);
-    for (std::size_t k = 0; k < n_; ++k) out[k] = a[from[k]];
-    a.swap(out);  // `out` now holds the old order: the target of the next array of this type
-  };
-  apply(x_);
-  apply(v_);
-  apply(w_);
-  apply(f_);
-  apply(t_);
-  apply(x_at_build_);
-  apply(radius_);
-  apply(contact_radius_);
-  apply(mass_);
-  apply(inertia_);
-  apply(class_);
-  apply(frozen_);
-  apply(owned_);
-  apply(local_);
-  apply(wall_hist_lo_);
-  apply(wall_hist_hi_);
-  apply(wall_fn_lo_);
-  apply(wall_fn_hi_);
-  if (!br_start_.empty()) {
+  particles_.permute(from);
+  if (!bridges_of_i_start_.empty()) {
     // Bridges of held primaries first, each group in film order (the per-primary bridge sums
     // keep their order), for the same reason as the primaries. The bridge array is large (200
     // bytes a bridge): it is read once in its own order and gathered once into a kept buffer.
@@ -330,7 +307,7 @@ void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
       SinterBridge& b = bridges_[k];
       b.i = to[static_cast<std::size_t>(b.i)];
       b.j = to[static_cast<std::size_t>(b.j)];
-      held[bperm_[k]] = local_[static_cast<std::size_t>(b.i)];
+      held[bperm_[k]] = particles_.local[static_cast<std::size_t>(b.i)];
     }
     std::vector<std::uint32_t> border;  // film bridge index at each new place
     border.reserve(nb);
@@ -358,31 +335,34 @@ void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
       b.j = to[static_cast<std::size_t>(b.j)];
     }
   }
-  if (rigid_) {
-    apply(bodies_.body_of);
+  if (rigid_) {  // the bodies' per-primary index, kept by the bodies (rigid_body.hpp)
+    auto& body_of = reorder_.body_of;
+    body_of.resize(n_);
+    for (std::size_t k = 0; k < n_; ++k) body_of[k] = bodies_.body_of[from[k]];
+    bodies_.body_of.swap(body_of);
     for (auto& m : bodies_.member) m = to[m];
   }
   // The last list in the new indices (rows of primaries still held, entries still held: both
   // stay in film order, so the rows stay sorted), for the history carried over at this build.
-  if (nl_start_.size() == n_ + 1) {
+  if (list_start_.size() == n_ + 1) {
     std::vector<std::uint32_t> start(n_ + 1, 0), nl, slot;
-    nl.reserve(nl_.size());
-    slot.reserve(nl_.size());
+    nl.reserve(list_j_.size());
+    slot.reserve(list_j_.size());
     for (std::size_t k = 0; k < n_; ++k) {
       const std::uint32_t i = from[k];
-      if (local_[k])
-        for (std::uint32_t e = nl_start_[i]; e < nl_start_[i + 1]; ++e)
-          if (local_[to[nl_[e]]]) {
-            nl.push_back(to[nl_[e]]);
-            slot.push_back(slot_[e]);
+      if (particles_.local[k])
+        for (std::uint32_t e = list_start_[i]; e < list_start_[i + 1]; ++e)
+          if (particles_.local[to[list_j_[e]]]) {
+            nl.push_back(to[list_j_[e]]);
+            slot.push_back(contact_slot_[e]);
           }
       start[k + 1] = static_cast<std::uint32_t>(nl.size());
     }
-    nl_start_ = std::move(start);
-    nl_ = std::move(nl);
-    slot_ = std::move(slot);
-    tr_start_.assign(n_ + 1, 0);  // rebuilt at the build that follows
-    tr_.clear();
+    list_start_ = std::move(start);
+    list_j_ = std::move(nl);
+    contact_slot_ = std::move(slot);
+    transposed_start_.assign(n_ + 1, 0);  // rebuilt at the build that follows
+    transposed_.clear();
   }
   perm_ = order;
   inv_.resize(n_);
@@ -401,9 +381,9 @@ void Engine::exchange_ghosts(const std::vector<std::vector<std::uint32_t>>& send
     double* p = reinterpret_cast<double*>(ghost_out_[r].data());
     for (std::uint32_t i : send[r]) {
       for (int k = 0; k < 3; ++k) {
-        p[k] = x_[i][k];
-        p[3 + k] = v_[i][k];
-        p[6 + k] = w_[i][k];
+        p[k] = particles_.position[i][k];
+        p[3 + k] = particles_.velocity[i][k];
+        p[6 + k] = particles_.angular_velocity[i][k];
       }
       p += 9;
     }
@@ -412,9 +392,9 @@ void Engine::exchange_ghosts(const std::vector<std::vector<std::uint32_t>>& send
   for (int r = 0; r < P; ++r) {
     const double* p = reinterpret_cast<const double*>(ghost_in_[r].data());
     for (std::uint32_t i : recv[r]) {
-      x_[i] = Vec3(p[0], p[1], p[2]);
-      v_[i] = Vec3(p[3], p[4], p[5]);
-      w_[i] = Vec3(p[6], p[7], p[8]);
+      particles_.position[i] = Vec3(p[0], p[1], p[2]);
+      particles_.velocity[i] = Vec3(p[3], p[4], p[5]);
+      particles_.angular_velocity[i] = Vec3(p[6], p[7], p[8]);
       p += 9;
     }
   }
@@ -438,41 +418,41 @@ void Engine::setup_cross_forces() {
   // state every step (the others are refreshed at the build, before the neighbour search).
   std::vector<std::uint8_t> read(local_count_, 0);
   for (std::size_t i = 0; i < local_count_; ++i) {
-    if (owned_[i]) {
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
-        if (!owned_[nl_[k]]) {
-          cross_pair_send_[owner[nl_[k]]].push_back(k);
-          slots_sent[owner[nl_[k]]] += slot_[k] != no_slot;
-          read[nl_[k]] = 1;
+    if (particles_.owned[i]) {
+      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
+        if (!particles_.owned[list_j_[k]]) {
+          cross_pair_send_[owner[list_j_[k]]].push_back(k);
+          slots_sent[owner[list_j_[k]]] += contact_slot_[k] != no_slot;
+          read[list_j_[k]] = 1;
         }
       if (!bridges) continue;
-      for (std::uint32_t q = br_start_[i]; q < br_start_[i + 1]; ++q) {
-        const SinterBridge& b = bridges_[br_[q]];
+      for (std::uint32_t q = bridges_of_i_start_[i]; q < bridges_of_i_start_[i + 1]; ++q) {
+        const SinterBridge& b = bridges_[bridges_of_i_[q]];
         const auto j = static_cast<std::size_t>(b.j);
-        if (b.status != BridgeStatus::intact || owned_[j]) continue;
+        if (b.status != BridgeStatus::intact || particles_.owned[j]) continue;
         // Its partner must be held here: it is, unless the bridge outgrew the ghost layer.
-        if (!local_[j])
+        if (!particles_.local[j])
           throw DataError("step " + std::to_string(step_) + ": the bridge between particles " +
-                          std::to_string(gid(i)) + " and " + std::to_string(gid(j)) +
+                          std::to_string(film_index(i)) + " and " + std::to_string(film_index(j)) +
                           " is longer than the ghost layer (" +
                           std::to_string(decomp_.ghost_width() * 1e9) +
                           " nm; on several ranks a bridge may reach 1.25 times the longest rest "
                           "length plus the skin)");
-        cross_bridge_send_[owner[j]].push_back(br_[q]);
+        cross_bridge_send_[owner[j]].push_back(bridges_of_i_[q]);
         read[j] = 1;
       }
       // A bridge whose first primary is owned elsewhere adds only what that owner sends (a
       // bridge it no longer sends broke there: zero, not a value left from earlier).
-      for (std::uint32_t q = brt_start_[i]; q < brt_start_[i + 1]; ++q)
-        if (!owned_[static_cast<std::size_t>(bridges_[brt_[q]].i)]) {
-          br_force_[brt_[q]].setZero();
-          br_torque_j_[brt_[q]].setZero();
+      for (std::uint32_t q = bridges_of_j_start_[i]; q < bridges_of_j_start_[i + 1]; ++q)
+        if (!particles_.owned[static_cast<std::size_t>(bridges_[bridges_of_j_[q]].i)]) {
+          bridge_force_[bridges_of_j_[q]].setZero();
+          bridge_torque_j_[bridges_of_j_[q]].setZero();
         }
     } else {
       auto& in = cross_pair_recv_[owner[i]];
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k) {
+      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k) {
         in.push_back(k);
-        slots_expected[owner[i]] += slot_[k] != no_slot;
+        slots_expected[owner[i]] += contact_slot_[k] != no_slot;
       }
     }
   }
@@ -488,7 +468,8 @@ void Engine::setup_cross_forces() {
     pk.put(static_cast<std::uint32_t>(cross_pair_send_[r].size()));
     pk.put(slots_sent[r]);
     pk.put(static_cast<std::uint32_t>(cross_bridge_send_[r].size()));
-    for (std::uint32_t b : cross_bridge_send_[r]) pk.put(static_cast<std::uint32_t>(bgid(b)));
+    for (std::uint32_t b : cross_bridge_send_[r])
+      pk.put(static_cast<std::uint32_t>(bridge_film_index(b)));
     for (std::size_t e = 0; e < ghost_recv_[r].size(); ++e)
       if (read[ghost_recv_[r][e]]) {
         pk.put(static_cast<std::uint32_t>(e));
@@ -507,7 +488,8 @@ void Engine::setup_cross_forces() {
                       std::to_string(cross_pair_recv_[r].size()));
     const auto nb = up.get<std::uint32_t>();
     for (std::uint32_t q = 0; q < nb; ++q)
-      cross_bridge_recv_[r].push_back(static_cast<std::uint32_t>(biid(up.get<std::uint32_t>())));
+      cross_bridge_recv_[r].push_back(
+          static_cast<std::uint32_t>(bridge_engine_index(up.get<std::uint32_t>())));
     while (!up.done()) ghost_step_send_[r].push_back(ghost_send_[r].at(up.get<std::uint32_t>()));
   }
   auto bytes = [&](const std::vector<std::uint32_t>& pairs, std::uint32_t slots,
@@ -530,11 +512,11 @@ void Engine::exchange_cross_forces() {
     Vec3* p = reinterpret_cast<Vec3*>(cross_out_[r].data());
     for (std::uint32_t k : cross_pair_send_[r]) {
       *p++ = pair_force_[k];
-      if (slot_[k] != no_slot) *p++ = pair_torque_j_[slot_[k]];
+      if (contact_slot_[k] != no_slot) *p++ = pair_torque_j_[contact_slot_[k]];
     }
     for (std::uint32_t b : cross_bridge_send_[r]) {
-      *p++ = br_force_[b];
-      *p++ = br_torque_j_[b];
+      *p++ = bridge_force_[b];
+      *p++ = bridge_torque_j_[b];
     }
   }
   comm_->exchange_known(cross_out_, cross_in_);
@@ -542,45 +524,45 @@ void Engine::exchange_cross_forces() {
     const Vec3* p = reinterpret_cast<const Vec3*>(cross_in_[r].data());
     for (std::uint32_t k : cross_pair_recv_[r]) {
       pair_force_[k] = *p++;
-      if (slot_[k] != no_slot) pair_torque_j_[slot_[k]] = *p++;
+      if (contact_slot_[k] != no_slot) pair_torque_j_[contact_slot_[k]] = *p++;
     }
     for (std::uint32_t b : cross_bridge_recv_[r]) {
-      br_force_[b] = *p++;
-      br_torque_j_[b] = *p++;
+      bridge_force_[b] = *p++;
+      bridge_torque_j_[b] = *p++;
     }
   }
 }
 
 void Engine::gather_to_root(bool full) {
   if (!comm_) return;
-  // Message: [contact rows][bridges] (full only), then the owned primaries.
+  // Message: [contact rows][bridges] (full only), then the owned primaries: their positions and
+  // velocities (a frame), or (full) their state and per-step outputs.
   std::vector<char> mine;
   Packer pk{mine};
-  const bool walls = (scene_.effects & effect::walls) != 0;
+  const unsigned gathered =
+      ParticleStore::bit(ParticleRole::state) | ParticleStore::bit(ParticleRole::output);
   if (full) {
     const std::vector<double> rows = contact_rows();
     pk.put(static_cast<std::uint64_t>(rows.size()));
     for (double v : rows) pk.put(v);
     std::uint32_t nb = 0;
-    for (const auto& b : bridges_) nb += owned_[static_cast<std::size_t>(b.i)];
+    for (const auto& b : bridges_) nb += particles_.owned[static_cast<std::size_t>(b.i)];
     pk.put(nb);
     for (std::size_t b = 0; b < bridges_.size(); ++b)
-      if (owned_[static_cast<std::size_t>(bridges_[b].i)]) {
-        pk.put(static_cast<std::uint32_t>(bgid(b)));
+      if (particles_.owned[static_cast<std::size_t>(bridges_[b].i)]) {
+        pk.put(static_cast<std::uint32_t>(bridge_film_index(b)));
         pk.put(bridge_in_film_indices(b));
       }
   }
   for (std::size_t i = 0; i < n_; ++i) {
-    if (!owned_[i]) continue;
-    pk.put(static_cast<std::uint32_t>(gid(i)));
-    pk.put(x_[i]);
-    pk.put(v_[i]);
-    if (!full) continue;
-    pk.put(w_[i]);
-    pk.put(f_[i]);
-    pk.put(t_[i]);
-    pk.put(x_at_build_[i]);
-    if (walls) pk.put(wall_state(i));
+    if (!particles_.owned[i]) continue;
+    pk.put(static_cast<std::uint32_t>(film_index(i)));
+    if (full) {
+      particles_.pack(i, gathered, [&](const auto& v) { pk.put(v); });
+    } else {
+      pk.put(particles_.position[i]);
+      pk.put(particles_.velocity[i]);
+    }
   }
   const auto all = comm_->gather(mine);
   if (!comm_->root()) return;
@@ -600,15 +582,13 @@ void Engine::gather_to_root(bool full) {
       continue;
     }
     while (!up.done()) {
-      const std::size_t i = iid(up.get<std::uint32_t>());
-      x_[i] = up.get<Vec3>();
-      v_[i] = up.get<Vec3>();
-      if (!full) continue;
-      w_[i] = up.get<Vec3>();
-      f_[i] = up.get<Vec3>();
-      t_[i] = up.get<Vec3>();
-      x_at_build_[i] = up.get<Vec3>();
-      if (walls) set_wall_state(i, up.get<WallState>());
+      const std::size_t i = engine_index(up.get<std::uint32_t>());
+      if (full) {
+        particles_.unpack(i, gathered, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+      } else {
+        particles_.position[i] = up.get<Vec3>();
+        particles_.velocity[i] = up.get<Vec3>();
+      }
     }
   }
   if (!full) return;
@@ -630,22 +610,22 @@ std::string Engine::parallel_report() const {
   if (!comm_) return {};
   double ghosts = 0, owned = 0, cross_bridges = 0, cross_pairs = 0;
   for (std::size_t i = 0; i < n_; ++i) {
-    owned += owned_[i];
-    ghosts += local_[i] && !owned_[i];
+    owned += particles_.owned[i];
+    ghosts += particles_.local[i] && !particles_.owned[i];
   }
   for (const auto& b : bridges_)
-    if (b.status == BridgeStatus::intact && owned_[static_cast<std::size_t>(b.i)] &&
-        !owned_[static_cast<std::size_t>(b.j)])
+    if (b.status == BridgeStatus::intact && particles_.owned[static_cast<std::size_t>(b.i)] &&
+        !particles_.owned[static_cast<std::size_t>(b.j)])
       cross_bridges += 1;
   double pairs = 0, bridges = 0;  // computed here
   for (std::size_t i = 0; i < n_; ++i)
-    if (owned_[i]) {
-      pairs += nl_start_[i + 1] - nl_start_[i];
-      for (std::uint32_t k = nl_start_[i]; k < nl_start_[i + 1]; ++k)
-        cross_pairs += !owned_[nl_[k]];
+    if (particles_.owned[i]) {
+      pairs += list_start_[i + 1] - list_start_[i];
+      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
+        cross_pairs += !particles_.owned[list_j_[k]];
     }
   for (const auto& b : bridges_)
-    bridges += b.status == BridgeStatus::intact && owned_[static_cast<std::size_t>(b.i)];
+    bridges += b.status == BridgeStatus::intact && particles_.owned[static_cast<std::size_t>(b.i)];
   const double steps = static_cast<double>(std::max(1L, step_ - steps_at_start_));
   std::vector<double> v = {ghosts,
                            owned,

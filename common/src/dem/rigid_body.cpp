@@ -46,19 +46,19 @@ void Engine::build_bodies() {
   for (std::size_t b = 0; b < nb; ++b) {
     const std::uint32_t m0 = bodies_.member_start[b], m1 = bodies_.member_start[b + 1];
     // Members unwrapped next to the first one (aggregates are smaller than half the box).
-    const Vec3 ref = x_[bodies_.member[m0]];
+    const Vec3 ref = particles_.position[bodies_.member[m0]];
     std::vector<Vec3> r(m1 - m0);
     double M = 0;
     Vec3 com = Vec3::Zero(), p = Vec3::Zero();
     for (std::uint32_t q = m0; q < m1; ++q) {
       const std::uint32_t i = bodies_.member[q];
-      Vec3 d = x_[i] - ref;
+      Vec3 d = particles_.position[i] - ref;
       for (int k = 0; k < 2; ++k)
         if (box.periodic[k]) d[k] -= box.edges[k] * std::round(d[k] / box.edges[k]);
       r[q - m0] = ref + d;
-      M += mass_[i];
-      com += mass_[i] * r[q - m0];
-      p += mass_[i] * v_[i];
+      M += particles_.mass[i];
+      com += particles_.mass[i] * r[q - m0];
+      p += particles_.mass[i] * particles_.velocity[i];
     }
     com /= M;
     Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
@@ -66,9 +66,11 @@ void Engine::build_bodies() {
     for (std::uint32_t q = m0; q < m1; ++q) {
       const std::uint32_t i = bodies_.member[q];
       const Vec3 d = r[q - m0] - com;
-      I += mass_[i] * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()) +
-           inertia_[i] * Eigen::Matrix3d::Identity();
-      L += mass_[i] * d.cross(v_[i]) + inertia_[i] * w_[i];
+      I +=
+          particles_.mass[i] * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()) +
+          particles_.inertia[i] * Eigen::Matrix3d::Identity();
+      L += particles_.mass[i] * d.cross(particles_.velocity[i]) +
+           particles_.inertia[i] * particles_.angular_velocity[i];
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
     Eigen::Matrix3d axes = eig.eigenvectors();
@@ -103,11 +105,11 @@ void Engine::place_members(bool positions) {
       const std::uint32_t i = bodies_.member[q];
       const Vec3 r = Q * bodies_.offset[q];
       if (positions) {
-        x_[i] = s.centre + r;
-        wrap(x_[i]);
+        particles_.position[i] = s.centre + r;
+        wrap(particles_.position[i]);
       }
-      v_[i] = s.velocity + w.cross(r);
-      w_[i] = w;
+      particles_.velocity[i] = s.velocity + w.cross(r);
+      particles_.angular_velocity[i] = w;
     }
   }
 }
@@ -126,9 +128,9 @@ void Engine::body_loads() {
     Vec3 F = Vec3::Zero(), T = Vec3::Zero();
     for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q) {
       const std::uint32_t i = bodies_.member[q];
-      if (!owned_[i]) continue;
-      F += f_[i];
-      T += (Q * bodies_.offset[q]).cross(f_[i]) + t_[i];
+      if (!particles_.owned[i]) continue;
+      F += particles_.force[i];
+      T += (Q * bodies_.offset[q]).cross(particles_.force[i]) + particles_.torque[i];
     }
     body_force_[b] = F;
     body_torque_[b] = T;

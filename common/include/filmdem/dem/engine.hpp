@@ -15,6 +15,7 @@
 
 #include "filmdem/dem/column_decomposition.hpp"
 #include "filmdem/dem/communicator.hpp"
+#include "filmdem/dem/particle_store.hpp"
 #include "filmdem/dem/rigid_body.hpp"
 #include "filmdem/dem/scene.hpp"
 #include "filmdem/error.hpp"
@@ -104,22 +105,22 @@ class Engine {
   }
   // The arrays below are in the engine's order, which in a distributed run puts the primaries
   // held on this rank first (see film_order()); in one process it is the film's order.
-  std::vector<Vec3>& positions() { return x_; }
-  std::vector<Vec3>& velocities() { return v_; }
-  std::vector<Vec3>& angular_velocities() { return w_; }
-  const std::vector<Vec3>& positions() const { return x_; }
-  const std::vector<Vec3>& velocities() const { return v_; }
-  const std::vector<Vec3>& angular_velocities() const { return w_; }
-  const std::vector<Vec3>& forces() const { return f_; }
-  const std::vector<Vec3>& torques() const { return t_; }
+  std::vector<Vec3>& positions() { return particles_.position; }
+  std::vector<Vec3>& velocities() { return particles_.velocity; }
+  std::vector<Vec3>& angular_velocities() { return particles_.angular_velocity; }
+  const std::vector<Vec3>& positions() const { return particles_.position; }
+  const std::vector<Vec3>& velocities() const { return particles_.velocity; }
+  const std::vector<Vec3>& angular_velocities() const { return particles_.angular_velocity; }
+  const std::vector<Vec3>& forces() const { return particles_.force; }
+  const std::vector<Vec3>& torques() const { return particles_.torque; }
   const std::vector<SinterBridge>& bridge_state() const { return bridges_; }
   // A per-particle array of the engine in the film's order (a copy).
   std::vector<Vec3> film_order(const std::vector<Vec3>& a) const;
   // Particle i of the film from here on.
-  double mass(std::size_t i) const { return mass_[iid(i)]; }
-  double inertia(std::size_t i) const { return inertia_[iid(i)]; }
+  double mass(std::size_t i) const { return particles_.mass[engine_index(i)]; }
+  double inertia(std::size_t i) const { return particles_.inertia[engine_index(i)]; }
   // A frozen particle keeps its velocity and angular velocity (clamped supports, driven parts).
-  void freeze(std::size_t i) { frozen_[iid(i)] = 1; }
+  void freeze(std::size_t i) { particles_.frozen[engine_index(i)] = 1; }
   // A constant external force on particle i (loads in tests and user scenes), N.
   void set_external_force(std::size_t i, const Vec3& f);
   // Elastic energy stored in the intact bridges, J (for energy-conservation checks).
@@ -149,10 +150,10 @@ class Engine {
   double moved_since_build(std::size_t i) const;  // squared, minimum image
   // Every per-particle loop gives thread t first the chunks of its own contiguous block of
   // particles (the blocks balanced by list pairs at each build): what a thread writes in one pass
-  // it reads in the next from its own core's cache. (Dynamic scheduling moved the particles
-  // between cores each pass; on 2 threads the pair loop then gained only 1.2x.) A thread done with
-  // its block takes the chunks left in the others, so that a core shared with another process
-  // (make -j) does not stall the pass. Which thread computes a chunk never changes a result.
+  // it reads in the next from its own core's cache (docs/performance.md measures the
+  // alternative, dynamic scheduling). A thread done with its block takes the chunks left in the
+  // others, so that a core shared with another process (make -j) does not stall the pass. Which
+  // thread computes a chunk never changes a result.
   void balance_blocks();
   struct Chunks;
   void make_chunks(Chunks& chunks, const std::vector<std::uint8_t>& mask, int blocks);
@@ -190,14 +191,14 @@ class Engine {
   void exchange_cross_forces();
   int block_count() const;
   // Distributed runs keep the primaries held here (owned and ghosts) in the first places of every
-  // per-particle array, in film order: the passes stream through one compact range (interleaved
-  // with the others they ran 20-30% slower), and pair and bridge sums keep the film's order.
+  // per-particle array, in film order: the passes stream through one compact range, and pair and
+  // bridge sums keep the film's order.
   // perm_[k] is the film index at engine index k; inv_ the reverse (both empty in one process).
-  std::size_t gid(std::size_t i) const { return perm_.empty() ? i : perm_[i]; }
-  std::size_t iid(std::size_t g) const { return inv_.empty() ? g : inv_[g]; }
+  std::size_t film_index(std::size_t i) const { return perm_.empty() ? i : perm_[i]; }
+  std::size_t engine_index(std::size_t g) const { return inv_.empty() ? g : inv_[g]; }
   // The same for bridges: those of held primaries first, in film order (bperm_, binv_).
-  std::size_t bgid(std::size_t b) const { return bperm_.empty() ? b : bperm_[b]; }
-  std::size_t biid(std::size_t g) const { return binv_.empty() ? g : binv_[g]; }
+  std::size_t bridge_film_index(std::size_t b) const { return bperm_.empty() ? b : bperm_[b]; }
+  std::size_t bridge_engine_index(std::size_t g) const { return binv_.empty() ? g : binv_[g]; }
   void permute_particles(const std::vector<std::uint32_t>& order);
   // What a contact, a bridge and a wall contact carry to a file or another rank, in film indices.
   bool has_history(std::uint32_t slot) const {
@@ -207,20 +208,7 @@ class Engine {
                        std::uint32_t slot) const;
   std::vector<double> contact_rows() const;  // rows of the owned primaries' lists, list order
   SinterBridge bridge_in_film_indices(std::size_t b) const;
-  void set_bridge_from_film_indices(std::size_t film_index, SinterBridge b);
-  struct WallState {
-    WallHistory lower, upper;
-    double force_lower = 0, force_upper = 0;
-  };
-  WallState wall_state(std::size_t i) const {
-    return {wall_hist_lo_[i], wall_hist_hi_[i], wall_fn_lo_[i], wall_fn_hi_[i]};
-  }
-  void set_wall_state(std::size_t i, const WallState& w) {
-    wall_hist_lo_[i] = w.lower;
-    wall_hist_hi_[i] = w.upper;
-    wall_fn_lo_[i] = w.force_lower;
-    wall_fn_hi_[i] = w.force_upper;
-  }
+  void set_bridge_from_film_indices(std::size_t film_bridge, SinterBridge b);
   void build_bridge_incidence();
   // Distributed runs: `terms` holds `width` values for each owned particle in engine order; the
   // column sums over all particles in film order, the same on every rank.
@@ -230,28 +218,28 @@ class Engine {
   Scene scene_;
   std::unique_ptr<AdhesionTable> table_;
   std::size_t n_ = 0;
-  std::vector<Vec3> x_, v_, w_, f_, t_, x_at_build_;
-  std::vector<double> radius_, contact_radius_, mass_, inertia_;
-  std::vector<int> class_;
+  ParticleStore particles_;         // every per-particle array
   std::vector<double> hertz_coef_;  // per class pair: -F_nb(d_m) / delta0^1.5
-  // Half neighbour list (j > i, sorted), its transposed index and per-pair forces. Pairs that can
-  // touch before the next rebuild (closer than contact + skin at the build) also own a contact
-  // slot: tangential history, the two torques and the contact flag. The others only ever feel
-  // central forces, so they carry 36 bytes instead of 85.
+  // Half neighbour list: row i is entries [list_start_[i], list_start_[i + 1]), list_j_ their
+  // partners j > i in increasing order; transposed_ holds, for each j from transposed_start_[j],
+  // the entries with that partner in increasing i; pair_force_ is each entry's force on i. Pairs
+  // that can touch before the next rebuild (closer than contact + skin at the build) also own a
+  // contact slot (contact_slot_, else no_slot): tangential history, the torque on j and the
+  // contact flag. The others only ever feel central forces: 36 bytes an entry instead of 85.
   static constexpr std::uint32_t no_slot = 0xffffffffu;
-  std::vector<std::uint32_t> nl_start_, nl_, tr_start_, tr_, slot_;
+  std::vector<std::uint32_t> list_start_, list_j_, transposed_start_, transposed_, contact_slot_;
   std::vector<Vec3> pair_force_;
-  std::vector<Vec3> slip_, pair_torque_j_;  // per contact slot (the torque on j)
-  std::vector<std::uint8_t> in_contact_;                    // per contact slot
+  std::vector<Vec3> slip_, pair_torque_j_;  // per contact slot
+  std::vector<std::uint8_t> in_contact_;    // per contact slot
   double list_cut_extra_ = 0;  // pair range beyond contact: table reach or contact offset
   // Bridges.
   std::vector<SinterBridge> bridges_;
   std::vector<BridgeStiffness> bridge_k_;
-  std::vector<std::uint32_t> br_start_, br_, brt_start_, brt_;
-  std::vector<Vec3> br_force_, br_torque_i_, br_torque_j_;
+  // The bridges whose first primary is i (bridges_of_i_, from bridges_of_i_start_[i]) and whose
+  // second is j (bridges_of_j_), each in increasing bridge index: the per-particle sums' order.
+  std::vector<std::uint32_t> bridges_of_i_start_, bridges_of_i_, bridges_of_j_start_, bridges_of_j_;
+  std::vector<Vec3> bridge_force_, bridge_torque_i_, bridge_torque_j_;
   // Walls.
-  std::vector<WallHistory> wall_hist_lo_, wall_hist_hi_;
-  std::vector<double> wall_fn_lo_, wall_fn_hi_;
   double wall_lo_ = 0, wall_hi_ = 0, wall_velocity_ = 0, drag_ = 0;
   long step_ = 0;
   double time_ = 0;
@@ -273,21 +261,16 @@ class Engine {
   bool rigid_ = false;
   RigidBodies bodies_;
   std::vector<Vec3> body_force_, body_torque_;
-  std::vector<std::uint8_t> frozen_;
   std::vector<std::pair<std::size_t, Vec3>> external_;
   std::vector<std::uint32_t> local_bodies_;  // bodies with a primary held on this rank
   // Distributed runs (in one process every particle is owned and local).
   std::shared_ptr<Communicator> comm_;
   ColumnDecomposition decomp_;
-  std::vector<std::uint8_t> owned_, local_;  // owned: integrated here; local: owned or ghost
   std::vector<std::uint32_t> perm_, inv_, bperm_, binv_;
-  // The reorder's targets, one per element type (the arrays are gathered into the one of their
-  // type, then swapped), kept: a build's reorder then neither allocates nor page-faults.
+  // The reorder's index maps and the bridge arrays' targets (the particle arrays' are the
+  // store's), kept: a build's reorder then neither allocates nor page-faults.
   struct ReorderScratch {
-    std::tuple<std::vector<Vec3>, std::vector<double>, std::vector<int>, std::vector<std::uint8_t>,
-               std::vector<std::uint32_t>, std::vector<WallHistory>>
-        by_type;
-    std::vector<std::uint32_t> from, to;
+    std::vector<std::uint32_t> from, to, body_of;
     std::vector<SinterBridge> bridge;
     std::vector<BridgeStiffness> stiffness;
   } reorder_;

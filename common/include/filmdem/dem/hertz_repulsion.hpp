@@ -22,6 +22,15 @@ inline double hertz_stiffness(double adhesion_at_contact, double effective_radiu
   return -adhesion_at_contact / (std::sqrt(effective_radius) * delta0 * std::sqrt(delta0));
 }
 
+// The pair's constant C = k_n sqrt(R*) with the stiffness scale applied: the engine keeps one per
+// pair of size classes and evaluates F = C delta^1.5 (hertz_force_from_constant).
+inline double hertz_constant(const HertzParams& p, double adhesion_at_contact, double delta0) {
+  return -p.stiffness_scale * adhesion_at_contact / (delta0 * std::sqrt(delta0));
+}
+inline double hertz_force_from_constant(double constant, double overlap) {
+  return constant * overlap * std::sqrt(overlap);
+}
+
 // Repulsive force magnitude (N) and energy (J) for overlap delta > 0.
 inline double hertz_force(double k_n, double effective_radius, double overlap) {
   return k_n * std::sqrt(effective_radius * overlap) * overlap;

@@ -1,0 +1,104 @@
+#pragma once
+// Every per-particle array of the DEM engine, in the engine's order (in a distributed run the
+// primaries held on the rank come first, see engine.hpp). Each array is named once, in
+// for_each(), with its role; resizing, the reorder of distributed runs, migration to another rank
+// and the gather to rank 0 all go through that list, so that a new array is one member and one
+// line there (a hand-kept list per operation is a bug that shows only on several ranks).
+#include <cstdint>
+#include <tuple>
+#include <vector>
+
+#include "filmdem/dem/wall_contact.hpp"
+#include "filmdem/geometry.hpp"
+
+namespace filmdem::dem {
+
+// What an array holds, which decides which operations carry it.
+enum class ParticleRole {
+  property,  // fixed by the film and the scene, the same on every rank (permuted only)
+  state,     // integrated state and history, current on the owner: migrated and gathered
+  output,    // per-step results (and the list build's reference positions): gathered for files
+  rank,      // this rank's bookkeeping (ownership): permuted only
+};
+
+struct ParticleStore {
+  // state
+  std::vector<Vec3> position, velocity, angular_velocity;           // m, m/s, rad/s
+  std::vector<WallHistory> wall_history_lower, wall_history_upper;  // empty without walls
+  std::vector<double> wall_force_lower, wall_force_upper;           // N; empty without walls
+  // output
+  std::vector<Vec3> force, torque;      // N, N m
+  std::vector<Vec3> position_at_build;  // m, at the last neighbour-list build
+  // property
+  std::vector<double> radius, contact_radius;  // nominal and contact (DEM) radius, m
+  std::vector<double> mass, inertia;           // kg, kg m^2
+  std::vector<int> size_class;                 // adhesion-table class
+  std::vector<std::uint8_t> frozen;            // keeps its velocities (supports, driven parts)
+  // rank
+  std::vector<std::uint8_t> owned, local;  // owned: integrated here; local: owned or ghost
+
+  // visit(array, role) for every array, in a fixed order (the order of migration and gather
+  // messages: both sides walk the same list).
+  template <class Visit>
+  void for_each(Visit&& visit) {
+    visit(position, ParticleRole::state);
+    visit(velocity, ParticleRole::state);
+    visit(angular_velocity, ParticleRole::state);
+    visit(wall_history_lower, ParticleRole::state);
+    visit(wall_history_upper, ParticleRole::state);
+    visit(wall_force_lower, ParticleRole::state);
+    visit(wall_force_upper, ParticleRole::state);
+    visit(force, ParticleRole::output);
+    visit(torque, ParticleRole::output);
+    visit(position_at_build, ParticleRole::output);
+    visit(radius, ParticleRole::property);
+    visit(contact_radius, ParticleRole::property);
+    visit(mass, ParticleRole::property);
+    visit(inertia, ParticleRole::property);
+    visit(size_class, ParticleRole::property);
+    visit(frozen, ParticleRole::property);
+    visit(owned, ParticleRole::rank);
+    visit(local, ParticleRole::rank);
+  }
+
+  static constexpr unsigned bit(ParticleRole r) { return 1u << static_cast<unsigned>(r); }
+
+  // Particle i's elements of the arrays with the given roles (bits of bit()), in for_each's order,
+  // to put(element) / from get(element&): one message layout for both sides. Arrays that do not
+  // hold every particle (the wall arrays of a scene without walls) are skipped on both.
+  template <class Put>
+  void pack(std::size_t i, unsigned roles, Put&& put) {
+    const std::size_t n = position.size();
+    for_each([&](auto& a, ParticleRole r) {
+      if ((roles & bit(r)) && a.size() == n) put(a[i]);
+    });
+  }
+  template <class Get>
+  void unpack(std::size_t i, unsigned roles, Get&& get) {
+    const std::size_t n = position.size();
+    for_each([&](auto& a, ParticleRole r) {
+      if ((roles & bit(r)) && a.size() == n) get(a[i]);
+    });
+  }
+
+  // Reorders every array of n elements: element k gets the one at from[k]. Arrays of another
+  // size (the wall arrays of a scene without walls) are left as they are. The targets are kept
+  // between calls, one per element type, so that a reorder neither allocates nor page-faults.
+  void permute(const std::vector<std::uint32_t>& from) {
+    const std::size_t n = from.size();
+    for_each([&](auto& a, ParticleRole) {
+      if (a.size() != n) return;
+      auto& out = std::get<std::decay_t<decltype(a)>>(scratch_);
+      out.resize(n);
+      for (std::size_t k = 0; k < n; ++k) out[k] = a[from[k]];
+      a.swap(out);  // `out` now holds the old order: the target of the next array of its type
+    });
+  }
+
+ private:
+  std::tuple<std::vector<Vec3>, std::vector<double>, std::vector<int>, std::vector<std::uint8_t>,
+             std::vector<WallHistory>>
+      scratch_;
+};
+
+}  // namespace filmdem::dem
