@@ -1,9 +1,11 @@
 #include "filmdem/porosity.hpp"
 
 #include <algorithm>
+#include <boost/program_options.hpp>
 #include <cmath>
 
 #include "filmdem/error.hpp"
+#include "filmdem/film_keys.hpp"
 #include "filmdem/progress.hpp"
 #include "filmdem/rng.hpp"
 #include "filmdem/units.hpp"
@@ -88,8 +90,8 @@ Region bulk_region(const SolidProfile& p, double tol, double smooth_length) {
 }
 
 Region wall_region(const Film& f, const std::string& where) {
-  auto lo = f.observables.find("wall_lower_position"),
-       hi = f.observables.find("wall_upper_position");
+  auto lo = f.observables.find(key::wall_lower_position),
+       hi = f.observables.find(key::wall_upper_position);
   if (lo == f.observables.end() || hi == f.observables.end() || lo->second.value.empty() ||
       hi->second.value.empty())
     throw DataError(where +

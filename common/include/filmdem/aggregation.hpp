@@ -5,12 +5,12 @@
 //   R_g^2 = sum_i m_i (|x_i - x_cm|^2 + 3/5 r_i^2) / sum_i m_i,   m_i ~ r_i^3,
 //   a     = geometric mean of the primaries' radii,
 // i.e. the primaries count as solid spheres (FracVAL's definition).
-#include <boost/program_options.hpp>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "filmdem/film.hpp"
+#include "filmdem/options_fwd.hpp"
 
 namespace filmdem {
 

@@ -1,12 +1,12 @@
 #pragma once
 // Monte Carlo porosity of a film region, the z profile of solid fraction and the bulk region.
-#include <boost/program_options.hpp>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "filmdem/cli.hpp"
 #include "filmdem/film.hpp"
+#include "filmdem/options_fwd.hpp"
 #include "filmdem/sphere_grid.hpp"
 
 namespace filmdem {

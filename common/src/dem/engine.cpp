@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "filmdem/error.hpp"
+#include "filmdem/film_keys.hpp"
 #include "filmdem/memory_limit.hpp"
 #include "filmdem/units.hpp"
 
@@ -196,8 +197,8 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
       wall_hi_ = scene_.wall_upper;
     }
     // Walls carried in the film by an earlier stage win over the defaults.
-    auto lo = film.observables.find("wall_lower_position"),
-         hi = film.observables.find("wall_upper_position");
+    auto lo = film.observables.find(key::wall_lower_position),
+         hi = film.observables.find(key::wall_upper_position);
     // (A stage without walls records both at 0: those are not walls.)
     if (scene_.wall_lower == 0 && scene_.wall_upper == 0 && lo != film.observables.end() &&
         hi != film.observables.end() && !lo->second.value.empty() && !hi->second.value.empty() &&
@@ -264,7 +265,7 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   film_.bridges = {};
   // The continuation data belongs to the input's step; the output writes its own.
   for (auto it = film_.extras.begin(); it != film_.extras.end();)
-    if (it->first.rfind("engine_", 0) == 0 || it->first == "contact_history")
+    if (it->first.rfind("engine_", 0) == 0 || it->first == key::contact_history)
       it = film_.extras.erase(it);
     else
       ++it;
@@ -272,7 +273,7 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
 
 void Engine::load_contact_history(const Film& film) {
   // Rows (i, j, slip x, y, z[, in contact]); files from before the contact flag have 5 columns.
-  auto hist = film.extras.find("contact_history");
+  auto hist = film.extras.find(key::contact_history);
   if (hist == film.extras.end() || hist->second.dims.size() != 2) return;
   const auto cols = static_cast<std::size_t>(hist->second.dims[1]);
   if (cols != 5 && cols != 6) return;
@@ -306,18 +307,18 @@ bool Engine::restore(const Film& film) {
       return nullptr;
     return &x;
   };
-  auto st = film.extras.find("engine_state");
+  auto st = film.extras.find(key::engine_state);
   if (st == film.extras.end() || st->second.values.size() != 4) return false;
   // A film edited after it was written (other step, other size) is started afresh.
   if (static_cast<std::int64_t>(st->second.values[0]) != film.step) return false;
-  const auto *fx = get("engine_force", n, 3), *tx = get("engine_torque", n, 3),
-             *bx = get("engine_position_at_build", n, 3);
-  const auto* wx = get("engine_wall_history", -1, 9);
+  const auto *fx = get(key::engine_force, n, 3), *tx = get(key::engine_torque, n, 3),
+             *bx = get(key::engine_position_at_build, n, 3);
+  const auto* wx = get(key::engine_wall_history, -1, 9);
   if (!fx || !tx || !bx) return false;
   if ((scene_.effects & effect::walls) && !wx) return false;
   const auto nb = static_cast<std::int64_t>(bodies_.size());
-  const auto* body = rigid_ ? get("engine_body", nb, 17) : nullptr;
-  const auto* offset = rigid_ ? get("engine_body_offset", n, 3) : nullptr;
+  const auto* body = rigid_ ? get(key::engine_body, nb, 17) : nullptr;
+  const auto* offset = rigid_ ? get(key::engine_body_offset, n, 3) : nullptr;
   if (rigid_ && (!body || !offset)) return false;
   if (rigid_) {
     for (std::size_t b = 0; b < bodies_.size(); ++b) {
@@ -1147,7 +1148,7 @@ Film Engine::state() const {
   h.values = comm_ ? gathered_rows_ : contact_rows();
   const auto rows = static_cast<std::int64_t>(h.values.size() / 6);
   h.dims = {rows, 6};
-  if (rows > 0) f.extras["contact_history"] = h;
+  if (rows > 0) f.extras[key::contact_history] = h;
   return f;
 }
 
@@ -1160,12 +1161,12 @@ Film Engine::checkpoint_state() const {
     for (const Vec3& p : a) x.values.insert(x.values.end(), {p.x(), p.y(), p.z()});
     return x;
   };
-  f.extras["engine_force"] = vec3s(film_order(particles_.force));
-  f.extras["engine_force"].unit = "N";
-  f.extras["engine_torque"] = vec3s(film_order(particles_.torque));
-  f.extras["engine_torque"].unit = "N m";
-  f.extras["engine_position_at_build"] = vec3s(film_order(particles_.position_at_build));
-  f.extras["engine_position_at_build"].unit = "m";
+  f.extras[key::engine_force] = vec3s(film_order(particles_.force));
+  f.extras[key::engine_force].unit = "N";
+  f.extras[key::engine_torque] = vec3s(film_order(particles_.torque));
+  f.extras[key::engine_torque].unit = "N m";
+  f.extras[key::engine_position_at_build] = vec3s(film_order(particles_.position_at_build));
+  f.extras[key::engine_position_at_build].unit = "m";
   if (rigid_) {
     Film::Extra b;
     b.dims = {static_cast<std::int64_t>(bodies_.size()), 17};
@@ -1178,14 +1179,14 @@ Film Engine::checkpoint_state() const {
                        s.momentum_body.y(), s.momentum_body.z(), bodies_.inertia[k].x(),
                        bodies_.inertia[k].y(), bodies_.inertia[k].z(), bodies_.mass[k]});
     }
-    f.extras["engine_body"] = b;
-    f.extras["engine_body_offset"] = vec3s(bodies_.offset);
-    f.extras["engine_body_offset"].unit = "m";
+    f.extras[key::engine_body] = b;
+    f.extras[key::engine_body_offset] = vec3s(bodies_.offset);
+    f.extras[key::engine_body_offset].unit = "m";
   }
   Film::Extra st;
   st.dims = {4};
   st.values = {static_cast<double>(step_), drag_, wall_lo_, wall_hi_};
-  f.extras["engine_state"] = st;
+  f.extras[key::engine_state] = st;
   if (scene_.effects & effect::walls) {
     // Rows (i, side 0 lower / 1 upper, normal force, slip xyz, rolling torque xyz) for touching
     // walls.
@@ -1205,7 +1206,7 @@ Film Engine::checkpoint_state() const {
         ++rows;
       }
     w.dims = {rows, 9};
-    f.extras["engine_wall_history"] = w;
+    f.extras[key::engine_wall_history] = w;
   }
   return f;
 }

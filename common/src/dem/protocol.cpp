@@ -1,10 +1,12 @@
 #include "filmdem/dem/protocol.hpp"
 
 #include <algorithm>
+#include <boost/program_options.hpp>
 #include <cmath>
 
 #include "filmdem/cli.hpp"
 #include "filmdem/error.hpp"
+#include "filmdem/film_keys.hpp"
 #include "filmdem/units.hpp"
 
 namespace filmdem::dem {
@@ -89,7 +91,7 @@ Film::Extra StageState::to_extra() const {
 }
 
 bool StageState::from_film(const Film& film, StageState& s) {
-  auto it = film.extras.find("stage_state");
+  auto it = film.extras.find(key::stage_state);
   if (it == film.extras.end() || it->second.values.size() != 9) return false;
   const auto& v = it->second.values;
   for (double x : v)

@@ -1,5 +1,6 @@
 #include "filmdem/dem/scene.hpp"
 
+#include <boost/program_options.hpp>
 #include <sstream>
 #include <stdexcept>
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "filmdem/error.hpp"
+#include "filmdem/film_keys.hpp"
 #include "filmdem/progress.hpp"
 #include "filmdem/text_formats.hpp"
 #include "filmdem/trajectory.hpp"
@@ -24,8 +25,8 @@ const Column columns[] = {
     {"kinetic_energy", "J", [](const Observables& o) { return o.kinetic_energy; }},
     {"coordination", "1", [](const Observables& o) { return o.coordination; }},
     {"film_height", "m", [](const Observables& o) { return o.film_height; }},
-    {"wall_lower_position", "m", [](const Observables& o) { return o.wall_lower; }},
-    {"wall_upper_position", "m", [](const Observables& o) { return o.wall_upper; }},
+    {key::wall_lower_position, "m", [](const Observables& o) { return o.wall_lower; }},
+    {key::wall_upper_position, "m", [](const Observables& o) { return o.wall_upper; }},
     {"wall_gap", "m", [](const Observables& o) { return o.wall_upper - o.wall_lower; }},
     {"force_lower", "N", [](const Observables& o) { return o.force_lower; }},
     {"force_upper", "N", [](const Observables& o) { return o.force_upper; }},
@@ -159,7 +160,7 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
       Film::Extra x;
       x.dims = {1};
       x.values = {static_cast<double>(segments)};
-      ck.extras["trajectory_segments"] = x;
+      ck.extras[key::trajectory_segments] = x;
     }
     write_film(opt.checkpoint_path, ck);
   };

@@ -11,6 +11,7 @@
 #include <set>
 
 #include "filmdem/error.hpp"
+#include "filmdem/film_keys.hpp"
 #include "filmdem/h5.hpp"
 #include "filmdem/text_formats.hpp"
 #include "filmdem/units.hpp"
@@ -143,8 +144,8 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   so.add_to_checkpoint = [&](Film& ck) {
     StageState now = st;
     now.wall_velocity = e.wall_velocity();
-    ck.extras["stage_state"] = now.to_extra();
-    ck.extras["stage_input"] = origin;
+    ck.extras[key::stage_state] = now.to_extra();
+    ck.extras[key::stage_input] = origin;
   };
   // The output of a finished branch (every rank takes part in the gather; rank 0 writes).
   auto write_output = [&](double target) {
@@ -154,7 +155,7 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
     e.gather_to_root(true);
     if (!root) return;
     Film out = checkpoint_film(e, film, ch, so);
-    out.extras.erase("stage_input");  // what ties a checkpoint to its input; an output is free
+    out.extras.erase(key::stage_input);  // what ties a checkpoint to its input; an output is free
     write_film(expand_target(c.output, target), out);
   };
   std::function<bool(const Observables&)> stop;
@@ -237,7 +238,7 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
   if (!c.resume.empty()) {
     Film ck = read_everywhere(c.resume, ReadOptions{}, c.comm.get());
     Film::Extra origin;
-    if (auto it = ck.extras.find("stage_input"); it != ck.extras.end()) {
+    if (auto it = ck.extras.find(key::stage_input); it != ck.extras.end()) {
       origin = it->second;
       if (!c.input.empty()) {
         const Film in = read_everywhere(c.input, c.read, c.comm.get());
@@ -252,7 +253,7 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
     } else {
       origin = input_fingerprint(ck);  // a checkpoint from before the fingerprint: no check
     }
-    ck.extras.erase("stage_input");
+    ck.extras.erase(key::stage_input);
     StageState st;
     if (!StageState::from_film(ck, st))
       throw DataError(c.resume + ": /filmdem/stage_state is missing: not a dem-run checkpoint");
@@ -264,7 +265,7 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
     me.settings.erase("stage_converged");
     chain.back() = me;
     long segments = 0;  // trajectory segments the interrupted run committed
-    if (auto it = ck.extras.find("trajectory_segments"); it != ck.extras.end()) {
+    if (auto it = ck.extras.find(key::trajectory_segments); it != ck.extras.end()) {
       if (it->second.values.size() == 1 && it->second.values[0] >= 0)
         segments = static_cast<long>(it->second.values[0]);
       ck.extras.erase(it);

@@ -4,12 +4,12 @@
 // the target pressure), release (wall back up by a fixed height, until the film porosity is
 // steady). A stage's stop rule reads the observables recorded in the film, and its own state is
 // the small StageState below, so a checkpoint holds everything a resumed stage needs.
-#include <boost/program_options.hpp>
 #include <string>
 #include <vector>
 
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/film.hpp"
+#include "filmdem/options_fwd.hpp"
 
 namespace filmdem::dem {
 

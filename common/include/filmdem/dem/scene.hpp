@@ -1,7 +1,6 @@
 #pragma once
 // A scene: which effects act and every parameter of the model, from the INI file that dem-run
 // reads with --config (sections name the terms: [capillary], [bridges], ...). SI units.
-#include <boost/program_options.hpp>
 #include <string>
 
 #include "filmdem/dem/adhesion_table.hpp"
@@ -13,6 +12,7 @@
 #include "filmdem/dem/sinter_bridge.hpp"
 #include "filmdem/dem/sliding_friction.hpp"
 #include "filmdem/dem/wall_contact.hpp"
+#include "filmdem/options_fwd.hpp"
 
 namespace filmdem::dem {
 
