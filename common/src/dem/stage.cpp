@@ -1,5 +1,6 @@
 #include "filmdem/dem/stage.hpp"
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -113,6 +114,143 @@ void record_observables(const Observables& o, Film& film) {
   }
 }
 
+namespace {
+
+// The stage's trajectory: a frame every trajectory_every steps. With checkpoints it is written in
+// segments, one per checkpoint interval, each committed before its checkpoint: an interrupted run
+// keeps its frames up to the checkpoint, and the resumed run continues them, so the joined
+// trajectory equals an uninterrupted run's. Owns the checkpoint's `trajectory_segments` count.
+class TrajectoryObserver {
+ public:
+  TrajectoryObserver(Engine& e, const StageOptions& opt, const std::vector<ProvenanceEntry>& chain)
+      : e_(e), opt_(opt), chain_(chain) {
+    wanted_ = opt.trajectory_every > 0 && !opt.trajectory_path.empty();
+    segmented_ = wanted_ && !opt.checkpoint_path.empty() && opt.trajectory_path != "-";
+    segments_ = opt.resumed && segmented_ ? opt.trajectory_segments : 0;
+    for (long k = 0; k < segments_; ++k)
+      if (!std::ifstream(segment(k))) {
+        if (!opt.quiet)
+          std::cerr << "dem-run: warning: " << segment(k)
+                    << " (written before the interruption) is missing: the trajectory starts at "
+                       "the resume step\n";
+        segments_ = 0;
+      }
+    if (!wanted_) return;
+    e.gather_to_root(true);
+    if (e.is_root())
+      writer_ = std::make_unique<TrajectoryWriter>(
+          segmented_ ? segment(segments_) : opt.trajectory_path, e.state());
+    if (writer_ && segments_ == 0) append();
+  }
+  void after_step(long done) {
+    if (!wanted_ || done % opt_.trajectory_every != 0) return;
+    e_.gather_to_root(false);
+    if (writer_) append();
+  }
+  // At a checkpoint (every rank; the engine's state gathered): the frames so far are committed
+  // and a fresh segment begins.
+  void start_segment() {
+    if (!segmented_) return;
+    ++segments_;
+    if (!writer_) return;
+    writer_->finish(chain_);
+    writer_ = std::make_unique<TrajectoryWriter>(segment(segments_), e_.state());
+  }
+  void record_segments(Film& checkpoint) const {
+    if (!segmented_) return;
+    Film::Extra x;
+    x.dims = {1};
+    x.values = {static_cast<double>(segments_)};
+    checkpoint.extras[key::trajectory_segments] = x;
+  }
+  // At the stage's end (rank 0): the trajectory file, the segments joined.
+  void finish() {
+    if (!writer_) return;
+    if (segments_ == 0) {
+      writer_->finish_as(opt_.trajectory_path, chain_);
+      return;
+    }
+    writer_->finish(chain_);
+    std::vector<std::string> parts;
+    for (long k = 0; k <= segments_; ++k) parts.push_back(segment(k));
+    join_trajectories(parts, opt_.trajectory_path, chain_);
+    for (const auto& part : parts) std::remove(part.c_str());
+  }
+
+ private:
+  std::string segment(long k) const {
+    return opt_.trajectory_path + ".part" + std::to_string(k) + ".h5";
+  }
+  void append() {
+    writer_->append(e_.step_count(), e_.time(), e_.film_order(e_.positions()),
+                    e_.film_order(e_.velocities()));
+  }
+  Engine& e_;
+  const StageOptions& opt_;
+  const std::vector<ProvenanceEntry>& chain_;
+  bool wanted_ = false, segmented_ = false;
+  long segments_ = 0;
+  std::unique_ptr<TrajectoryWriter> writer_;
+};
+
+// Checkpoints every checkpoint_every steps and on a stop signal (collective; rank 0 writes).
+class CheckpointObserver {
+ public:
+  CheckpointObserver(Engine& e, const StageOptions& opt, const Film& film,
+                     const std::vector<ProvenanceEntry>& chain, TrajectoryObserver& trajectory)
+      : e_(e), opt_(opt), film_(film), chain_(chain), trajectory_(trajectory) {}
+  void after_step(long done) {
+    if (opt_.checkpoint_every > 0 && done % opt_.checkpoint_every == 0) write();
+  }
+  void write() {
+    if (opt_.checkpoint_path.empty()) return;
+    e_.gather_to_root(true);
+    trajectory_.start_segment();
+    if (!e_.is_root()) return;
+    Film ck = checkpoint_film(e_, film_, chain_, opt_);
+    trajectory_.record_segments(ck);
+    write_film(opt_.checkpoint_path, ck);
+  }
+
+ private:
+  Engine& e_;
+  const StageOptions& opt_;
+  const Film& film_;
+  const std::vector<ProvenanceEntry>& chain_;
+  TrajectoryObserver& trajectory_;
+};
+
+// The progress bar (rank 0, a terminal, not quiet), updated at every observation.
+class ProgressObserver {
+ public:
+  ProgressObserver(const StageOptions& opt, long done_at_start, bool root)
+      : done_at_start_(done_at_start),
+        bar_(opt.label, static_cast<std::uint64_t>(std::max(1L, opt.steps - done_at_start)),
+             opt.quiet || !root) {}
+  void observed(long done, const Observables& o) {
+    char status[160];
+    std::snprintf(status, sizeof status, "t %.4g ns gap %.4g nm p %.3g MPa KE %.3g J", o.time * 1e9,
+                  (o.wall_upper - o.wall_lower) * 1e9, o.pressure_upper * 1e-6, o.kinetic_energy);
+    bar_.update(static_cast<std::uint64_t>(done - done_at_start_), status);
+  }
+  void finish() { bar_.finish(); }
+
+ private:
+  long done_at_start_;  // a resumed stage shows the rate and ETA of this process
+  ProgressBar bar_;
+};
+
+// The stage's observables table at its end (rank 0).
+void write_table(const StageOptions& opt, const Film& film, long first) {
+  if (opt.table_path.empty()) return;
+  if (opt.table_path == "-")
+    std::cerr << observables_table(film, first);
+  else
+    write_text_atomic(opt.table_path, observables_table(film, first));
+}
+
+}  // namespace
+
 long run_stage(Engine& e, const StageOptions& opt, Film& film,
                const std::vector<ProvenanceEntry>& chain,
                const std::function<bool(const Observables&)>& stop) {
@@ -121,53 +259,10 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
   // alone writes files and shows progress.
   const bool root = e.is_root();
   const long first = opt.first_step < 0 ? e.step_count() : opt.first_step;
-  // With checkpoints the trajectory is written in segments, one per checkpoint interval, each
-  // committed before its checkpoint: an interrupted run keeps its frames up to the checkpoint, and
-  // the resumed run continues them, so the joined trajectory equals an uninterrupted run's.
-  std::unique_ptr<TrajectoryWriter> traj;
-  const bool want_traj = opt.trajectory_every > 0 && !opt.trajectory_path.empty();
-  const bool segmented = want_traj && !opt.checkpoint_path.empty() && opt.trajectory_path != "-";
-  auto segment = [&](long k) { return opt.trajectory_path + ".part" + std::to_string(k) + ".h5"; };
-  long segments = opt.resumed && segmented ? opt.trajectory_segments : 0;
-  for (long k = 0; k < segments; ++k)
-    if (!std::ifstream(segment(k))) {
-      if (!opt.quiet)
-        std::cerr << "dem-run: warning: " << segment(k)
-                  << " (written before the interruption) is missing: the trajectory starts at the "
-                     "resume step\n";
-      segments = 0;
-    }
-  if (want_traj) {
-    e.gather_to_root(true);
-    if (root)
-      traj = std::make_unique<TrajectoryWriter>(segmented ? segment(segments) : opt.trajectory_path,
-                                                e.state());
-    if (traj && segments == 0)
-      traj->append(e.step_count(), e.time(), e.film_order(e.positions()),
-                   e.film_order(e.velocities()));
-  }
-  auto write_checkpoint = [&] {
-    if (opt.checkpoint_path.empty()) return;
-    e.gather_to_root(true);
-    if (segmented) ++segments;
-    if (!root) return;
-    if (segmented) {  // the frames so far, then a fresh segment for the next interval
-      traj->finish(chain);
-      traj = std::make_unique<TrajectoryWriter>(segment(segments), e.state());
-    }
-    Film ck = checkpoint_film(e, film, chain, opt);
-    if (segmented) {
-      Film::Extra x;
-      x.dims = {1};
-      x.values = {static_cast<double>(segments)};
-      ck.extras[key::trajectory_segments] = x;
-    }
-    write_film(opt.checkpoint_path, ck);
-  };
+  TrajectoryObserver trajectory(e, opt, chain);
+  CheckpointObserver checkpoint(e, opt, film, chain, trajectory);
   long done = e.step_count() - first;
-  const long done_at_start = done;  // a resumed stage shows the rate and ETA of this process
-  ProgressBar bar(opt.label, static_cast<std::uint64_t>(std::max(1L, opt.steps - done)),
-                  opt.quiet || !root);
+  ProgressObserver progress(opt, done, root);
   if (!opt.resumed) {
     const Observables o = e.observe();
     record_observables(o, film);
@@ -177,31 +272,20 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
     while (done < opt.steps) {
       e.step();
       ++done;
-      if (want_traj && done % opt.trajectory_every == 0) {
-        e.gather_to_root(false);
-        if (traj)
-          traj->append(e.step_count(), e.time(), e.film_order(e.positions()),
-                       e.film_order(e.velocities()));
-      }
-      bool finished = false;
+      trajectory.after_step(done);
       if (done % opt.observe_every == 0 || done == opt.steps) {
         const Observables o = e.observe();
         record_observables(o, film);
-        char status[160];
-        std::snprintf(status, sizeof status, "t %.4g ns gap %.4g nm p %.3g MPa KE %.3g J",
-                      o.time * 1e9, (o.wall_upper - o.wall_lower) * 1e9, o.pressure_upper * 1e-6,
-                      o.kinetic_energy);
-        bar.update(static_cast<std::uint64_t>(done - done_at_start), status);
-        finished = stop && stop(o);
+        progress.observed(done, o);
+        if (stop && stop(o)) break;
       }
-      if (finished) break;
-      if (opt.checkpoint_every > 0 && done % opt.checkpoint_every == 0) write_checkpoint();
+      checkpoint.after_step(done);
       // Every rank stops at the same step; across ranks the flag is compared every 64 steps
       // (one collective fewer per step).
       if ((!e.distributed() || done % 64 == 0) && e.any_rank(pending_signal != 0)) {
         const int sig = pending_signal != 0 ? static_cast<int>(pending_signal) : SIGTERM;
-        bar.finish();
-        write_checkpoint();
+        progress.finish();
+        checkpoint.write();
         throw Interrupted("stopped by signal " + std::to_string(sig) + " at step " +
                               std::to_string(e.step_count()) +
                               (opt.checkpoint_path.empty()
@@ -229,23 +313,10 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
     }
     throw;
   }
-  bar.finish();
+  progress.finish();
   if (!root) return done;
-  if (traj && segments == 0) {
-    traj->finish_as(opt.trajectory_path, chain);
-  } else if (traj) {
-    traj->finish(chain);
-    std::vector<std::string> parts;
-    for (long k = 0; k <= segments; ++k) parts.push_back(segment(k));
-    join_trajectories(parts, opt.trajectory_path, chain);
-    for (const auto& part : parts) std::remove(part.c_str());
-  }
-  if (!opt.table_path.empty()) {
-    if (opt.table_path == "-")
-      std::cerr << observables_table(film, first);
-    else
-      write_text_atomic(opt.table_path, observables_table(film, first));
-  }
+  trajectory.finish();
+  write_table(opt, film, first);
   return done;
 }
 
