@@ -272,17 +272,17 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
 }
 
 void Engine::load_contact_history(const Film& film) {
-  // Rows (i, j, slip x, y, z[, in contact]); files from before the contact flag have 5 columns.
   auto hist = film.extras.find(key::contact_history);
   if (hist == film.extras.end() || hist->second.dims.size() != 2) return;
   const auto cols = static_cast<std::size_t>(hist->second.dims[1]);
-  if (cols != 5 && cols != 6) return;
+  if (cols != ContactHistoryRow::columns && cols != ContactHistoryRow::columns_without_flag) return;
   apply_contact_rows(hist->second.values, cols);
 }
 
 void Engine::apply_contact_rows(const std::vector<double>& v, std::size_t cols) {
   for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
-    const auto gi = static_cast<std::size_t>(v[r]), gj = static_cast<std::size_t>(v[r + 1]);
+    const ContactHistoryRow row = ContactHistoryRow::read(&v[r], cols);
+    const std::size_t gi = row.i, gj = row.j;
     if (gi >= n_ || gj >= n_) continue;
     const auto i = static_cast<std::uint32_t>(engine_index(gi)),
                j = static_cast<std::uint32_t>(engine_index(gj));
@@ -291,8 +291,8 @@ void Engine::apply_contact_rows(const std::vector<double>& v, std::size_t cols) 
     if (it == last || *it != j) continue;
     const std::uint32_t slot = contact_slot_[static_cast<std::size_t>(it - list_j_.begin())];
     if (slot == no_slot) continue;  // too far apart to touch: no history to keep
-    slip_[slot] = Vec3(v[r + 2], v[r + 3], v[r + 4]);
-    if (cols == 6) in_contact_[slot] = v[r + 5] != 0;
+    slip_[slot] = row.slip;
+    if (row.has_flag) in_contact_[slot] = row.in_contact;
   }
 }
 
@@ -640,7 +640,7 @@ void Engine::build_neighbours() {
   ++builds_;
   balance_blocks();
   if (!pending_rows_.empty()) {  // the history of primaries that arrived from other ranks
-    apply_contact_rows(pending_rows_, 6);
+    apply_contact_rows(pending_rows_, ContactHistoryRow::columns);
     pending_rows_.clear();
   }
   if (comm_) setup_cross_forces();
@@ -1146,8 +1146,9 @@ Film Engine::state() const {
   Film::Extra h;
   h.unit = "1";
   h.values = comm_ ? gathered_rows_ : contact_rows();
-  const auto rows = static_cast<std::int64_t>(h.values.size() / 6);
-  h.dims = {rows, 6};
+  constexpr auto cols = static_cast<std::int64_t>(ContactHistoryRow::columns);
+  const auto rows = static_cast<std::int64_t>(h.values.size()) / cols;
+  h.dims = {rows, cols};
   if (rows > 0) f.extras[key::contact_history] = h;
   return f;
 }

@@ -46,9 +46,8 @@ struct Unpacker {
 void Engine::add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
                              std::uint32_t slot) const {
   if (!has_history(slot)) return;
-  rows.insert(rows.end(), {static_cast<double>(film_index(i)), static_cast<double>(film_index(j)),
-                           slip_[slot].x(), slip_[slot].y(), slip_[slot].z(),
-                           static_cast<double>(in_contact_[slot])});
+  ContactHistoryRow{film_index(i), film_index(j), slip_[slot], in_contact_[slot] != 0}.append_to(
+      rows);
 }
 
 std::vector<double> Engine::contact_rows() const {
@@ -593,17 +592,18 @@ void Engine::gather_to_root(bool full) {
   }
   if (!full) return;
   // Contact rows sorted by (i, j), as one process writes them.
-  const std::size_t nrows = rows.size() / 6;
+  constexpr std::size_t cols = ContactHistoryRow::columns;
+  const std::size_t nrows = rows.size() / cols;
   std::vector<std::size_t> order(nrows);
   for (std::size_t k = 0; k < nrows; ++k) order[k] = k;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return std::make_pair(rows[6 * a], rows[6 * a + 1]) <
-           std::make_pair(rows[6 * b], rows[6 * b + 1]);
+    return std::make_pair(rows[cols * a], rows[cols * a + 1]) <
+           std::make_pair(rows[cols * b], rows[cols * b + 1]);
   });
   gathered_rows_.resize(rows.size());
   for (std::size_t k = 0; k < nrows; ++k)
-    std::copy_n(rows.begin() + static_cast<std::ptrdiff_t>(6 * order[k]), 6,
-                gathered_rows_.begin() + static_cast<std::ptrdiff_t>(6 * k));
+    std::copy_n(rows.begin() + static_cast<std::ptrdiff_t>(cols * order[k]), cols,
+                gathered_rows_.begin() + static_cast<std::ptrdiff_t>(cols * k));
 }
 
 std::string Engine::parallel_report() const {

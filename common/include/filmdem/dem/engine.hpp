@@ -15,6 +15,7 @@
 
 #include "filmdem/dem/column_decomposition.hpp"
 #include "filmdem/dem/communicator.hpp"
+#include "filmdem/dem/contact_history.hpp"
 #include "filmdem/dem/particle_store.hpp"
 #include "filmdem/dem/rigid_body.hpp"
 #include "filmdem/dem/scene.hpp"
@@ -173,7 +174,7 @@ class Engine {
   }
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
-  // Rows (i, j, slip x y z[, in contact]) into the slots of the current list.
+  // ContactHistoryRow rows of `cols` columns into the slots of the current list.
   void apply_contact_rows(const std::vector<double>& v, std::size_t cols);
   // Distributed runs: at a list build, rebalance if needed, hand primaries that left the column
   // to their new owners with their history, and set up the ghosts.
@@ -285,7 +286,7 @@ class Engine {
   std::vector<std::vector<std::uint32_t>> cross_pair_send_, cross_pair_recv_;
   std::vector<std::vector<std::uint32_t>> cross_bridge_send_, cross_bridge_recv_;
   std::vector<std::vector<char>> cross_out_, cross_in_;
-  std::vector<double> pending_rows_;   // contact history of primaries that arrived, 6 per row
+  std::vector<double> pending_rows_;   // contact history rows of primaries that arrived
   std::vector<double> gathered_rows_;  // rank 0: every rank's contact history rows, sorted
   double rebalance_threshold_ = 1.1;
   bool rebalance_by_time_ = false;
