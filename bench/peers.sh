@@ -270,3 +270,19 @@ for film in $FILMS; do
     echo "| $film | $th | $(stat "$film" "$th" liggghts) | $(stat "$film" "$th" lammps) | $(stat "$film" "$th" contacts) | $(ratio "$film" "$th" contacts liggghts) | $(ratio "$film" "$th" contacts lammps) | $(stat "$film" "$th" bonded) | $(ratio "$film" "$th" bonded liggghts) | $(stat "$film" "$th" full) | $e |"
   done
 done
+
+echo
+echo "Per round: dem-run's contacts-only rate over each peer's (LIGGGHTS / LAMMPS), rounds in order."
+echo
+echo "| film | cores | $(for r in $(seq "$ROUNDS"); do printf 'round %s | ' "$r"; done)"
+echo "|---|---|$(for r in $(seq "$ROUNDS"); do printf -- '---|'; done)"
+for film in $FILMS; do
+  for th in $THREADS; do
+    printf '| %s | %s | ' "$film" "$th"
+    for r in $(seq "$ROUNDS"); do
+      awk -v a="${RATE[$film,$th,contacts,$r]}" -v l="${RATE[$film,$th,liggghts,$r]}" \
+        -v m="${RATE[$film,$th,lammps,$r]}" 'BEGIN{printf "%.2f / %.2f | ", a / l, a / m}'
+    done
+    echo
+  done
+done
