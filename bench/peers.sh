@@ -57,6 +57,23 @@ SHIFT=0.075e-9
 NEIGH="neighbor 1e-9 bin
 neigh_modify delay 0 every 1 check yes"
 
+# The integration and output both peers share: STEPS THERMO -> input lines (kinetic energy and
+# mean coordination every THERMO steps).
+run_and_report() {
+  cat <<EOF
+timestep 5e-13
+fix 1 all nve/sphere
+compute cnt all contact/atom
+compute csum all reduce sum c_cnt
+compute ke all ke
+variable coord equal c_csum/atoms
+thermo_style custom step c_ke v_coord
+thermo_modify format float %.10g
+thermo $2
+run $1
+EOF
+}
+
 # liggghts_input DATA STEPS YOUNG COR MU MUR THERMO
 liggghts_input() {
   cat <<EOF
@@ -76,16 +93,7 @@ fix m4 all property/global coefficientFriction peratomtypepair 1 $5
 fix m5 all property/global coefficientRollingFriction peratomtypepair 1 $6
 pair_style gran model hertz tangential $([ "$5" = 0 ] && echo no_history || echo history) $([ "$6" = 0 ] || echo "rolling_friction epsd2")
 pair_coeff * *
-timestep 5e-13
-fix 1 all nve/sphere
-compute cnt all contact/atom
-compute csum all reduce sum c_cnt
-compute ke all ke
-variable coord equal c_csum/atoms
-thermo_style custom step c_ke v_coord
-thermo_modify format float %.10g
-thermo $7
-run $2
+$(run_and_report "$2" "$7")
 EOF
 }
 
@@ -100,16 +108,7 @@ pair_style granular
 pair_coeff * * hertz $3 $4 damping velocity tangential $5 $6
 $NEIGH
 comm_modify vel yes
-timestep 5e-13
-fix 1 all nve/sphere
-compute cnt all contact/atom
-compute csum all reduce sum c_cnt
-compute ke all ke
-variable coord equal c_csum/atoms
-thermo_style custom step c_ke v_coord
-thermo_modify format float %.10g
-thermo $7
-run $2
+$(run_and_report "$2" "$7")
 EOF
 }
 
@@ -249,7 +248,6 @@ echo "one after the other); ratios are the medians of the per-round ratios, with
 echo
 echo "| film | cores | LIGGGHTS | LAMMPS | dem-run contacts | vs LIGGGHTS | vs LAMMPS | + bridges, walls | vs LIGGGHTS | full model | 2-core efficiency (contacts / bonded / full / LIGGGHTS / LAMMPS) |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|"
-per_core() { awk -v x="$1" -v c="$2" 'BEGIN{printf "%.3g", x / c}'; }
 stat() {  # film th what -> median per core
   for r in $(seq "$ROUNDS"); do echo "${RATE[$1,$2,$3,$r]}"; done | median | xargs -I{} awk -v x={} -v c="$2" 'BEGIN{printf "%.3g", x / c}'
 }
