@@ -56,7 +56,7 @@ TEST(two_sphere_hertz_impact_matches_the_analytic_solution) {
 TEST(normal_damping_dissipates_in_proportion_to_g_n) {
   auto loss = [](double g_n) {
     Scene s = scene_with(effect::hertz | effect::damping, 2e-15);
-    s.damping.coefficient = g_n;
+    s.params<NormalDamping>().coefficient = g_n;
     const double dc = s.sizes.contact_diameter(d);
     Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0, Vec3(0.5, 0, 0)},
                         {Vec3(100e-9 + dc + 0.002e-9, 100e-9, 100e-9), d, 1, Vec3(-0.5, 0, 0)}});

@@ -1,5 +1,5 @@
-// The engine's part of a distributed run: ownership, migration with history, ghosts, gathering
-// on rank 0, load balance. Only the Communicator interface is used here: the serial build
+// The engine's part of a distributed run: ownership, migration with history, ghosts, the
+// cross-rank forces, load balance. Only the Communicator interface is used here: the serial build
 // compiles this file too and never calls it (comm_ is null).
 #include <omp.h>
 
@@ -13,71 +13,16 @@
 
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/error.hpp"
+#include "rank_message.hpp"
 
 namespace filmdem::dem {
-namespace {
-
-struct Packer {
-  std::vector<char>& out;
-  template <class T>
-  void put(const T& v) {
-    const std::size_t at = out.size();
-    out.resize(at + sizeof(T));
-    std::memcpy(out.data() + at, &v, sizeof(T));
-  }
-};
-
-struct Unpacker {
-  const std::vector<char>& in;
-  std::size_t at = 0;
-  template <class T>
-  T get() {
-    if (at + sizeof(T) > in.size()) throw DataError("internal error: truncated rank message");
-    T v;
-    std::memcpy(static_cast<void*>(&v), in.data() + at, sizeof(T));  // plain data (Eigen, PODs)
-    at += sizeof(T);
-    return v;
-  }
-  bool done() const { return at == in.size(); }
-};
-
-}  // namespace
-
-void Engine::add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
-                             std::uint32_t slot) const {
-  if (!has_history(slot)) return;
-  ContactHistoryRow{film_index(i), film_index(j), slip_[slot], in_contact_[slot] != 0}.append_to(
-      rows);
-}
-
-std::vector<double> Engine::contact_rows() const {
-  std::vector<double> rows;
-  for (std::size_t i = 0; i < n_; ++i)
-    if (particles_.owned[i])
-      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
-        add_contact_row(rows, i, list_j_[k], contact_slot_[k]);
-  return rows;
-}
-
-SinterBridge Engine::bridge_in_film_indices(std::size_t b) const {
-  SinterBridge x = bridges_[b];
-  x.i = static_cast<std::int64_t>(film_index(static_cast<std::size_t>(x.i)));
-  x.j = static_cast<std::int64_t>(film_index(static_cast<std::size_t>(x.j)));
-  return x;
-}
-
-void Engine::set_bridge_from_film_indices(std::size_t film_bridge, SinterBridge x) {
-  x.i = static_cast<std::int64_t>(engine_index(static_cast<std::size_t>(x.i)));
-  x.j = static_cast<std::int64_t>(engine_index(static_cast<std::size_t>(x.j)));
-  bridges_[bridge_engine_index(film_bridge)] = x;
-}
 
 double Engine::particle_work(std::size_t i) const {
   // Pairs and bridges evaluated (4 each: on the development machine a pair and a bridge cost
   // about the same, 4 times a term of the sums), pairs and bridges summed, integration.
-  if (list_start_.size() != n_ + 1 || transposed_start_.size() != n_ + 1) return 1.0;
-  double w = 4.0 * (list_start_[i + 1] - list_start_[i]) +
-             (transposed_start_[i + 1] - transposed_start_[i]) + 8.0;
+  if (list_.start.size() != n_ + 1 || list_.transposed_start.size() != n_ + 1) return 1.0;
+  double w = 4.0 * (list_.start[i + 1] - list_.start[i]) +
+             (list_.transposed_start[i + 1] - list_.transposed_start[i]) + 8.0;
   if (bridges_of_i_start_.size() == n_ + 1 && (scene_.effects & effect::bridges))
     w += 4.0 * (bridges_of_i_start_[i + 1] - bridges_of_i_start_[i]) +
          (bridges_of_j_start_[i + 1] - bridges_of_j_start_[i]);
@@ -168,9 +113,9 @@ void Engine::redistribute() {
     pk.put(static_cast<std::uint32_t>(film_index(i)));
     particles_.pack(i, migrated, [&](const auto& v) { pk.put(v); });
     std::vector<double> rows;
-    if (list_start_.size() == n_ + 1) {
-      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
-        add_contact_row(rows, i, list_j_[k], contact_slot_[k]);
+    if (list_.start.size() == n_ + 1) {
+      for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k)
+        add_contact_row(rows, i, list_.partner[k], list_.slot[k]);
     }
     pk.put(static_cast<std::uint32_t>(rows.size()));
     for (double v : rows) pk.put(v);
@@ -343,25 +288,25 @@ void Engine::permute_particles(const std::vector<std::uint32_t>& order) {
   }
   // The last list in the new indices (rows of primaries still held, entries still held: both
   // stay in film order, so the rows stay sorted), for the history carried over at this build.
-  if (list_start_.size() == n_ + 1) {
+  if (list_.start.size() == n_ + 1) {
     std::vector<std::uint32_t> start(n_ + 1, 0), nl, slot;
-    nl.reserve(list_j_.size());
-    slot.reserve(list_j_.size());
+    nl.reserve(list_.partner.size());
+    slot.reserve(list_.partner.size());
     for (std::size_t k = 0; k < n_; ++k) {
       const std::uint32_t i = from[k];
       if (particles_.local[k])
-        for (std::uint32_t e = list_start_[i]; e < list_start_[i + 1]; ++e)
-          if (particles_.local[to[list_j_[e]]]) {
-            nl.push_back(to[list_j_[e]]);
-            slot.push_back(contact_slot_[e]);
+        for (std::uint32_t e = list_.start[i]; e < list_.start[i + 1]; ++e)
+          if (particles_.local[to[list_.partner[e]]]) {
+            nl.push_back(to[list_.partner[e]]);
+            slot.push_back(list_.slot[e]);
           }
       start[k + 1] = static_cast<std::uint32_t>(nl.size());
     }
-    list_start_ = std::move(start);
-    list_j_ = std::move(nl);
-    contact_slot_ = std::move(slot);
-    transposed_start_.assign(n_ + 1, 0);  // rebuilt at the build that follows
-    transposed_.clear();
+    list_.start = std::move(start);
+    list_.partner = std::move(nl);
+    list_.slot = std::move(slot);
+    list_.transposed_start.assign(n_ + 1, 0);  // rebuilt at the build that follows
+    list_.transposed.clear();
   }
   perm_ = order;
   inv_.resize(n_);
@@ -418,11 +363,11 @@ void Engine::setup_cross_forces() {
   std::vector<std::uint8_t> read(local_count_, 0);
   for (std::size_t i = 0; i < local_count_; ++i) {
     if (particles_.owned[i]) {
-      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
-        if (!particles_.owned[list_j_[k]]) {
-          cross_pair_send_[owner[list_j_[k]]].push_back(k);
-          slots_sent[owner[list_j_[k]]] += contact_slot_[k] != no_slot;
-          read[list_j_[k]] = 1;
+      for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k)
+        if (!particles_.owned[list_.partner[k]]) {
+          cross_pair_send_[owner[list_.partner[k]]].push_back(k);
+          slots_sent[owner[list_.partner[k]]] += list_.slot[k] != no_slot;
+          read[list_.partner[k]] = 1;
         }
       if (!bridges) continue;
       for (std::uint32_t q = bridges_of_i_start_[i]; q < bridges_of_i_start_[i + 1]; ++q) {
@@ -449,9 +394,9 @@ void Engine::setup_cross_forces() {
         }
     } else {
       auto& in = cross_pair_recv_[owner[i]];
-      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k) {
+      for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
         in.push_back(k);
-        slots_expected[owner[i]] += contact_slot_[k] != no_slot;
+        slots_expected[owner[i]] += list_.slot[k] != no_slot;
       }
     }
   }
@@ -510,8 +455,8 @@ void Engine::exchange_cross_forces() {
   for (int r = 0; r < P; ++r) {
     Vec3* p = reinterpret_cast<Vec3*>(cross_out_[r].data());
     for (std::uint32_t k : cross_pair_send_[r]) {
-      *p++ = pair_force_[k];
-      if (contact_slot_[k] != no_slot) *p++ = pair_torque_j_[contact_slot_[k]];
+      *p++ = list_.pair_force[k];
+      if (list_.slot[k] != no_slot) *p++ = list_.torque_on_j[list_.slot[k]];
     }
     for (std::uint32_t b : cross_bridge_send_[r]) {
       *p++ = bridge_force_[b];
@@ -522,147 +467,14 @@ void Engine::exchange_cross_forces() {
   for (int r = 0; r < P; ++r) {
     const Vec3* p = reinterpret_cast<const Vec3*>(cross_in_[r].data());
     for (std::uint32_t k : cross_pair_recv_[r]) {
-      pair_force_[k] = *p++;
-      if (contact_slot_[k] != no_slot) pair_torque_j_[contact_slot_[k]] = *p++;
+      list_.pair_force[k] = *p++;
+      if (list_.slot[k] != no_slot) list_.torque_on_j[list_.slot[k]] = *p++;
     }
     for (std::uint32_t b : cross_bridge_recv_[r]) {
       bridge_force_[b] = *p++;
       bridge_torque_j_[b] = *p++;
     }
   }
-}
-
-void Engine::gather_to_root(bool full) {
-  if (!comm_) return;
-  // Message: [contact rows][bridges] (full only), then the owned primaries: their positions and
-  // velocities (a frame), or (full) their state and per-step outputs.
-  std::vector<char> mine;
-  Packer pk{mine};
-  const unsigned gathered =
-      ParticleStore::bit(ParticleRole::state) | ParticleStore::bit(ParticleRole::output);
-  if (full) {
-    const std::vector<double> rows = contact_rows();
-    pk.put(static_cast<std::uint64_t>(rows.size()));
-    for (double v : rows) pk.put(v);
-    std::uint32_t nb = 0;
-    for (const auto& b : bridges_) nb += particles_.owned[static_cast<std::size_t>(b.i)];
-    pk.put(nb);
-    for (std::size_t b = 0; b < bridges_.size(); ++b)
-      if (particles_.owned[static_cast<std::size_t>(bridges_[b].i)]) {
-        pk.put(static_cast<std::uint32_t>(bridge_film_index(b)));
-        pk.put(bridge_in_film_indices(b));
-      }
-  }
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (!particles_.owned[i]) continue;
-    pk.put(static_cast<std::uint32_t>(film_index(i)));
-    if (full) {
-      particles_.pack(i, gathered, [&](const auto& v) { pk.put(v); });
-    } else {
-      pk.put(particles_.position[i]);
-      pk.put(particles_.velocity[i]);
-    }
-  }
-  const auto all = comm_->gather(mine);
-  if (!comm_->root()) return;
-  std::vector<double> rows;
-  for (int r = 0; r < comm_->size(); ++r) {
-    Unpacker up{all[r]};
-    if (full) {
-      const auto m = up.get<std::uint64_t>();
-      for (std::uint64_t k = 0; k < m; ++k) rows.push_back(up.get<double>());
-      if (r == 0) continue;  // rank 0's own state is in place
-      const auto nb = up.get<std::uint32_t>();
-      for (std::uint32_t k = 0; k < nb; ++k) {
-        const auto g = up.get<std::uint32_t>();
-        set_bridge_from_film_indices(g, up.get<SinterBridge>());
-      }
-    } else if (r == 0) {
-      continue;
-    }
-    while (!up.done()) {
-      const std::size_t i = engine_index(up.get<std::uint32_t>());
-      if (full) {
-        particles_.unpack(i, gathered, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
-      } else {
-        particles_.position[i] = up.get<Vec3>();
-        particles_.velocity[i] = up.get<Vec3>();
-      }
-    }
-  }
-  if (!full) return;
-  // Contact rows sorted by (i, j), as one process writes them.
-  constexpr std::size_t cols = ContactHistoryRow::columns;
-  const std::size_t nrows = rows.size() / cols;
-  std::vector<std::size_t> order(nrows);
-  for (std::size_t k = 0; k < nrows; ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return std::make_pair(rows[cols * a], rows[cols * a + 1]) <
-           std::make_pair(rows[cols * b], rows[cols * b + 1]);
-  });
-  gathered_rows_.resize(rows.size());
-  for (std::size_t k = 0; k < nrows; ++k)
-    std::copy_n(rows.begin() + static_cast<std::ptrdiff_t>(cols * order[k]), cols,
-                gathered_rows_.begin() + static_cast<std::ptrdiff_t>(cols * k));
-}
-
-std::string Engine::parallel_report() const {
-  if (!comm_) return {};
-  double ghosts = 0, owned = 0, cross_bridges = 0, cross_pairs = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    owned += particles_.owned[i];
-    ghosts += particles_.local[i] && !particles_.owned[i];
-  }
-  for (const auto& b : bridges_)
-    if (b.status == BridgeStatus::intact && particles_.owned[static_cast<std::size_t>(b.i)] &&
-        !particles_.owned[static_cast<std::size_t>(b.j)])
-      cross_bridges += 1;
-  double pairs = 0, bridges = 0;  // computed here
-  for (std::size_t i = 0; i < n_; ++i)
-    if (particles_.owned[i]) {
-      pairs += list_start_[i + 1] - list_start_[i];
-      for (std::uint32_t k = list_start_[i]; k < list_start_[i + 1]; ++k)
-        cross_pairs += !particles_.owned[list_j_[k]];
-    }
-  for (const auto& b : bridges_)
-    bridges += b.status == BridgeStatus::intact && particles_.owned[static_cast<std::size_t>(b.i)];
-  const double steps = static_cast<double>(std::max(1L, step_ - steps_at_start_));
-  std::vector<double> v = {ghosts,
-                           owned,
-                           cross_bridges,
-                           cross_pairs,
-                           comm_->bytes_exchanged() / steps,
-                           static_cast<double>(migrated_),
-                           redistribute_seconds_,
-                           comm_->seconds_waiting()};
-  comm_->sum(v);
-  auto range = [&](double x) {
-    std::ostringstream r;
-    r.precision(3);
-    r << -comm_->max(-x) << "-" << comm_->max(x);
-    return r.str();
-  };
-  const std::string owned_range = range(owned), pair_range = range(pairs),
-                    bridge_range = range(bridges);
-  const int P = comm_->size();
-  std::ostringstream o;
-  o.precision(3);
-  o << P << " ranks (" << decomp_.px() << " x " << decomp_.py() << " columns, ghost layer "
-    << decomp_.ghost_width() * 1e9 << " nm): per rank " << owned_range << " owned primaries, "
-    << pair_range << " pairs and " << bridge_range << " bridges computed, " << v[0] / v[1]
-    << " ghosts per owned, " << v[3] << " pairs and " << v[2] << " bridges across ranks, " << v[5]
-    << " migrations, exchange " << v[4] / P / 1e3
-    << " kB per step and rank; work imbalance (busiest / mean) "
-    << (redistributions_ > 1 ? imbalance_sum_ / static_cast<double>(redistributions_ - 1) : 1.0)
-    << " mean, " << std::max(1.0, imbalance_max_) << " max over " << redistributions_ - 1
-    << " builds, " << rebalances_ << " rebalances (threshold " << rebalance_threshold_;
-  if (rebalance_by_time_ && !weight_.empty())
-    o << ", by time: rank weights " << *std::min_element(weight_.begin(), weight_.end()) << "-"
-      << *std::max_element(weight_.begin(), weight_.end());
-  o << "); per rank " << 1e3 * v[6] / P / static_cast<double>(std::max(1L, redistributions_))
-    << " ms per build in "
-    << "redistribution, " << v[7] / P << " s waiting for other ranks";
-  return o.str();
 }
 
 }  // namespace filmdem::dem

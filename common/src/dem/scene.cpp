@@ -45,7 +45,41 @@ std::string names_of(unsigned set, const Registry& registry) {
   return s.empty() ? "none" : s;
 }
 
+// A term's option keys as `name.key` options of the scene's description.
+class ProgramOptionKeys final : public ParameterKeys {
+ public:
+  ProgramOptionKeys(po::options_description& d, const char* section) : d_(d), section_(section) {}
+  void add(const char* key, double& value, const char* help) override { put(key, value, help); }
+  void add(const char* key, int& value, const char* help) override { put(key, value, help); }
+  void add(const char* key, bool& value, const char* help) override { put(key, value, help); }
+
+ private:
+  template <class T>
+  void put(const char* key, T& value, const char* help) {
+    d_.add_options()((section_ + "." + key).c_str(), po::value(&value)->default_value(value), help);
+  }
+  po::options_description& d_;
+  std::string section_;
+};
+
 }  // namespace
+
+const std::vector<EffectInfo>& effect_registry() {
+  static const std::vector<EffectInfo> r = [] {
+    std::vector<EffectInfo> v;
+    PairTerms::for_each_effect([&](const EffectRow& row, unsigned bit) {
+      v.push_back({bit, row.name, row.description});
+    });
+    v.push_back({effect::bridges, "bridges",
+                 "elastic breakable sinter bridges within aggregates (Potyondy-Cundall)"});
+    v.push_back({effect::walls, "walls",
+                 "two Hertz-Mindlin walls below and above the film (lower fixed, upper driven)"});
+    v.push_back({effect::drag, "drag",
+                 "viscous drag -c v (and -c R'^2 w) on every primary, for equilibration"});
+    return v;
+  }();
+  return r;
+}
 
 unsigned parse_effects(const std::string& list) {
   return parse_names(list, effect_registry(), effect::all_effects, "effect", "--list-effects");
@@ -72,7 +106,7 @@ void Scene::apply_conventions() {
   bridge.dem_radii_rotation = c & bridge_dem_radii_rotation;
   bridge.incremental_loads = c & bridge_incremental;
   bridge.force_on_break_step = c & bridge_force_on_break_step;
-  sliding.lever_arm_shift = (c & contact_point_arms) ? 0.5 : 0.0;
+  params<SlidingFriction>().lever_arm_shift = (c & contact_point_arms) ? 0.5 : 0.0;
   wall.lever_arm_shift = (c & contact_point_arms) ? 0.5 : 0.0;
   wall.clamp_normal_force = !(c & wall_unclamped);
 }
@@ -86,67 +120,29 @@ void Scene::add_options(po::options_description& d) {
       "max-overlap", po::value(&max_overlap)->default_value(max_overlap),
       "stop beyond this overlap / smaller radius")("max-speed",
                                                    po::value(&max_speed)->default_value(max_speed),
-                                                   "stop when a particle is faster (m/s)")(
-      "particles.contact_offset",
-      po::value(&sizes.contact_offset)->default_value(sizes.contact_offset), "d' - d (m)")(
-      "particles.core_offset", po::value(&sizes.core_offset)->default_value(sizes.core_offset),
-      "d - d_c (m)")("particles.density", po::value(&sizes.density)->default_value(sizes.density),
-                     "density (kg/m3)")(
-      "particles.relative_humidity",
-      po::value(&sizes.relative_humidity)->default_value(sizes.relative_humidity),
-      "RH")("capillary.gamma", po::value(&capillary.gamma_override)->default_value(0),
-            "surface tension (N/m); 0: by size class (RH 0.5)")(
-      "solvation.period", po::value(&solvation.period)->default_value(solvation.period), "s (m)")(
-      "table.class_width", po::value(&table.class_width)->default_value(table.class_width),
-      "diameter class width (m)")(
-      "table.points", po::value(&table.points)->default_value(table.points), "table points")(
-      "table.exact_classes", po::value(&table.exact_classes)->default_value(table.exact_classes),
-      "at most this many distinct diameters: one class each")(
-      "table.s_min", po::value(&table.s_min)->default_value(table.s_min),
-      "table start, separation from nominal contact (m)")(
-      "table.s_max", po::value(&table.s_max)->default_value(table.s_max), "table end (m)")(
-      "hertz.stiffness_scale", po::value(&hertz.stiffness_scale)->default_value(1.0),
-      "multiplies k_n")("damping.g_n",
-                        po::value(&damping.coefficient)->default_value(damping.coefficient),
-                        "g_n (N s/m3)")(
-      "sliding.tau_s", po::value(&sliding.shear_strength)->default_value(sliding.shear_strength),
-      "tau_s (Pa)")("sliding.slip_length",
-                    po::value(&sliding.slip_length)->default_value(sliding.slip_length),
-                    "slip at F_max (m)")(
-      "rolling.tau_r",
-      po::value(&rolling.rolling_strength)->default_value(rolling.rolling_strength), "tau_r (Pa)")(
-      "rolling.w0", po::value(&rolling.regularisation)->default_value(rolling.regularisation),
-      "regularisation (rad/s)")(
-      "bridges.E", po::value(&bridge.youngs_modulus)->default_value(bridge.youngs_modulus),
-      "E_B (Pa)")("bridges.nu",
-                  po::value(&bridge.poisson_ratio)->default_value(bridge.poisson_ratio), "nu_B")(
-      "bridges.sigma", po::value(&bridge.tensile_strength)->default_value(bridge.tensile_strength),
-      "sigma_B (Pa)")("bridges.tau",
-                      po::value(&bridge.shear_strength)->default_value(bridge.shear_strength),
-                      "tau_B (Pa)")(
-      "bridges.lambda", po::value(&bridge.radius_factor)->default_value(bridge.radius_factor),
-      "R_B / min(R_i, R_j)")("bridges.f_create",
-                             po::value(&bridge.create_factor)->default_value(bridge.create_factor),
-                             "creation distance factor")(
-      "bridges.model", po::value(&model_)->default_value(model_),
-      "elastic (sinter bridges), rigid (rigid aggregates) or none (single primaries)")(
-      "bridges.breakable", po::value(&bridge.breakable)->default_value(true), "bridges can break")(
+                                                   "stop when a particle is faster (m/s)");
+  // Each parameter struct declares its own keys (in its header), under its section.
+  auto section = [&](const char* name, auto& params) {
+    ProgramOptionKeys keys(s, name);
+    params.declare(keys);
+  };
+  section("particles", sizes);
+  section("capillary", capillary);
+  section("solvation", solvation);
+  section("table", table);
+  PairTerms::for_each_term(
+      pair_terms, [&](auto term, auto& p) { section(decltype(term)::effects[0].name, p); });
+  section("bridges", bridge);
+  section("walls", wall);
+  s.add_options()("bridges.model", po::value(&model_)->default_value(model_),
+                  "elastic (sinter bridges), rigid (rigid aggregates) or none (single primaries)")(
       "bridges.break_mode", po::value(&break_mode_)->default_value(break_mode_),
       "magnitude, tension or signed")(
       "bridges.rotation", po::value(&rotation_)->default_value(rotation_), "authors or pc")(
       "authors.conventions", po::value(&conventions_text_)->default_value(conventions_text_),
       "the authors' code's conventions to reproduce (see --list-effects): a list, all or none")(
-      "walls.Y", po::value(&wall.youngs_modulus)->default_value(wall.youngs_modulus), "Y (Pa)")(
-      "walls.nu", po::value(&wall.poisson_ratio)->default_value(wall.poisson_ratio), "nu")(
-      "walls.restitution", po::value(&wall.restitution)->default_value(wall.restitution), "e")(
-      "walls.friction", po::value(&wall.friction)->default_value(wall.friction), "mu")(
-      "walls.tangential_damping",
-      po::value(&wall.tangential_damping)->default_value(wall.tangential_damping),
-      "tangential damping while sticking (LIGGGHTS default)")(
-      "walls.rolling_friction",
-      po::value(&wall.rolling_friction)->default_value(wall.rolling_friction),
-      "mu_r")("walls.lower", po::value(&wall_lower)->default_value(0),
-              "lower wall height (m); 0 and upper 0: around the film")(
+      "walls.lower", po::value(&wall_lower)->default_value(0),
+      "lower wall height (m); 0 and upper 0: around the film")(
       "walls.upper", po::value(&wall_upper)->default_value(0), "upper wall height (m)")(
       "walls.upper_velocity", po::value(&wall_upper_velocity)->default_value(0),
       "upper wall velocity (m/s)")("drag.c",
@@ -204,10 +200,7 @@ void Scene::validate() const {
     if (effects & effect::capillary) capillary.validate(sizes.relative_humidity);
     solvation.validate();
     table.validate();
-    hertz.validate();
-    damping.validate();
-    sliding.validate();
-    rolling.validate();
+    PairTerms::for_each_term(pair_terms, [](auto, const auto& p) { p.validate(); });
     bridge.validate();
     wall.validate();
     if (drag_coefficient < 0) throw std::invalid_argument("drag.c must be >= 0");

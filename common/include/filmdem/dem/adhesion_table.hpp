@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "filmdem/dem/capillary_force.hpp"
+#include "filmdem/dem/pair_term.hpp"
 #include "filmdem/dem/solvation_force.hpp"
 #include "filmdem/dem/tio2_particle.hpp"
 
@@ -17,6 +18,14 @@ struct AdhesionTableParams {
   int points = 450;             // table points (authors' code)
   double s_min = -1.0e-9;       // table start (overlap side); below it the first value holds
   double s_max = 1.5e-9;        // table end; beyond it no adhesion (every meniscus has ruptured)
+  void declare(ParameterKeys& keys) {
+    keys.add("class_width", class_width, "diameter class width (m)");
+    keys.add("points", points, "table points");
+    keys.add("exact_classes", exact_classes,
+             "at most this many distinct diameters: one class each");
+    keys.add("s_min", s_min, "table start, separation from nominal contact (m)");
+    keys.add("s_max", s_max, "table end (m)");
+  }
   void validate() const;
 };
 
@@ -67,6 +76,22 @@ class AdhesionTable {
   std::vector<double> diameter_;  // per class
   std::vector<double> distinct_;  // exact classes: the film's distinct diameters, ascending
   std::vector<double> values_, contact_;
+};
+
+// The pair term: the table's F_cap + F_solv at the pair's separation, for pairs within the list's
+// cut-off (the table holds the laws the scene names; its parameters are the scene's [capillary],
+// [solvation] and [table] sections, read when the engine builds it).
+struct TabulatedAdhesion {
+  static constexpr EffectRow effects[] = {
+      {"capillary", "Kelvin-meniscus capillary attraction of the adsorbed water (tabulated)"},
+      {"solvation", "damped oscillatory solvation force between the particle cores (tabulated)"}};
+  static constexpr PairReach reach = PairReach::range;
+  static constexpr bool uses_velocity = false, uses_spin = false, uses_area = false;
+  using Params = NoParameters;
+  static void evaluate(const Params&, const PairSetup& setup, const PairGeometry& g,
+                       const PairKinematics&, ContactHistory&, PairLoad& load) {
+    load.fn += setup.table->force(g.pair, g.gap);
+  }
 };
 
 }  // namespace filmdem::dem

@@ -9,12 +9,17 @@
 // one, the larger b, is taken. Solving is too slow per step: the pair loop uses AdhesionTable.
 #include <stdexcept>
 
+#include "filmdem/dem/parameter_keys.hpp"
+
 namespace filmdem::dem {
 
 struct CapillaryParams {
   double molar_volume = 1.8048e-5;  // V_m of water, m3/mol (model notes)
   double temperature = 300.0;       // T, K (model notes)
   double gamma_override = 0.0;      // > 0: surface tension for every pair, N/m (user-supplied)
+  void declare(ParameterKeys& keys) {
+    keys.add("gamma", gamma_override, "surface tension (N/m); 0: by size class (RH 0.5)");
+  }
   void validate(double relative_humidity) const {
     if (!(molar_volume > 0) || !(temperature > 0))
       throw std::invalid_argument("capillary: molar_volume and temperature must be > 0");

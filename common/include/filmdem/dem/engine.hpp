@@ -5,7 +5,6 @@
 // the thread count: every pair and bridge writes its own slot, and each particle then sums its
 // slots in a fixed order.
 #include <array>
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -16,6 +15,7 @@
 #include "filmdem/dem/column_decomposition.hpp"
 #include "filmdem/dem/communicator.hpp"
 #include "filmdem/dem/contact_history.hpp"
+#include "filmdem/dem/neighbour_list.hpp"
 #include "filmdem/dem/particle_store.hpp"
 #include "filmdem/dem/rigid_body.hpp"
 #include "filmdem/dem/scene.hpp"
@@ -156,21 +156,17 @@ class Engine {
   // others, so that a core shared with another process (make -j) does not stall the pass. Which
   // thread computes a chunk never changes a result.
   void balance_blocks();
-  struct Chunks;
-  void make_chunks(Chunks& chunks, const std::vector<std::uint8_t>& mask, int blocks);
-  template <class Body>
-  void for_chunks(const Chunks& chunks, Body&& body);  // body(lo, hi, chunk, thread), once each
-  // Every chunk of the owned primaries.
+  // Every chunk of the owned primaries: body(lo, hi, chunk, thread), once each.
   template <class Body>
   void for_blocks(Body&& body) {
-    for_chunks(chunks_, body);
+    chunks_.for_each(body);
   }
   // Every chunk of the primaries held on this rank (the neighbour search: ghosts' rows index
   // the pairs whose forces their owners send); in one process the same as for_blocks.
-  const Chunks& held_chunks() const { return comm_ ? held_chunks_ : chunks_; }
+  const ThreadBlocks& held_chunks() const { return comm_ ? held_chunks_ : chunks_; }
   template <class Body>
   void for_held_blocks(Body&& body) {
-    for_chunks(held_chunks(), body);
+    held_chunks().for_each(body);
   }
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
@@ -202,9 +198,7 @@ class Engine {
   std::size_t bridge_engine_index(std::size_t g) const { return binv_.empty() ? g : binv_[g]; }
   void permute_particles(const std::vector<std::uint32_t>& order);
   // What a contact, a bridge and a wall contact carry to a file or another rank, in film indices.
-  bool has_history(std::uint32_t slot) const {
-    return slot != no_slot && (in_contact_[slot] || slip_[slot].squaredNorm() != 0);
-  }
+  bool has_history(std::uint32_t slot) const { return list_.has_history(slot); }
   void add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
                        std::uint32_t slot) const;
   std::vector<double> contact_rows() const;  // rows of the owned primaries' lists, list order
@@ -221,17 +215,9 @@ class Engine {
   std::size_t n_ = 0;
   ParticleStore particles_;         // every per-particle array
   std::vector<double> hertz_coef_;  // per class pair: -F_nb(d_m) / delta0^1.5
-  // Half neighbour list: row i is entries [list_start_[i], list_start_[i + 1]), list_j_ their
-  // partners j > i in increasing order; transposed_ holds, for each j from transposed_start_[j],
-  // the entries with that partner in increasing i; pair_force_ is each entry's force on i. Pairs
-  // that can touch before the next rebuild (closer than contact + skin at the build) also own a
-  // contact slot (contact_slot_, else no_slot): tangential history, the torque on j and the
-  // contact flag. The others only ever feel central forces: 36 bytes an entry instead of 85.
-  static constexpr std::uint32_t no_slot = 0xffffffffu;
-  std::vector<std::uint32_t> list_start_, list_j_, transposed_start_, transposed_, contact_slot_;
-  std::vector<Vec3> pair_force_;
-  std::vector<Vec3> slip_, pair_torque_j_;  // per contact slot
-  std::vector<std::uint8_t> in_contact_;    // per contact slot
+  // The half neighbour list with its contact slots and their history (neighbour_list.hpp).
+  static constexpr std::uint32_t no_slot = NeighbourList::no_slot;
+  NeighbourList list_;
   double list_cut_extra_ = 0;  // pair range beyond contact: table reach or contact offset
   // Bridges.
   std::vector<SinterBridge> bridges_;
@@ -245,16 +231,9 @@ class Engine {
   long step_ = 0;
   double time_ = 0;
   long builds_ = 0;
-  struct alignas(64) ChunkCounter {  // one cache line each: the threads take chunks at once
-    std::atomic<std::size_t> next{0};
-  };
-  // Chunk c is particles [lo[c], hi[c]), block b chunks [block[b], block[b + 1]).
-  struct Chunks {
-    std::vector<std::size_t> lo, hi, block;
-    std::unique_ptr<ChunkCounter[]> next;
-  };
-  Chunks chunks_;       // runs of owned primaries: every per-step pass
-  Chunks held_chunks_;  // runs of held primaries (distributed runs only): the neighbour search
+  ThreadBlocks chunks_;  // runs of owned primaries: every per-step pass
+  ThreadBlocks
+      held_chunks_;  // runs of held primaries (distributed runs only): the neighbour search
   std::vector<double> thread_moved_;  // per thread, scratch of step()
   long long bad_pair_ = -1, bad_slot_ = -1;
   bool restored_ = false;

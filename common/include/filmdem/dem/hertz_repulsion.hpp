@@ -8,10 +8,15 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "filmdem/dem/pair_term.hpp"
+
 namespace filmdem::dem {
 
 struct HertzParams {
   double stiffness_scale = 1.0;  // multiplies k_n (1: the model; other values for studies)
+  void declare(ParameterKeys& keys) {
+    keys.add("stiffness_scale", stiffness_scale, "multiplies k_n");
+  }
   void validate() const {
     if (!(stiffness_scale > 0)) throw std::invalid_argument("hertz: stiffness_scale must be > 0");
   }
@@ -38,5 +43,20 @@ inline double hertz_force(double k_n, double effective_radius, double overlap) {
 inline double hertz_energy(double k_n, double effective_radius, double overlap) {
   return 0.4 * k_n * std::sqrt(effective_radius) * overlap * overlap * std::sqrt(overlap);
 }
+
+// The pair term: F = C delta^1.5 with the engine's C per pair of size classes.
+struct HertzRepulsion {
+  static constexpr EffectRow effects[] = {
+      {"hertz",
+       "Hertz repulsion of overlapping contact spheres, stiffness fitted to zero net force at "
+       "contact"}};
+  static constexpr PairReach reach = PairReach::contact;
+  static constexpr bool uses_velocity = false, uses_spin = false, uses_area = false;
+  using Params = HertzParams;
+  static void evaluate(const Params&, const PairSetup& setup, const PairGeometry& g,
+                       const PairKinematics&, ContactHistory&, PairLoad& load) {
+    load.fn += hertz_force_from_constant(setup.hertz_constant[g.pair], g.overlap);
+  }
+};
 
 }  // namespace filmdem::dem

@@ -6,11 +6,8 @@
 #include "filmdem/dem/adhesion_table.hpp"
 #include "filmdem/dem/authors_conventions.hpp"
 #include "filmdem/dem/effects.hpp"
-#include "filmdem/dem/hertz_repulsion.hpp"
-#include "filmdem/dem/normal_damping.hpp"
-#include "filmdem/dem/rolling_resistance.hpp"
+#include "filmdem/dem/pair_terms.hpp"
 #include "filmdem/dem/sinter_bridge.hpp"
-#include "filmdem/dem/sliding_friction.hpp"
 #include "filmdem/dem/wall_contact.hpp"
 #include "filmdem/options_fwd.hpp"
 
@@ -31,10 +28,17 @@ struct Scene {
   CapillaryParams capillary;
   SolvationParams solvation;
   AdhesionTableParams table;
-  HertzParams hertz;
-  NormalDampingParams damping;
-  SlidingParams sliding;
-  RollingParams rolling;
+  // The pair terms' parameters (hertz, damping, sliding, rolling, ...: pair_terms.hpp), each with
+  // the option keys its header declares.
+  PairTerms::Params pair_terms;
+  template <class Term>
+  typename Term::Params& params() {
+    return std::get<PairTerms::index_of<Term>()>(pair_terms);
+  }
+  template <class Term>
+  const typename Term::Params& params() const {
+    return std::get<PairTerms::index_of<Term>()>(pair_terms);
+  }
   SinterBridgeParams bridge;
   WallParams wall;
   double wall_lower = 0, wall_upper = 0;  // wall heights (m); both 0: just below/above the film

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "filmdem/bridge_history.hpp"
+#include "filmdem/dem/parameter_keys.hpp"
 
 namespace filmdem::dem {
 
@@ -44,6 +45,15 @@ struct SinterBridgeParams {
   bool any_convention() const {
     return twist_gap_defect || dem_lever_arms || dem_radii_rotation || incremental_loads ||
            force_on_break_step;
+  }
+  void declare(ParameterKeys& keys) {
+    keys.add("E", youngs_modulus, "E_B (Pa)");
+    keys.add("nu", poisson_ratio, "nu_B");
+    keys.add("sigma", tensile_strength, "sigma_B (Pa)");
+    keys.add("tau", shear_strength, "tau_B (Pa)");
+    keys.add("lambda", radius_factor, "R_B / min(R_i, R_j)");
+    keys.add("f_create", create_factor, "creation distance factor");
+    keys.add("breakable", breakable, "bridges can break");
   }
   void validate() const {
     if (!(youngs_modulus > 0)) throw std::invalid_argument("bridges: E_B must be > 0");

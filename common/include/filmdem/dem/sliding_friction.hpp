@@ -8,6 +8,8 @@
 #include <Eigen/Geometry>
 #include <stdexcept>
 
+#include "filmdem/dem/pair_term.hpp"
+
 namespace filmdem::dem {
 
 struct SlidingParams {
@@ -16,6 +18,10 @@ struct SlidingParams {
   // Lever arms R' - shift delta: 0 ours (R'), 0.5 the contact point of the authors' code
   // (authors.conventions contact_point_arms).
   double lever_arm_shift = 0.0;
+  void declare(ParameterKeys& keys) {
+    keys.add("tau_s", shear_strength, "tau_s (Pa)");
+    keys.add("slip_length", slip_length, "slip at F_max (m)");
+  }
   void validate() const {
     if (!(shear_strength >= 0) || !(slip_length > 0))
       throw std::invalid_argument("sliding: tau_s >= 0 and slip length > 0 required");
@@ -43,5 +49,25 @@ inline Eigen::Vector3d sliding_force(const SlidingParams& p, double area, const 
   }
   return f;
 }
+
+// The pair term: F_t on i and the torques it exerts, (-a_i n) x F_t on i and (a_j n) x (-F_t) on j
+// (the contact lies at -a_i n from i's centre and at +a_j n from j's).
+struct SlidingFriction {
+  static constexpr EffectRow effects[] = {
+      {"sliding", "stick-slip sliding friction, limit tau_s A_c, spring reaching it over 0.5 nm"}};
+  static constexpr PairReach reach = PairReach::contact;
+  static constexpr bool uses_velocity = true, uses_spin = false, uses_area = true;
+  using Params = SlidingParams;
+  static void evaluate(const Params& p, const PairSetup& setup, const PairGeometry& g,
+                       const PairKinematics& k, ContactHistory& h, PairLoad& load) {
+    const Eigen::Vector3d ft =
+        sliding_force(p, g.area, g.n, k.vrel - k.vn * g.n, setup.dt, *h.slip);
+    load.force += ft;
+    const Eigen::Vector3d lever_i = -k.arm_i * g.n, lever_j = -k.arm_j * g.n;
+    load.ti += lever_i.cross(ft);
+    load.tj += lever_j.cross(ft);
+  }
+  static void open(ContactHistory& h) { h.slip->setZero(); }  // the contact has opened
+};
 
 }  // namespace filmdem::dem

@@ -6,12 +6,15 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "filmdem/dem/parameter_keys.hpp"
+
 namespace filmdem::dem {
 
 struct SolvationParams {
   double period = 0.21e-9;           // s, m
   double amplitude_base = -11.0e-9;  // N
   double amplitude_slope = -2.4;     // N per m of R_c (i.e. -2.4 nN per nm)
+  void declare(ParameterKeys& keys) { keys.add("period", period, "s (m)"); }
   void validate() const {
     if (!(period > 0)) throw std::invalid_argument("solvation: period must be > 0");
   }

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "filmdem/dem/parameter_keys.hpp"
+
 namespace filmdem::dem {
 
 struct ParticleSizes {
@@ -14,6 +16,12 @@ struct ParticleSizes {
   double core_offset = 0.57e-9;     // d_c = d - 0.57 nm (authors' code), m
   double density = 4230.0;          // rho, kg/m3 (authors' code)
   double relative_humidity = 0.5;   // RH, paper sec. 2.2.3
+  void declare(ParameterKeys& keys) {
+    keys.add("contact_offset", contact_offset, "d' - d (m)");
+    keys.add("core_offset", core_offset, "d - d_c (m)");
+    keys.add("density", density, "density (kg/m3)");
+    keys.add("relative_humidity", relative_humidity, "RH");
+  }
   void validate() const {
     if (!(density > 0)) throw std::invalid_argument("density must be > 0");
     if (!(relative_humidity > 0 && relative_humidity < 1))

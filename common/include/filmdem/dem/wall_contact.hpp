@@ -16,6 +16,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "filmdem/dem/parameter_keys.hpp"
+
 namespace filmdem::dem {
 
 struct WallParams {
@@ -29,6 +31,15 @@ struct WallParams {
   // point: shift 0.5; ours 0), and whether a negative (damping-dominated) F_n is cut to zero.
   double lever_arm_shift = 0.0;
   bool clamp_normal_force = true;
+  void declare(ParameterKeys& keys) {
+    keys.add("Y", youngs_modulus, "Y (Pa)");
+    keys.add("nu", poisson_ratio, "nu");
+    keys.add("restitution", restitution, "e");
+    keys.add("friction", friction, "mu");
+    keys.add("tangential_damping", tangential_damping,
+             "tangential damping while sticking (LIGGGHTS default)");
+    keys.add("rolling_friction", rolling_friction, "mu_r");
+  }
   void validate() const {
     if (!(youngs_modulus > 0)) throw std::invalid_argument("walls: Y must be > 0");
     if (!(poisson_ratio > -1 && poisson_ratio <= 0.5))

@@ -1,0 +1,113 @@
+#pragma once
+// The half neighbour list and the cell search that builds it. Row i lists its partners j > i
+// within reach, in increasing j; pairs that may touch before the next build own a contact slot,
+// which holds the pair's contact history between steps. A transposed index lists each j's
+// entries in increasing i, the order the per-particle sums read them in.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "filmdem/dem/thread_blocks.hpp"
+#include "filmdem/film.hpp"
+#include "filmdem/geometry.hpp"
+
+namespace filmdem::dem {
+
+// Cell list over the particles for pair searches up to `cut`: visit(i, j, d) for each j > i with
+// |d| < cut, d = x_i - x_j (minimum image), in a fixed order for each i.
+class CellList {
+ public:
+  // Only the particles with mask[i] set (all without a mask) are binned and visited.
+  CellList(const std::vector<Vec3>& x, const Box& box, double cut,
+           const std::uint8_t* mask = nullptr);
+
+  template <class Visit>
+  void visit_pairs_of(std::size_t i, Visit&& visit) const {
+    const int c[3] = {cell_of(x_[i], 0), cell_of(x_[i], 1), cell_of(x_[i], 2)};
+    int span[3][2];
+    for (int k = 0; k < 3; ++k) {
+      span[k][0] = c[k] - 1;
+      span[k][1] = c[k] + 1;
+      if (nc_[k] < 3) {  // few cells: visit each once
+        span[k][0] = 0;
+        span[k][1] = nc_[k] - 1;
+      } else if (!box_.periodic[k]) {
+        span[k][0] = std::max(span[k][0], 0);
+        span[k][1] = std::min(span[k][1], nc_[k] - 1);
+      }
+    }
+    // The spans reach at most one cell beyond the grid: wrapping is one add or subtract (an
+    // integer modulo per visited cell cost more than the distance tests).
+    auto wrap_cell = [](int a, int n) { return a < 0 ? a + n : (a >= n ? a - n : a); };
+    for (int az = span[2][0]; az <= span[2][1]; ++az) {
+      const std::size_t wz = static_cast<std::size_t>(wrap_cell(az, nc_[2]));
+      for (int ay = span[1][0]; ay <= span[1][1]; ++ay) {
+        const std::size_t row = (wz * nc_[1] + static_cast<std::size_t>(wrap_cell(ay, nc_[1]))) *
+                                static_cast<std::size_t>(nc_[0]);
+        for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
+          const std::size_t cc = row + static_cast<std::size_t>(wrap_cell(ax, nc_[0]));
+          for (std::uint32_t q = start_[cc]; q < start_[cc + 1]; ++q) {
+            const std::uint32_t j = items_[q];
+            if (j <= i) continue;
+            Vec3 d = x_[i] - sorted_x_[q];
+            minimum_image(d, box_);
+            if (d.squaredNorm() < cut2_) visit(i, j, d);
+          }
+        }
+      }
+    }
+  }
+
+ private:
+  int cell_of(const Vec3& p, int k) const {
+    int c = static_cast<int>(std::floor((p[k] - origin_[k]) / h_[k]));
+    if (box_.periodic[k]) c = ((c % nc_[k]) + nc_[k]) % nc_[k];
+    return std::clamp(c, 0, nc_[k] - 1);
+  }
+  const std::vector<Vec3>& x_;
+  const Box& box_;
+  int nc_[3] = {1, 1, 1};
+  double h_[3] = {0, 0, 0}, origin_[3] = {0, 0, 0}, cut2_ = 0;
+  std::vector<std::uint32_t> start_, items_;
+  std::vector<Vec3> sorted_x_;  // x of items_[q]
+};
+
+// visit(i, j, d) for every pair closer than cut, each pair once (j > i); rows in parallel.
+template <class Visit>
+void for_pairs_within(const std::vector<Vec3>& x, const Box& box, double cut, Visit&& visit) {
+  const CellList cells(x, box, cut);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::size_t i = 0; i < x.size(); ++i) cells.visit_pairs_of(i, visit);
+}
+
+// The list's arrays are the engine's hot data: read directly by the pair loop and the sums.
+struct NeighbourList {
+  static constexpr std::uint32_t no_slot = 0xffffffffu;
+  // Row i is entries [start[i], start[i + 1]), partner their j > i in increasing order;
+  // transposed holds, for each j from transposed_start[j], the entries with that partner in
+  // increasing i. Entries closer than contact + skin at the build own a slot (slot[k], else
+  // no_slot): the others only ever feel central forces (36 bytes an entry instead of 85).
+  std::vector<std::uint32_t> start, partner, transposed_start, transposed, slot;
+  std::vector<Eigen::Vector3d> pair_force;   // per entry: the pair's force on i, each step
+  std::vector<Eigen::Vector3d> torque_on_j;  // per slot: the pair's torque on j, each step
+  // Contact history, per slot: sliding friction's slip and whether the spheres touch.
+  std::vector<Eigen::Vector3d> slip;
+  std::vector<std::uint8_t> in_contact;
+
+  bool built(std::size_t n) const { return start.size() == n + 1; }
+  bool has_history(std::uint32_t s) const {
+    return s != no_slot && (in_contact[s] || slip[s].squaredNorm() != 0);
+  }
+  // search(i, buf) appends row i's entries as (j << 1) | near, in any order. Rebuilds the list
+  // over the rows of `rows` (n in all), carrying the slip of pairs that stay; in_contact starts
+  // at 0 and the per-step arrays are sized, not filled.
+  void build(std::size_t n, const ThreadBlocks& rows,
+             const std::function<void(std::size_t, std::vector<std::uint32_t>&)>& search);
+
+ private:
+  void build_transposed(std::size_t n);
+};
+
+}  // namespace filmdem::dem

@@ -1,0 +1,156 @@
+#pragma once
+// The registry of pair terms (pair_term.hpp says what a term is). The pair loop composes the
+// scene's terms in the order listed here, which is the order their contributions are added and so
+// part of every result's bits; an effect's bit is its row's position (capillary = bit 0, ...).
+// Adding a term: its header, one entry in PairTerms, its tests.
+#include <cstddef>
+#include <iterator>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+
+#include "filmdem/dem/adhesion_table.hpp"
+#include "filmdem/dem/effects.hpp"
+#include "filmdem/dem/hertz_repulsion.hpp"
+#include "filmdem/dem/normal_damping.hpp"
+#include "filmdem/dem/pair_term.hpp"
+#include "filmdem/dem/rolling_resistance.hpp"
+#include "filmdem/dem/sliding_friction.hpp"
+
+namespace filmdem::dem {
+
+template <class T, class = void>
+struct has_contact_history : std::false_type {};
+template <class T>
+struct has_contact_history<T, std::void_t<decltype(T::open(std::declval<ContactHistory&>()))>>
+    : std::true_type {};
+
+// The velocities a pair's terms may read (read only inside the terms that use them).
+struct PairBodies {
+  const Eigen::Vector3d &vi, &vj, &wi, &wj;
+};
+
+template <class... Terms>
+struct PairTermList {
+  // Every term's parameters, in list order (Scene::params<T>() picks one).
+  using Params = std::tuple<typename Terms::Params...>;
+  static constexpr std::size_t size = sizeof...(Terms);
+  static constexpr std::size_t rows[] = {std::size(Terms::effects)...};
+  static constexpr std::size_t effect_count = (std::size(Terms::effects) + ...);
+  static_assert(effect_count <= 16, "pair effects use bits 0-15 (effects.hpp)");
+  static constexpr unsigned all_bits = (1u << effect_count) - 1;
+
+  template <class T>
+  static constexpr std::size_t index_of() {
+    constexpr bool same[] = {std::is_same_v<T, Terms>...};
+    for (std::size_t k = 0; k < size; ++k)
+      if (same[k]) return k;
+    return size;
+  }
+  // The effect bits that switch term T on.
+  template <class T>
+  static constexpr unsigned bits() {
+    constexpr std::size_t t = index_of<T>();
+    static_assert(t < size, "not a term of this list");
+    std::size_t offset = 0;
+    for (std::size_t k = 0; k < t; ++k) offset += rows[k];
+    return ((1u << rows[t]) - 1) << offset;
+  }
+
+  // f(row, bit) for every effect row in list order.
+  template <class F>
+  static void for_each_effect(F&& f) {
+    unsigned bit = 1;
+    auto rows_of = [&](const auto& effects) {
+      for (const EffectRow& row : effects) {
+        f(row, bit);
+        bit <<= 1;
+      }
+    };
+    (rows_of(Terms::effects), ...);
+  }
+  // f(term, params) for every term; term is a value of the term's (empty) type.
+  template <class F>
+  static void for_each_term(Params& p, F&& f) {
+    for_each_index(p, f, std::index_sequence_for<Terms...>{});
+  }
+  template <class F>
+  static void for_each_term(const Params& p, F&& f) {
+    for_each_index(p, f, std::index_sequence_for<Terms...>{});
+  }
+
+  // Pair i-j's load from the terms in E, given its geometry up to the overlap; in contact also sets
+  // g.reff and g.area. Returns whether the contact spheres touch. A pair in contact has history.
+  template <unsigned E>
+  static bool evaluate(const Params& p, const PairSetup& s, PairGeometry& g, const PairBodies& b,
+                       ContactHistory& h, PairLoad& load) {
+    PairKinematics k;
+    apply<E, PairReach::range>(p, s, g, k, h, load, std::index_sequence_for<Terms...>{});
+    if (g.overlap > 0) {
+      g.reff = g.rci * g.rcj / (g.rci + g.rcj);
+      if constexpr (uses<E>([](auto t) { return decltype(t)::uses_velocity; })) {
+        k.arm_i = g.rci - s.lever_arm_shift * g.overlap;
+        k.arm_j = g.rcj - s.lever_arm_shift * g.overlap;
+        k.vrel = b.vi - b.vj - (k.arm_i * b.wi + k.arm_j * b.wj).cross(g.n);
+        k.vn = k.vrel.dot(g.n);
+      }
+      if constexpr (uses<E>([](auto t) { return decltype(t)::uses_spin; })) k.wrel = b.wi - b.wj;
+      if constexpr (uses<E>([](auto t) { return decltype(t)::uses_area; }))
+        g.area = contact_area(g.rci, g.rcj, g.r);
+      apply<E, PairReach::contact>(p, s, g, k, h, load, std::index_sequence_for<Terms...>{});
+      return true;
+    }
+    open<E>(h);
+    return false;
+  }
+  // The pair is beyond the cut-off or apart: the terms in E with history forget it.
+  template <unsigned E>
+  static void open(ContactHistory& h) {
+    if (h.slip == nullptr) return;
+    (open_one<Terms, E>(h), ...);
+  }
+
+ private:
+  template <unsigned E, class Flag>
+  static constexpr bool uses(Flag flag) {
+    return (((E & bits<Terms>()) != 0 && flag(Terms{})) || ...);
+  }
+  template <class P, class F, std::size_t... I>
+  static void for_each_index(P& p, F& f, std::index_sequence<I...>) {
+    (f(std::tuple_element_t<I, std::tuple<Terms...>>{}, std::get<I>(p)), ...);
+  }
+  template <unsigned E, PairReach R, std::size_t... I>
+  static void apply(const Params& p, const PairSetup& s, const PairGeometry& g,
+                    const PairKinematics& k, ContactHistory& h, PairLoad& load,
+                    std::index_sequence<I...>) {
+    (apply_one<std::tuple_element_t<I, std::tuple<Terms...>>, E, R>(std::get<I>(p), s, g, k, h,
+                                                                    load),
+     ...);
+  }
+  template <class T, unsigned E, PairReach R>
+  static void apply_one(const typename T::Params& p, const PairSetup& s, const PairGeometry& g,
+                        const PairKinematics& k, ContactHistory& h, PairLoad& load) {
+    if constexpr ((E & bits<T>()) != 0 && T::reach == R) T::evaluate(p, s, g, k, h, load);
+  }
+  template <class T, unsigned E>
+  static void open_one(ContactHistory& h) {
+    if constexpr ((E & bits<T>()) != 0 && has_contact_history<T>::value) T::open(h);
+  }
+};
+
+using PairTerms = PairTermList<TabulatedAdhesion, HertzRepulsion, NormalDamping, SlidingFriction,
+                               RollingResistance>;
+
+namespace effect {
+constexpr unsigned pair_effects = PairTerms::all_bits;
+constexpr unsigned all_effects = pair_effects | bridges | walls | drag;
+static_assert(PairTerms::bits<TabulatedAdhesion>() == (capillary | solvation) &&
+                  PairTerms::bits<HertzRepulsion>() == hertz &&
+                  PairTerms::bits<NormalDamping>() == damping &&
+                  PairTerms::bits<SlidingFriction>() == sliding &&
+                  PairTerms::bits<RollingResistance>() == rolling,
+              "the named pair effects are the registry's rows");
+static_assert((pair_effects & (bridges | walls | drag)) == 0, "pair bits overlap the loops'");
+}  // namespace effect
+
+}  // namespace filmdem::dem

@@ -1,0 +1,184 @@
+#include <omp.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <utility>
+
+#include "filmdem/dem/engine.hpp"
+#include "filmdem/error.hpp"
+#include "filmdem/film_keys.hpp"
+#include "filmdem/memory_limit.hpp"
+#include "filmdem/units.hpp"
+
+namespace filmdem::dem {
+
+template <unsigned E>
+void Engine::pair_forces() {
+  const Box& box = film_.box;
+  const AdhesionTable& table = *table_;
+  const PairTerms::Params& terms = scene_.pair_terms;
+  const PairSetup setup{table_.get(), hertz_coef_.data(), scene_.dt,
+                        scene_.params<SlidingFriction>().lever_arm_shift};
+  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      const Vec3 xi = particles_.position[i];
+      const double ri = particles_.radius[i], rci = particles_.contact_radius[i];
+      // Row i's share of f_i and t_i, summed here in row order (the order compute_forces adds the
+      // other rows' shares after it): the same bits as summing stored values later, without the
+      // per-slot torque on i.
+      Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
+      for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
+        const std::uint32_t j = list_.partner[k], s = list_.slot[k];
+        ContactHistory history{s == no_slot ? nullptr : &list_.slip[s]};
+        Vec3 d = xi - particles_.position[j];
+        minimum_image(d, box);
+        const double r2 = d.squaredNorm();
+        const double rcj = particles_.contact_radius[j];
+        const double contact = rci + rcj;
+        const double range = std::max(particles_.radius[j] + ri + list_cut_extra_, contact);
+        PairLoad load;
+        bool touching = false;
+        if (r2 < range * range) {
+          PairGeometry g;
+          g.r = std::sqrt(r2);
+          if (g.r < 1e-3 * contact) {  // reported after the loop: no exceptions inside OpenMP
+#pragma omp critical
+            bad_pair_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
+            continue;
+          }
+          g.n = d / g.r;
+          g.pair = table.pair_index(particles_.size_class[i], particles_.size_class[j]);
+          g.gap = g.r - ri - particles_.radius[j];
+          g.overlap = contact - g.r;
+          g.rci = rci;
+          g.rcj = rcj;
+          if (g.overlap > 0 && s == no_slot) {  // cannot happen while the list is rebuilt in time
+#pragma omp critical
+            bad_slot_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
+            continue;
+          }
+          const PairBodies bodies{particles_.velocity[i], particles_.velocity[j],
+                                  particles_.angular_velocity[i], particles_.angular_velocity[j]};
+          touching = PairTerms::evaluate<E>(terms, setup, g, bodies, history, load);
+          load.force += load.fn * g.n;
+        } else {
+          PairTerms::open<E>(history);
+        }
+        list_.pair_force[k] = load.force;
+        f_row += load.force;
+        if (s != no_slot) {
+          t_row += load.ti;
+          list_.torque_on_j[s] = load.tj;
+          list_.in_contact[s] = touching;
+        }
+      }
+      particles_.force[i] = f_row;
+      particles_.torque[i] = t_row;
+    }
+  });
+}
+
+template <std::size_t... I>
+std::array<void (Engine::*)(), sizeof...(I)> Engine::pair_table(std::index_sequence<I...>) {
+  return {{&Engine::pair_forces<static_cast<unsigned>(I)>...}};
+}
+
+void Engine::dispatch_pair_forces() {
+  // One instantiation of the pair loop per subset of the pair effects (the registry's bits).
+  static const auto table = pair_table(std::make_index_sequence<effect::pair_effects + 1>{});
+  bad_pair_ = bad_slot_ = -1;
+  (this->*table[scene_.effects & effect::pair_effects])();
+  if (bad_slot_ >= 0)
+    throw DataError("step " + std::to_string(step_) + ": internal error: particles " +
+                    std::to_string(bad_slot_ >> 32) + " and " +
+                    std::to_string(bad_slot_ & 0xffffffff) +
+                    " touch without a contact slot (the neighbour list was not rebuilt in time)");
+  if (bad_pair_ >= 0)
+    throw DataError("step " + std::to_string(step_) + ": particles " +
+                    std::to_string(bad_pair_ >> 32) + " and " +
+                    std::to_string(bad_pair_ & 0xffffffff) + " sit at nearly the same centre");
+}
+
+void Engine::wall_forces() {
+  const double dt = scene_.dt;
+  // One wall on particle i: `depth` its overlap, `nrm` the wall's normal into the film, `speed`
+  // the wall's velocity along z. (Subtracting a zero velocity for the fixed wall is exact.)
+  auto one_wall = [&](std::size_t i, double depth, const Vec3& nrm, double speed, WallHistory& h,
+                      double& fn) {
+    if (depth <= 0) {
+      h = {};
+      fn = 0;
+      return;
+    }
+    Vec3 force, torque;
+    fn = wall_contact(scene_.wall, particles_.contact_radius[i], particles_.mass[i], depth, nrm,
+                      particles_.velocity[i] - Vec3(0, 0, speed), particles_.angular_velocity[i],
+                      dt, h, force, torque);
+    particles_.force[i] += force;
+    particles_.torque[i] += torque;
+  };
+  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double R = particles_.contact_radius[i];
+      one_wall(i, R - (particles_.position[i].z() - wall_lo_), Vec3::UnitZ(), 0.0,
+               particles_.wall_history_lower[i], particles_.wall_force_lower[i]);
+      one_wall(i, R - (wall_hi_ - particles_.position[i].z()), -Vec3::UnitZ(), wall_velocity_,
+               particles_.wall_history_upper[i], particles_.wall_force_upper[i]);
+    }
+  });
+}
+
+void Engine::compute_forces() {
+  dispatch_pair_forces();
+  if (scene_.effects & effect::bridges) {
+    if (scene_.bridge.any_convention())
+      bridge_forces<true>();
+    else
+      bridge_forces<false>();
+  }
+  if (comm_) exchange_cross_forces();
+  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      Vec3 f = particles_.force[i], t = particles_.torque[i];  // row i's pairs (pair_forces)
+      for (std::uint32_t q = list_.transposed_start[i]; q < list_.transposed_start[i + 1]; ++q) {
+        const std::uint32_t k = list_.transposed[q];
+        f -= list_.pair_force[k];
+        if (list_.slot[k] != no_slot) t += list_.torque_on_j[list_.slot[k]];
+      }
+      if (!bridges_.empty() && (scene_.effects & effect::bridges)) {
+        for (std::uint32_t q = bridges_of_i_start_[i]; q < bridges_of_i_start_[i + 1]; ++q) {
+          f += bridge_force_[bridges_of_i_[q]];
+          t += bridge_torque_i_[bridges_of_i_[q]];
+        }
+        for (std::uint32_t q = bridges_of_j_start_[i]; q < bridges_of_j_start_[i + 1]; ++q) {
+          f -= bridge_force_[bridges_of_j_[q]];
+          t += bridge_torque_j_[bridges_of_j_[q]];
+        }
+      }
+      if (drag_ > 0) {
+        f -= drag_ * particles_.velocity[i];
+        t -= drag_ * particles_.contact_radius[i] * particles_.contact_radius[i] *
+             particles_.angular_velocity[i];
+      }
+      particles_.force[i] = f;
+      particles_.torque[i] = t;
+    }
+  });
+  if (scene_.effects & effect::walls) wall_forces();
+  for (const auto& [g, fe] : external_)
+    if (particles_.owned[engine_index(g)]) particles_.force[engine_index(g)] += fe;
+}
+
+void Engine::set_external_force(std::size_t i, const Vec3& f) {
+  for (auto& e : external_)
+    if (e.first == i) {
+      e.second = f;
+      return;
+    }
+  external_.push_back({i, f});
+}
+
+}  // namespace filmdem::dem

@@ -1,0 +1,202 @@
+#include <omp.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <utility>
+
+#include "filmdem/dem/engine.hpp"
+#include "filmdem/error.hpp"
+#include "filmdem/film_keys.hpp"
+#include "filmdem/memory_limit.hpp"
+#include "filmdem/units.hpp"
+
+namespace filmdem::dem {
+
+Observables Engine::observe() const {
+  Observables o;
+  o.step = step_;
+  o.time = time_;
+  double ke = 0, top = -1e300, bottom = 1e300, vp = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!particles_.owned[i]) continue;
+    ke += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
+          0.5 * particles_.inertia[i] * particles_.angular_velocity[i].squaredNorm();
+    top = std::max(top, particles_.position[i].z() + particles_.radius[i]);
+    bottom = std::min(bottom, particles_.position[i].z() - particles_.radius[i]);
+    vp += 4.0 / 3.0 * M_PI * std::pow(particles_.radius[i], 3);
+  }
+  long contacts = 0;
+  if (!comm_) {
+    for (std::uint8_t c : list_.in_contact) contacts += c;
+  } else {  // each pair once: on the owner of its first primary
+    for (std::size_t i = 0; i < n_; ++i)
+      if (particles_.owned[i])
+        for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k)
+          if (list_.slot[k] != no_slot) contacts += list_.in_contact[list_.slot[k]];
+  }
+  for (const auto& b : bridges_) {
+    if (!particles_.owned[static_cast<std::size_t>(b.i)]) continue;
+    if (b.status == BridgeStatus::intact) ++o.bridges_intact;
+    if (b.status == BridgeStatus::broken_normal) ++o.bridges_broken_normal;
+    if (b.status == BridgeStatus::broken_tangential) ++o.bridges_broken_tangential;
+  }
+  if (scene_.effects & effect::walls)
+    for (std::size_t i = 0; i < n_; ++i) {  // sequential: the same sum whatever the threads
+      if (!particles_.owned[i]) continue;
+      o.force_lower += particles_.wall_force_lower[i];
+      o.force_upper += particles_.wall_force_upper[i];
+    }
+  if (comm_) {
+    // Counts and extremes are exact in any order; the sums are taken over the particles in film
+    // order, as in one process, so that the stop criteria see the same bits.
+    std::vector<double> counts = {static_cast<double>(contacts),
+                                  static_cast<double>(o.bridges_intact),
+                                  static_cast<double>(o.bridges_broken_normal),
+                                  static_cast<double>(o.bridges_broken_tangential)};
+    comm_->sum(counts);
+    contacts = std::lround(counts[0]);
+    o.bridges_intact = std::lround(counts[1]);
+    o.bridges_broken_normal = std::lround(counts[2]);
+    o.bridges_broken_tangential = std::lround(counts[3]);
+    top = comm_->max(top);
+    bottom = -comm_->max(-bottom);
+    const bool walls = (scene_.effects & effect::walls) != 0;
+    std::vector<double> terms;
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (!particles_.owned[i]) continue;
+      terms.insert(terms.end(),
+                   {0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
+                        0.5 * particles_.inertia[i] * particles_.angular_velocity[i].squaredNorm(),
+                    4.0 / 3.0 * M_PI * std::pow(particles_.radius[i], 3),
+                    walls ? particles_.wall_force_lower[i] : 0.0,
+                    walls ? particles_.wall_force_upper[i] : 0.0});
+    }
+    const std::vector<double> s = sums_in_film_order(terms, 4);
+    ke = s[0];
+    vp = s[1];
+    o.force_lower = s[2];
+    o.force_upper = s[3];
+  }
+  o.kinetic_energy = ke;
+  o.film_height = top;
+  o.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(n_);
+  const double area = film_.box.edges.x() * film_.box.edges.y();
+  if (area > 0 && top > bottom) o.porosity_film = 1 - vp / (area * (top - bottom));
+  if (scene_.effects & effect::walls) {
+    o.wall_lower = wall_lo_;
+    o.wall_upper = wall_hi_;
+    if (area > 0) {
+      o.pressure_lower = o.force_lower / area;
+      o.pressure_upper = o.force_upper / area;
+      o.porosity_walls = 1 - vp / (area * (wall_hi_ - wall_lo_));
+    }
+  }
+  return o;
+}
+
+Film Engine::state() const {
+  Film f = film_;
+  f.position = film_order(particles_.position);
+  f.velocity = film_order(particles_.velocity);
+  f.angular_velocity = film_order(particles_.angular_velocity);
+  f.bridges.resize(bridges_.size());
+  for (std::size_t k = 0; k < bridges_.size(); ++k)
+    f.bridges[bridge_film_index(k)] = bridge_in_film_indices(k);
+  f.step = step_;
+  f.time = time_;
+  if (rigid_) {  // each primary turns with its body: the body's principal frame -> world
+    f.orientation.resize(n_);
+    for (std::size_t i = 0; i < n_; ++i) {
+      const auto& q = bodies_.state[bodies_.body_of[engine_index(i)]].orientation;
+      f.orientation[i] = {q.w(), q.x(), q.y(), q.z()};
+    }
+  }
+  // Along open axes the box is only an extent: widen it to hold the particles where they went.
+  for (int k = 0; k < 3; ++k) {
+    if (f.box.periodic[k]) continue;
+    double lo = f.box.offset[k], hi = f.box.offset[k] + f.box.edges[k];
+    for (const Vec3& p : particles_.position) {
+      lo = std::min(lo, p[k]);
+      hi = std::max(hi, p[k]);
+    }
+    f.box.offset[k] = lo;
+    // lo + (hi - lo) can round below hi: widen by ulps until the last particle is inside.
+    double edge = hi - lo;
+    while (lo + edge < hi) edge = std::nextafter(edge, 1e300);
+    f.box.edges[k] = edge;
+  }
+  // Contact history: (i, j, slip, in contact) for pairs in contact or with a non-zero slip.
+  // (On several ranks: rank 0's rows of all ranks, after gather_to_root(true).)
+  Film::Extra h;
+  h.unit = "1";
+  h.values = comm_ ? gathered_rows_ : contact_rows();
+  constexpr auto cols = static_cast<std::int64_t>(ContactHistoryRow::columns);
+  const auto rows = static_cast<std::int64_t>(h.values.size()) / cols;
+  h.dims = {rows, cols};
+  if (rows > 0) f.extras[key::contact_history] = h;
+  return f;
+}
+
+Film Engine::checkpoint_state() const {
+  Film f = state();
+  auto vec3s = [&](const std::vector<Vec3>& a) {
+    Film::Extra x;
+    x.dims = {static_cast<std::int64_t>(a.size()), 3};
+    x.values.reserve(3 * a.size());
+    for (const Vec3& p : a) x.values.insert(x.values.end(), {p.x(), p.y(), p.z()});
+    return x;
+  };
+  f.extras[key::engine_force] = vec3s(film_order(particles_.force));
+  f.extras[key::engine_force].unit = "N";
+  f.extras[key::engine_torque] = vec3s(film_order(particles_.torque));
+  f.extras[key::engine_torque].unit = "N m";
+  f.extras[key::engine_position_at_build] = vec3s(film_order(particles_.position_at_build));
+  f.extras[key::engine_position_at_build].unit = "m";
+  if (rigid_) {
+    Film::Extra b;
+    b.dims = {static_cast<std::int64_t>(bodies_.size()), 17};
+    for (std::size_t k = 0; k < bodies_.size(); ++k) {
+      const RigidBodyState& s = bodies_.state[k];
+      const auto& q = s.orientation;
+      b.values.insert(b.values.end(),
+                      {s.centre.x(), s.centre.y(), s.centre.z(), s.velocity.x(), s.velocity.y(),
+                       s.velocity.z(), q.w(), q.x(), q.y(), q.z(), s.momentum_body.x(),
+                       s.momentum_body.y(), s.momentum_body.z(), bodies_.inertia[k].x(),
+                       bodies_.inertia[k].y(), bodies_.inertia[k].z(), bodies_.mass[k]});
+    }
+    f.extras[key::engine_body] = b;
+    f.extras[key::engine_body_offset] = vec3s(bodies_.offset);
+    f.extras[key::engine_body_offset].unit = "m";
+  }
+  Film::Extra st;
+  st.dims = {4};
+  st.values = {static_cast<double>(step_), drag_, wall_lo_, wall_hi_};
+  f.extras[key::engine_state] = st;
+  if (scene_.effects & effect::walls) {
+    // Rows (i, side 0 lower / 1 upper, normal force, slip xyz, rolling torque xyz) for touching
+    // walls.
+    Film::Extra w;
+    long rows = 0;
+    for (std::size_t g = 0; g < n_; ++g)
+      for (int side = 0; side < 2; ++side) {
+        const std::size_t i = engine_index(g);
+        const WallHistory& h =
+            side == 0 ? particles_.wall_history_lower[i] : particles_.wall_history_upper[i];
+        const double fn =
+            side == 0 ? particles_.wall_force_lower[i] : particles_.wall_force_upper[i];
+        if (fn == 0 && h.slip.squaredNorm() == 0 && h.rolling_torque.squaredNorm() == 0) continue;
+        w.values.insert(w.values.end(), {static_cast<double>(g), static_cast<double>(side), fn,
+                                         h.slip.x(), h.slip.y(), h.slip.z(), h.rolling_torque.x(),
+                                         h.rolling_torque.y(), h.rolling_torque.z()});
+        ++rows;
+      }
+    w.dims = {rows, 9};
+    f.extras[key::engine_wall_history] = w;
+  }
+  return f;
+}
+
+}  // namespace filmdem::dem
