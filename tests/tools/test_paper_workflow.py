@@ -40,4 +40,31 @@ def tiny_paper_study_runs_and_shows_the_published_ordering():
     assert not [f for f in os.listdir(D) if ".tmp" in f or "checkpoint" in f]
 
 
+@test
+def a_released_film_without_a_bulk_is_analysed_whole_and_marked():
+    # 400 primaries on 250 x 250 nm compact to a few primaries' thickness: no film has a bulk.
+    for v in VARIANTS:
+        for p in PRESSURES:
+            for suffix in ["_porosity.json", "_psd.h5"]:
+                os.remove(os.path.join(D, f"release_{v}_{p}{suffix}"))
+    os.remove(os.path.join(D, "report.md"))
+    run = subprocess.run(["make", "-s", "-j2", "-C", os.path.join(SOURCE, "workflows/paper"),
+                          f"BIN={os.path.abspath(BIN)}", f"OUT={D}", "PRIMARIES=400",
+                          "BOX=2.5e-7,2.5e-7", "PRESSURES=" + " ".join(PRESSURES),
+                          "PSD_TOL=0.05", "REGION=bulk"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert "no bulk region, analysed whole" in run.stderr, run.stderr
+    for v in VARIANTS:
+        for p in PRESSURES:
+            j = json.load(open(os.path.join(D, f"release_{v}_{p}_porosity.json")))
+            assert j["region"] == "all", (v, p, j)
+            with h5py.File(os.path.join(D, f"release_{v}_{p}_psd.h5")) as f:
+                assert f["results/Q2"].shape[0] > 10
+    report = open(os.path.join(D, "report.md")).read()
+    assert "Analysed as the whole film, having no bulk region" in report, report[:2000]
+    assert "(some films analysed whole, see above)" in report, report[:4000]
+    left = [f for f in os.listdir(D) if f.endswith(".tmp") or f.endswith(".err")]
+    assert not left, left
+
+
 finish()

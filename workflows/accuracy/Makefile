@@ -1,7 +1,8 @@
 # Regenerates docs/accuracy.md: error against time for every accuracy knob of the analysers
 # (Monte Carlo samples, psd tolerance), the engine (table resolution, class width, time step,
-# skin) and the protocol (wall speed, time step, skin, table points -> porosity after release).
-# About an hour on 2 cores; each table is a target, so an interrupted make resumes.
+# skin), the protocol (wall speed, time step, skin, table points -> porosity after release) and the
+# film size (areal density, box width). About an hour on 2 cores without the film size, which
+# takes hours more; each table is a target, so an interrupted make resumes.
 #   make -C workflows/accuracy BIN=$PWD/build            # writes out/accuracy.md
 #   make -C workflows/accuracy BIN=$PWD/build install    # ... and copies it to docs/accuracy.md
 BIN ?= ../../build
@@ -26,7 +27,14 @@ $(OUT)/protocol.md:
 	@mkdir -p $(OUT)
 	$(PYTHON) $(ROOT)/bench/protocol_accuracy.py $(BIN) --threads 1 --seeds 3 > $@.tmp && mv $@.tmp $@
 
-$(OUT)/accuracy.md: assemble.py $(OUT)/analysers.md $(OUT)/engine.md $(OUT)/protocol.md $(wildcard notes/*.md)
+# Film size (workflows/film-size, resumable; hours to more than a day: its variables pass through,
+# e.g. FILM_SIZE_ARGS='DENSITIES="12500 37500" WIDTHS=250').
+FILM_SIZE_ARGS ?=
+$(OUT)/film-size/summary.md:
+	$(MAKE) -C ../film-size BIN=$(abspath $(BIN)) OUT=$(abspath $(OUT))/film-size -j2 $(FILM_SIZE_ARGS)
+
+$(OUT)/accuracy.md: assemble.py $(OUT)/analysers.md $(OUT)/engine.md $(OUT)/protocol.md \
+  $(OUT)/film-size/summary.md $(wildcard notes/*.md)
 	$(PYTHON) assemble.py $(OUT) > $@.tmp && mv $@.tmp $@
 
 install: $(OUT)/accuracy.md

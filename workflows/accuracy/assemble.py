@@ -26,3 +26,8 @@ sys.stdout.write(generated("engine.md") + note("30-engine.md"))
 sys.stdout.write("## The protocol: wall speed, time step, skin and table points against the porosity "
                  "after release\n\nCommand: `bench/protocol_accuracy.py build --threads 1 --seeds 3`.\n\n")
 sys.stdout.write(generated("protocol.md") + note("40-protocol.md"))
+film_size = generated(os.path.join("film-size", "summary.md"))
+film_size = film_size.split("\n", 1)[1].lstrip()  # its own title gives way to the section's
+sys.stdout.write("## Film size: areal density and box width\n\nCommand: `make -C workflows/film-size "
+                 "BIN=$PWD/build -j2` (subsets by `DENSITIES`, `WIDTHS`, `SEEDS`).\n\n")
+sys.stdout.write(note("50-film-size.md") + film_size)

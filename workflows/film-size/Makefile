@@ -89,13 +89,15 @@ $(OUT)/%_psd.h5: $(OUT)/%.h5
 $(OUT)/%_fragments.h5: $(OUT)/%.h5
 	$(BIN)/fragments $< $(Q) -o $@ > /dev/null
 
-$(OUT)/summary.md: summary.py $(RESULTS)
+# Rewritten on every call (it takes a second): the films it covers are the call's variables, and a
+# result missing for a newly named film must be made even when an older summary exists.
+$(OUT)/summary.md: summary.py $(RESULTS) FORCE
 	$(PYTHON) summary.py $(OUT) --films "$(FILMS)" --pressures "$(PRESSURES)" \
 	  --settings "wall $(WALL_SPEED) m/s, release $(RELEASE_HEIGHT) m, steady $(STEADY_TIME) s, $(THREADS) thread(s) per run" \
 	  > $@.tmp && mv $@.tmp $@
 
 clean:
 	rm -rf $(OUT)
-.PHONY: all clean
+.PHONY: all clean FORCE
 .DELETE_ON_ERROR:
 .SECONDARY:

@@ -4,8 +4,9 @@
 # porosity, pore sizes and fragmentation of every released film; a report with the analogues of
 # the paper's figures.
 #
-# Make variables scale it. SCALE=quick (2,000 primaries, no bulk) took 16.4 min here with -j2 on 2
-# cores; the default (2,344 primaries on a quarter of the box, bulk region) takes longer:
+# Make variables scale it. The default (2,344 primaries in 250 x 250 nm, bulk region) took 16.2 min
+# with -j2 on the 2-core development machine (docs/reproduction/report.md), SCALE=quick (2,000
+# primaries in 400 x 400 nm, no bulk) 16.4 min:
 #   make -C workflows/paper BIN=$PWD/build -j2
 # The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
@@ -93,17 +94,23 @@ $(OUT)/compact_%.h5: $(OUT)/compact_$$(firstword $$(subst _, ,$$*)).stamp
 $(OUT)/release_%.h5: $(OUT)/compact_%.h5
 	$(STAGE) release $< --config scenes/$(variant).ini $(RESUME) -o $@
 
+# A released film without a bulk region (with REGION=bulk: the single-primary variant, which
+# compacts to a layer thinner than the bulk rule needs on the default film) is analysed whole; the
+# output records its region and the report marks the row. Any other error stops the rule.
+ANALYSE = $(1) > $@.tmp 2> $@.err || { grep -q "no bulk region" $@.err && \
+  echo "$(notdir $<): no bulk region, analysed whole" >&2 && $(subst --region $(REGION),--region all,$(1)) > $@.tmp; } || \
+  { cat $@.err >&2; rm -f $@.err; exit 1; }; rm -f $@.err
 $(OUT)/%_porosity.json: $(OUT)/%.h5
-	$(BIN)/porosity $< --region $(REGION) --target-error 1e-3 --json $(Q) > $@.tmp && mv $@.tmp $@
+	$(call ANALYSE,$(BIN)/porosity $< --region $(REGION) --target-error 1e-3 --json $(Q)) && mv $@.tmp $@
 
 $(OUT)/%_psd.h5: $(OUT)/%.h5
-	$(BIN)/psd $< --region $(REGION) --tolerance $(PSD_TOL) --min-points 2000 $(Q) -o $@ > /dev/null
+	$(call ANALYSE,$(BIN)/psd $< --region $(REGION) --tolerance $(PSD_TOL) --min-points 2000 $(Q) -o $@) && rm -f $@.tmp
 
 $(OUT)/%_fragments.h5: $(OUT)/%.h5
 	$(BIN)/fragments $< $(Q) -o $@ > /dev/null
 
 $(OUT)/report.md: report.py $(OUT)/film_porosity.json $(RESULTS)
-	$(PYTHON) report.py $(OUT) --variants "$(VARIANTS)" --pressures "$(PRESSURES)" \
+	$(PYTHON) report.py $(OUT) --variants "$(VARIANTS)" --pressures "$(PRESSURES)" --region $(REGION) \
 	  --settings "$(PRIMARIES) primaries, box $(BOX) m, wall $(WALL_SPEED) m/s, equilibration at most $(EQ_MAX_TIME) s (window $(KE_WINDOW) s), release $(RELEASE_HEIGHT) m, steady $(STEADY_TIME) s within $(POROSITY_TOL)" \
 	  > $@.tmp && mv $@.tmp $@
 

@@ -20,6 +20,7 @@ ap.add_argument("out")
 ap.add_argument("--variants", required=True)
 ap.add_argument("--pressures", required=True)
 ap.add_argument("--settings", default="")
+ap.add_argument("--region", default="bulk", help="the region the workflow analyses (REGION)")
 a = ap.parse_args()
 OUT, VARIANTS, PRESSURES = a.out, a.variants.split(), a.pressures.split()
 LABEL = {"elastic15": "elastic bridges, 15 GPa", "elastic4.2": "elastic bridges, 4.2 GPa",
@@ -67,6 +68,9 @@ def save(fig, name, caption):
 
 P = [float(p) for p in PRESSURES]
 phi = {v: [porosity(f"{v}_{p}")["porosity"] for p in PRESSURES] for v in VARIANTS}
+# The region each released film was analysed in: the workflow's REGION, or the whole film where
+# a film has no bulk (the Makefile falls back and the files record it).
+phi_region = {v: [porosity(f"{v}_{p}")["region"] for p in PRESSURES] for v in VARIANTS}
 vp = {v: [porosity(f"{v}_{p}")["particle_volume"] for p in PRESSURES] for v in VARIANTS}
 psd = {v: [results(f"release_{v}_{p}_psd.h5") for p in PRESSURES] for v in VARIANTS}
 elastic = [v for v in VARIANTS if v.startswith("elastic")]  # the variants with bridges
@@ -207,6 +211,18 @@ print(f"Scale and settings: {a.settings}. The paper: 600,000 primaries, 2 x 2 um
       "small film's boundaries matter more).\n")
 print(f"Deposited film: porosity {film['porosity']:.4f} (region {film['region']}, {round(film['zmin'] * 1e9)}-"
       f"{film['zmax'] * 1e9:.0f} nm).\n")
+whole = [f"{LABEL.get(v, v)} at {PRESSURES[k]} MPa" for v in VARIANTS for k in range(len(P))
+         if phi_region[v][k] != a.region]
+if whole:
+    print(f"Analysed as the whole film, having no {a.region} region after release (its flat "
+          f"part thinner than the rule needs): {', '.join(whole)}. Those rows are marked; a whole "
+          "film's porosity includes its rough surfaces and lies above its bulk's.\n")
+
+
+def region_mark(v, k):
+    return "" if phi_region[v][k] == a.region else " (whole film)"
+
+
 # Each row beside the paper's value, with the tolerance counted as agreement (the paper gives its
 # numbers without spreads: these are ours, stated in the table).
 print("| quantity | paper | tolerance | ours | within |\n|---|---|---|---|---|")
@@ -227,7 +243,7 @@ for v in VARIANTS:
     for i in (i0, i1):
         if P[i] in P_EXP:
             row(f"porosity after {PRESSURES[i]} MPa, {LABEL.get(v, v)}",
-                f"experiment {P_EXP[P[i]]:.2f}", "± 0.02", f"{phi[v][i]:.3f}",
+                f"experiment {P_EXP[P[i]]:.2f}", "± 0.02", f"{phi[v][i]:.3f}{region_mark(v, i)}",
                 abs(phi[v][i] - P_EXP[P[i]]) <= 0.02)
 for v in VARIANTS:
     for i in (i0, i1):
@@ -235,7 +251,7 @@ for v in VARIANTS:
             d = psd[v][i]["d50"]
             row(f"median pore d50 (Q2) after {PRESSURES[i]} MPa, {LABEL.get(v, v)}",
                 f"experiment ~{D_EXP[P[i]] * 1e9:.0f} nm (15 GPa: < 3 nm below)", "± 5 nm",
-                f"{d * 1e9:.1f} nm", abs(d - D_EXP[P[i]]) <= 5e-9)
+                f"{d * 1e9:.1f} nm{region_mark(v, i)}", abs(d - D_EXP[P[i]]) <= 5e-9)
 for v in elastic:
     fr = frag[v][i1]
     total = broken_total(fr)
@@ -267,7 +283,9 @@ def trend(text, ok):
 if {"rigid", "single"} <= set(VARIANTS) and elastic:
     order = all(phi["rigid"][k] > max(phi[v][k] for v in elastic) > phi["single"][k]
                 for k in range(len(P)))
-    trend("porosity: rigid aggregates > elastic bridges > single primaries, at every pressure", order)
+    mixed = any(region_mark(v, k) for v in VARIANTS for k in range(len(P)))
+    trend("porosity: rigid aggregates > elastic bridges > single primaries, at every pressure"
+          + (" (some films analysed whole, see above)" if mixed else ""), order)
 trend("porosity falls with the pressure (every variant, every step)",
       all(all(a > b for a, b in zip(phi[v], phi[v][1:])) for v in VARIANTS))
 for v in elastic:
