@@ -351,12 +351,6 @@ void Engine::check_state() const {
     }
 }
 
-double Engine::moved_since_build(std::size_t i) const {
-  Vec3 d = particles_.position[i] - particles_.position_at_build[i];
-  minimum_image(d, film_.box);
-  return d.squaredNorm();
-}
-
 void Engine::step() {
   const double dt = scene_.dt;
   if (chunks_.blocks() != block_count())

@@ -148,7 +148,12 @@ class Engine {
   void body_loads();                   // body forces and torques from the primaries'
   void place_members(bool positions);  // primaries' positions (optionally) and velocities
   void wrap(Vec3& x) const;            // into the box along the periodic axes
-  double moved_since_build(std::size_t i) const;  // squared, minimum image
+  // Squared, minimum image; once per primary and step, so inline.
+  double moved_since_build(std::size_t i) const {
+    Vec3 d = particles_.position[i] - particles_.position_at_build[i];
+    minimum_image(d, film_.box);
+    return d.squaredNorm();
+  }
   // Every per-particle loop gives thread t first the chunks of its own contiguous block of
   // particles (the blocks balanced by list pairs at each build): what a thread writes in one pass
   // it reads in the next from its own core's cache (docs/performance.md measures the

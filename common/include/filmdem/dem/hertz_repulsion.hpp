@@ -53,7 +53,7 @@ struct HertzRepulsion {
   static constexpr PairReach reach = PairReach::contact;
   static constexpr bool uses_velocity = false, uses_spin = false, uses_area = false;
   using Params = HertzParams;
-  static void evaluate(const Params&, const PairSetup& setup, const PairGeometry& g,
+  FILMDEM_PAIR_INLINE static void evaluate(const Params&, const PairSetup& setup, const PairGeometry& g,
                        const PairKinematics&, ContactHistory&, PairLoad& load) {
     load.fn += hertz_force_from_constant(setup.hertz_constant[g.pair], g.overlap);
   }

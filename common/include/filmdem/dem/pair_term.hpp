@@ -16,6 +16,11 @@
 
 #include "filmdem/dem/parameter_keys.hpp"
 
+// A term's evaluate is part of the pair loop's body: inlined always (left to its heuristics, GCC
+// calls the largest, sliding friction's, out of line: measured, its call took 6% of a compacted
+// film's full-model step).
+#define FILMDEM_PAIR_INLINE inline __attribute__((always_inline))
+
 namespace filmdem::dem {
 
 class AdhesionTable;

@@ -82,7 +82,7 @@ struct PairTermList {
   // Pair i-j's load from the terms in E, given its geometry up to the overlap; in contact also sets
   // g.reff and g.area. Returns whether the contact spheres touch. A pair in contact has history.
   template <unsigned E>
-  static bool evaluate(const Params& p, const PairSetup& s, PairGeometry& g, const PairBodies& b,
+  FILMDEM_PAIR_INLINE static bool evaluate(const Params& p, const PairSetup& s, PairGeometry& g, const PairBodies& b,
                        ContactHistory& h, PairLoad& load) {
     PairKinematics k;
     apply<E, PairReach::range>(p, s, g, k, h, load, std::index_sequence_for<Terms...>{});
@@ -105,7 +105,7 @@ struct PairTermList {
   }
   // The pair is beyond the cut-off or apart: the terms in E with history forget it.
   template <unsigned E>
-  static void open(ContactHistory& h) {
+  FILMDEM_PAIR_INLINE static void open(ContactHistory& h) {
     if (h.slip == nullptr) return;
     (open_one<Terms, E>(h), ...);
   }
@@ -120,7 +120,7 @@ struct PairTermList {
     (f(std::tuple_element_t<I, std::tuple<Terms...>>{}, std::get<I>(p)), ...);
   }
   template <unsigned E, PairReach R, std::size_t... I>
-  static void apply(const Params& p, const PairSetup& s, const PairGeometry& g,
+  FILMDEM_PAIR_INLINE static void apply(const Params& p, const PairSetup& s, const PairGeometry& g,
                     const PairKinematics& k, ContactHistory& h, PairLoad& load,
                     std::index_sequence<I...>) {
     (apply_one<std::tuple_element_t<I, std::tuple<Terms...>>, E, R>(std::get<I>(p), s, g, k, h,
@@ -128,12 +128,12 @@ struct PairTermList {
      ...);
   }
   template <class T, unsigned E, PairReach R>
-  static void apply_one(const typename T::Params& p, const PairSetup& s, const PairGeometry& g,
+  FILMDEM_PAIR_INLINE static void apply_one(const typename T::Params& p, const PairSetup& s, const PairGeometry& g,
                         const PairKinematics& k, ContactHistory& h, PairLoad& load) {
     if constexpr ((E & bits<T>()) != 0 && T::reach == R) T::evaluate(p, s, g, k, h, load);
   }
   template <class T, unsigned E>
-  static void open_one(ContactHistory& h) {
+  FILMDEM_PAIR_INLINE static void open_one(ContactHistory& h) {
     if constexpr ((E & bits<T>()) != 0 && has_contact_history<T>::value) T::open(h);
   }
 };

@@ -38,7 +38,7 @@ struct RollingResistance {
   static constexpr PairReach reach = PairReach::contact;
   static constexpr bool uses_velocity = false, uses_spin = true, uses_area = true;
   using Params = RollingParams;
-  static void evaluate(const Params& p, const PairSetup&, const PairGeometry& g,
+  FILMDEM_PAIR_INLINE static void evaluate(const Params& p, const PairSetup&, const PairGeometry& g,
                        const PairKinematics& k, ContactHistory&, PairLoad& load) {
     const Eigen::Vector3d m = rolling_torque(p, g.area, g.reff, g.n, k.wrel);
     load.ti += m;

@@ -58,7 +58,7 @@ struct SlidingFriction {
   static constexpr PairReach reach = PairReach::contact;
   static constexpr bool uses_velocity = true, uses_spin = false, uses_area = true;
   using Params = SlidingParams;
-  static void evaluate(const Params& p, const PairSetup& setup, const PairGeometry& g,
+  FILMDEM_PAIR_INLINE static void evaluate(const Params& p, const PairSetup& setup, const PairGeometry& g,
                        const PairKinematics& k, ContactHistory& h, PairLoad& load) {
     const Eigen::Vector3d ft =
         sliding_force(p, g.area, g.n, k.vrel - k.vn * g.n, setup.dt, *h.slip);
@@ -67,7 +67,7 @@ struct SlidingFriction {
     load.ti += lever_i.cross(ft);
     load.tj += lever_j.cross(ft);
   }
-  static void open(ContactHistory& h) { h.slip->setZero(); }  // the contact has opened
+  FILMDEM_PAIR_INLINE static void open(ContactHistory& h) { h.slip->setZero(); }  // the contact has opened
 };
 
 }  // namespace filmdem::dem
