@@ -88,8 +88,9 @@ struct TabulatedAdhesion {
   static constexpr PairReach reach = PairReach::range;
   static constexpr bool uses_velocity = false, uses_spin = false, uses_area = false;
   using Params = NoParameters;
-  FILMDEM_PAIR_INLINE static void evaluate(const Params&, const PairSetup& setup, const PairGeometry& g,
-                       const PairKinematics&, ContactHistory&, PairLoad& load) {
+  FILMDEM_PAIR_INLINE static void evaluate(const Params&, const PairSetup& setup,
+                                           const PairGeometry& g, const PairKinematics&,
+                                           ContactHistory&, PairLoad& load) {
     load.fn += setup.table->force(g.pair, g.gap);
   }
 };

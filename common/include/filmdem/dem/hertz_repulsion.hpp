@@ -53,8 +53,9 @@ struct HertzRepulsion {
   static constexpr PairReach reach = PairReach::contact;
   static constexpr bool uses_velocity = false, uses_spin = false, uses_area = false;
   using Params = HertzParams;
-  FILMDEM_PAIR_INLINE static void evaluate(const Params&, const PairSetup& setup, const PairGeometry& g,
-                       const PairKinematics&, ContactHistory&, PairLoad& load) {
+  FILMDEM_PAIR_INLINE static void evaluate(const Params&, const PairSetup& setup,
+                                           const PairGeometry& g, const PairKinematics&,
+                                           ContactHistory&, PairLoad& load) {
     load.fn += hertz_force_from_constant(setup.hertz_constant[g.pair], g.overlap);
   }
 };

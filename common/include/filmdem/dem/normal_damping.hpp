@@ -28,7 +28,8 @@ struct NormalDamping {
   static constexpr bool uses_velocity = true, uses_spin = false, uses_area = false;
   using Params = NormalDampingParams;
   FILMDEM_PAIR_INLINE static void evaluate(const Params& p, const PairSetup&, const PairGeometry& g,
-                       const PairKinematics& k, ContactHistory&, PairLoad& load) {
+                                           const PairKinematics& k, ContactHistory&,
+                                           PairLoad& load) {
     load.fn += normal_damping_force(p, g.reff, k.vn);
   }
 };

@@ -82,8 +82,8 @@ struct PairTermList {
   // Pair i-j's load from the terms in E, given its geometry up to the overlap; in contact also sets
   // g.reff and g.area. Returns whether the contact spheres touch. A pair in contact has history.
   template <unsigned E>
-  FILMDEM_PAIR_INLINE static bool evaluate(const Params& p, const PairSetup& s, PairGeometry& g, const PairBodies& b,
-                       ContactHistory& h, PairLoad& load) {
+  FILMDEM_PAIR_INLINE static bool evaluate(const Params& p, const PairSetup& s, PairGeometry& g,
+                                           const PairBodies& b, ContactHistory& h, PairLoad& load) {
     PairKinematics k;
     apply<E, PairReach::range>(p, s, g, k, h, load, std::index_sequence_for<Terms...>{});
     if (g.overlap > 0) {
@@ -121,15 +121,16 @@ struct PairTermList {
   }
   template <unsigned E, PairReach R, std::size_t... I>
   FILMDEM_PAIR_INLINE static void apply(const Params& p, const PairSetup& s, const PairGeometry& g,
-                    const PairKinematics& k, ContactHistory& h, PairLoad& load,
-                    std::index_sequence<I...>) {
+                                        const PairKinematics& k, ContactHistory& h, PairLoad& load,
+                                        std::index_sequence<I...>) {
     (apply_one<std::tuple_element_t<I, std::tuple<Terms...>>, E, R>(std::get<I>(p), s, g, k, h,
                                                                     load),
      ...);
   }
   template <class T, unsigned E, PairReach R>
-  FILMDEM_PAIR_INLINE static void apply_one(const typename T::Params& p, const PairSetup& s, const PairGeometry& g,
-                        const PairKinematics& k, ContactHistory& h, PairLoad& load) {
+  FILMDEM_PAIR_INLINE static void apply_one(const typename T::Params& p, const PairSetup& s,
+                                            const PairGeometry& g, const PairKinematics& k,
+                                            ContactHistory& h, PairLoad& load) {
     if constexpr ((E & bits<T>()) != 0 && T::reach == R) T::evaluate(p, s, g, k, h, load);
   }
   template <class T, unsigned E>

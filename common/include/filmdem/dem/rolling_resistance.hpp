@@ -39,7 +39,8 @@ struct RollingResistance {
   static constexpr bool uses_velocity = false, uses_spin = true, uses_area = true;
   using Params = RollingParams;
   FILMDEM_PAIR_INLINE static void evaluate(const Params& p, const PairSetup&, const PairGeometry& g,
-                       const PairKinematics& k, ContactHistory&, PairLoad& load) {
+                                           const PairKinematics& k, ContactHistory&,
+                                           PairLoad& load) {
     const Eigen::Vector3d m = rolling_torque(p, g.area, g.reff, g.n, k.wrel);
     load.ti += m;
     load.tj -= m;

@@ -58,8 +58,9 @@ struct SlidingFriction {
   static constexpr PairReach reach = PairReach::contact;
   static constexpr bool uses_velocity = true, uses_spin = false, uses_area = true;
   using Params = SlidingParams;
-  FILMDEM_PAIR_INLINE static void evaluate(const Params& p, const PairSetup& setup, const PairGeometry& g,
-                       const PairKinematics& k, ContactHistory& h, PairLoad& load) {
+  FILMDEM_PAIR_INLINE static void evaluate(const Params& p, const PairSetup& setup,
+                                           const PairGeometry& g, const PairKinematics& k,
+                                           ContactHistory& h, PairLoad& load) {
     const Eigen::Vector3d ft =
         sliding_force(p, g.area, g.n, k.vrel - k.vn * g.n, setup.dt, *h.slip);
     load.force += ft;
@@ -67,7 +68,9 @@ struct SlidingFriction {
     load.ti += lever_i.cross(ft);
     load.tj += lever_j.cross(ft);
   }
-  FILMDEM_PAIR_INLINE static void open(ContactHistory& h) { h.slip->setZero(); }  // the contact has opened
+  FILMDEM_PAIR_INLINE static void open(ContactHistory& h) {
+    h.slip->setZero();
+  }  // the contact has opened
 };
 
 }  // namespace filmdem::dem
