@@ -2,10 +2,9 @@
 // What a contact carries from step to step, and to a file or another rank: its stored tangential
 // displacement (sliding_friction.hpp) and whether the contact spheres overlapped at the last
 // force evaluation (the coordination of the observables). The neighbour list keeps both per
-// contact slot, as separate arrays (NeighbourList::slip, in_contact); the torque on j is a per-step
-// output of the pair loop and is not part of it. This is the one serialisation of that history: a
-// row of the film's `/filmdem/contact_history` dataset, a migration message and the gather to rank
-// 0.
+// contact slot (NeighbourList::slip, in_contact); the torque on j is a per-step output of the pair
+// loop, not history. This is the one serialisation of that history: a row of the film's
+// `/filmdem/contact_history` dataset, of a migration message and of the gather.
 #include <cstddef>
 #include <vector>
 
