@@ -203,7 +203,6 @@ class Engine {
   std::size_t bridge_engine_index(std::size_t g) const { return binv_.empty() ? g : binv_[g]; }
   void permute_particles(const std::vector<std::uint32_t>& order);
   // What a contact, a bridge and a wall contact carry to a file or another rank, in film indices.
-  bool has_history(std::uint32_t slot) const { return list_.has_history(slot); }
   void add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
                        std::uint32_t slot) const;
   std::vector<double> contact_rows() const;  // rows of the owned primaries' lists, list order

@@ -69,13 +69,10 @@ struct PairTermList {
     };
     (rows_of(Terms::effects), ...);
   }
-  // f(term, params) for every term; term is a value of the term's (empty) type.
-  template <class F>
-  static void for_each_term(Params& p, F&& f) {
-    for_each_index(p, f, std::index_sequence_for<Terms...>{});
-  }
-  template <class F>
-  static void for_each_term(const Params& p, F&& f) {
+  // f(term, params) for every term; term is a value of the term's (empty) type, P is Params or
+  // const Params.
+  template <class P, class F>
+  static void for_each_term(P& p, F&& f) {
     for_each_index(p, f, std::index_sequence_for<Terms...>{});
   }
 
