@@ -17,7 +17,7 @@
 namespace filmdem::dem {
 
 Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicator> comm)
-    : film_(film), scene_(scene), comm_(comm && comm->size() > 1 ? std::move(comm) : nullptr) {
+    : film_(film), scene_(scene) {
   scene_.validate();
   if (scene_.aggregate_model != AggregateModel::elastic) scene_.effects &= ~effect::bridges;
   n_ = film.size();
@@ -116,22 +116,7 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   particles_.owned.assign(n_, 1);
   particles_.local.assign(n_, 1);
   local_count_ = n_;
-  if (comm_) {
-    // The ghost layer covers the list range of any owned primary and the longest bridge
-    // (stretched by a quarter before it is reported), plus the motion until the next build.
-    double rmax = 0, longest = 0;
-    for (double r : particles_.contact_radius) rmax = std::max(rmax, r);
-    if (scene_.effects & effect::bridges)
-      for (const auto& b : bridges_) longest = std::max(longest, b.rest_length);
-    const double width =
-        std::max(2 * rmax + list_cut_extra_ + scene_.skin, 1.25 * longest + scene_.skin);
-    decomp_ = ColumnDecomposition(box, comm_->size(), width);
-    for (std::size_t i = 0; i < n_; ++i) {
-      Vec3 p = particles_.position[i];
-      wrap(p);
-      particles_.owned[i] = decomp_.owner(p) == comm_->rank();
-    }
-  }
+  domain_ = make_domain(*this, std::move(comm));
   if (!restore(film)) {
     if (rigid_) place_members(false);  // the primaries take their body's rigid motion
     build_neighbours();
@@ -264,6 +249,18 @@ std::vector<Vec3> Engine::film_order(const std::vector<Vec3>& a) const {
   return out;
 }
 
+double Engine::particle_work(std::size_t i) const {
+  // Pairs and bridges evaluated (4 each: on the development machine a pair and a bridge cost
+  // about the same, 4 times a term of the sums), pairs and bridges summed, integration.
+  if (list_.start.size() != n_ + 1 || list_.transposed_start.size() != n_ + 1) return 1.0;
+  double w = 4.0 * (list_.start[i + 1] - list_.start[i]) +
+             (list_.transposed_start[i + 1] - list_.transposed_start[i]) + 8.0;
+  if (bridges_of_i_start_.size() == n_ + 1 && (scene_.effects & effect::bridges))
+    w += 4.0 * (bridges_of_i_start_[i + 1] - bridges_of_i_start_[i]) +
+         (bridges_of_j_start_[i + 1] - bridges_of_j_start_[i]);
+  return w;
+}
+
 int Engine::block_count() const {
   return local_count_ >= 512 ? std::max(1, omp_get_max_threads()) : 1;
 }
@@ -272,14 +269,14 @@ void Engine::balance_blocks() {
   const int nb = block_count();
   const auto work = [this](std::size_t i) { return particle_work(i); };
   chunks_.make(particles_.owned, nb, work);
-  if (comm_) held_chunks_.make(particles_.local, nb, work);
+  domain_->balance_search_blocks(nb);
   thread_moved_.assign(static_cast<std::size_t>(nb), 0.0);
 }
 
 void Engine::build_neighbours() {
   const Box& box = film_.box;
   for (std::size_t i = 0; i < n_; ++i) wrap(particles_.position[i]);
-  if (comm_) redistribute();
+  domain_->before_build();
   double rmax = 0;
   for (double r : particles_.contact_radius) rmax = std::max(rmax, r);
   const double cut = 2 * rmax + list_cut_extra_ + scene_.skin;
@@ -291,10 +288,10 @@ void Engine::build_neighbours() {
                       ": the largest contact diameter, adhesion reach and skin)");
   // Entries (j << 1) | near, near: closer than contact + skin, so the pair may touch before the
   // next rebuild (each particle moves less than half the skin until then).
-  const CellList cells(particles_.position, box, cut, comm_ ? particles_.local.data() : nullptr);
-  // The first build, or the held set changed.
-  if (chunks_.empty() || comm_) balance_blocks();
-  list_.build(n_, held_chunks(), [&](std::size_t i, std::vector<std::uint32_t>& buf) {
+  const CellList cells(particles_.position, box, cut, domain_->searched());
+  if (chunks_.empty()) balance_blocks();  // the first build
+  // Ghosts' rows too: they index the pairs whose forces their owners send.
+  list_.build(n_, domain_->search_blocks(), [&](std::size_t i, std::vector<std::uint32_t>& buf) {
     cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
       // Within a rigid body contacts are internal forces: they would cancel, so they are left
       // out.
@@ -311,11 +308,7 @@ void Engine::build_neighbours() {
   particles_.position_at_build = particles_.position;
   ++builds_;
   balance_blocks();
-  if (!pending_rows_.empty()) {  // the history of primaries that arrived from other ranks
-    apply_contact_rows(pending_rows_, ContactHistoryRow::columns);
-    pending_rows_.clear();
-  }
-  if (comm_) setup_cross_forces();
+  domain_->after_build();
 }
 
 void Engine::check_state() const {
@@ -382,14 +375,14 @@ void Engine::step() {
     });
   }
   double moved = *std::max_element(thread_moved_.begin(), thread_moved_.end());
-  if (comm_) moved = comm_->max(moved);
+  moved = domain_->max(moved);
   wall_hi_ += dt * wall_velocity_;
   time_ += dt;
   ++step_;
   if (4 * moved > scene_.skin * scene_.skin)
     build_neighbours();
-  else if (comm_ && !rigid_)  // a rigid body's primaries are placed from its (shared) state
-    exchange_ghosts(ghost_step_send_, ghost_step_recv_);
+  else
+    domain_->refresh_ghosts();
   compute_forces();
   if (rigid_) {
     body_loads();

@@ -155,12 +155,9 @@ double Engine::bridge_energy() const {
     e += 0.5 * (br.normal_force.squaredNorm() / k.normal + br.shear_force.squaredNorm() / k.shear +
                 br.twist_moment.squaredNorm() / k.twist + br.bend_moment.squaredNorm() / k.bend);
   }
-  if (comm_) {
-    std::vector<double> v = {e};
-    comm_->sum(v);
-    e = v[0];
-  }
-  return e;
+  std::vector<double> v = {e};
+  domain_->sum(v);
+  return v[0];
 }
 
 template void Engine::bridge_forces<false>();

@@ -139,7 +139,7 @@ void Engine::compute_forces() {
     else
       bridge_forces<false>();
   }
-  if (comm_) exchange_cross_forces();
+  domain_->exchange_forces();
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
       Vec3 f = particles_.force[i], t = particles_.torque[i];  // row i's pairs (pair_forces)

@@ -19,23 +19,25 @@ Observables Engine::observe() const {
   Observables o;
   o.step = step_;
   o.time = time_;
-  double ke = 0, top = -1e300, bottom = 1e300, vp = 0;
+  // Counts and extremes are exact in any order; the sums are taken over the particles in film
+  // order (domain.hpp), so that the stop criteria see the same bits on any number of ranks.
+  const bool walls = (scene_.effects & effect::walls) != 0;
+  double top = -1e300, bottom = 1e300;
+  long contacts = 0;  // each pair once: on the owner of its first primary
+  std::vector<double> terms;
+  terms.reserve(4 * n_);
   for (std::size_t i = 0; i < n_; ++i) {
     if (!particles_.owned[i]) continue;
-    ke += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
-          0.5 * particles_.inertia[i] * particles_.angular_velocity[i].squaredNorm();
     top = std::max(top, particles_.position[i].z() + particles_.radius[i]);
     bottom = std::min(bottom, particles_.position[i].z() - particles_.radius[i]);
-    vp += 4.0 / 3.0 * M_PI * std::pow(particles_.radius[i], 3);
-  }
-  long contacts = 0;
-  if (!comm_) {
-    for (std::uint8_t c : list_.in_contact) contacts += c;
-  } else {  // each pair once: on the owner of its first primary
-    for (std::size_t i = 0; i < n_; ++i)
-      if (particles_.owned[i])
-        for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k)
-          if (list_.slot[k] != no_slot) contacts += list_.in_contact[list_.slot[k]];
+    for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k)
+      if (list_.slot[k] != no_slot) contacts += list_.in_contact[list_.slot[k]];
+    terms.insert(terms.end(),
+                 {0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
+                      0.5 * particles_.inertia[i] * particles_.angular_velocity[i].squaredNorm(),
+                  4.0 / 3.0 * M_PI * std::pow(particles_.radius[i], 3),
+                  walls ? particles_.wall_force_lower[i] : 0.0,
+                  walls ? particles_.wall_force_upper[i] : 0.0});
   }
   for (const auto& b : bridges_) {
     if (!particles_.owned[static_cast<std::size_t>(b.i)]) continue;
@@ -43,43 +45,21 @@ Observables Engine::observe() const {
     if (b.status == BridgeStatus::broken_normal) ++o.bridges_broken_normal;
     if (b.status == BridgeStatus::broken_tangential) ++o.bridges_broken_tangential;
   }
-  if (scene_.effects & effect::walls)
-    for (std::size_t i = 0; i < n_; ++i) {  // sequential: the same sum whatever the threads
-      if (!particles_.owned[i]) continue;
-      o.force_lower += particles_.wall_force_lower[i];
-      o.force_upper += particles_.wall_force_upper[i];
-    }
-  if (comm_) {
-    // Counts and extremes are exact in any order; the sums are taken over the particles in film
-    // order, as in one process, so that the stop criteria see the same bits.
-    std::vector<double> counts = {static_cast<double>(contacts),
-                                  static_cast<double>(o.bridges_intact),
-                                  static_cast<double>(o.bridges_broken_normal),
-                                  static_cast<double>(o.bridges_broken_tangential)};
-    comm_->sum(counts);
-    contacts = std::lround(counts[0]);
-    o.bridges_intact = std::lround(counts[1]);
-    o.bridges_broken_normal = std::lround(counts[2]);
-    o.bridges_broken_tangential = std::lround(counts[3]);
-    top = comm_->max(top);
-    bottom = -comm_->max(-bottom);
-    const bool walls = (scene_.effects & effect::walls) != 0;
-    std::vector<double> terms;
-    for (std::size_t i = 0; i < n_; ++i) {
-      if (!particles_.owned[i]) continue;
-      terms.insert(terms.end(),
-                   {0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
-                        0.5 * particles_.inertia[i] * particles_.angular_velocity[i].squaredNorm(),
-                    4.0 / 3.0 * M_PI * std::pow(particles_.radius[i], 3),
-                    walls ? particles_.wall_force_lower[i] : 0.0,
-                    walls ? particles_.wall_force_upper[i] : 0.0});
-    }
-    const std::vector<double> s = sums_in_film_order(terms, 4);
-    ke = s[0];
-    vp = s[1];
-    o.force_lower = s[2];
-    o.force_upper = s[3];
-  }
+  std::vector<double> counts = {static_cast<double>(contacts),
+                                static_cast<double>(o.bridges_intact),
+                                static_cast<double>(o.bridges_broken_normal),
+                                static_cast<double>(o.bridges_broken_tangential)};
+  domain_->sum(counts);
+  contacts = std::lround(counts[0]);
+  o.bridges_intact = std::lround(counts[1]);
+  o.bridges_broken_normal = std::lround(counts[2]);
+  o.bridges_broken_tangential = std::lround(counts[3]);
+  top = domain_->max(top);
+  bottom = -domain_->max(-bottom);
+  const std::vector<double> s = domain_->sums_in_film_order(terms, 4);
+  const double ke = s[0], vp = s[1];
+  o.force_lower = s[2];
+  o.force_upper = s[3];
   o.kinetic_energy = ke;
   o.film_height = top;
   o.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(n_);
@@ -132,7 +112,7 @@ Film Engine::state() const {
   // (On several ranks: rank 0's rows of all ranks, after gather_to_root(true).)
   Film::Extra h;
   h.unit = "1";
-  h.values = comm_ ? gathered_rows_ : contact_rows();
+  h.values = domain_->contact_history_rows();
   constexpr auto cols = static_cast<std::int64_t>(ContactHistoryRow::columns);
   const auto rows = static_cast<std::int64_t>(h.values.size()) / cols;
   h.dims = {rows, cols};

@@ -115,12 +115,10 @@ void Engine::place_members(bool positions) {
 }
 
 void Engine::body_loads() {
-  // In a distributed run each rank sums its owned primaries, and the partial loads are summed
-  // over the ranks: every rank then integrates every body from the same total.
-  if (comm_) {
-    std::fill(body_force_.begin(), body_force_.end(), Vec3::Zero());
-    std::fill(body_torque_.begin(), body_torque_.end(), Vec3::Zero());
-  }
+  // Each rank sums its owned primaries (its local bodies; one process: all), and the partial
+  // loads are summed over the ranks: every rank then integrates every body from the same total.
+  std::fill(body_force_.begin(), body_force_.end(), Vec3::Zero());
+  std::fill(body_torque_.begin(), body_torque_.end(), Vec3::Zero());
 #pragma omp parallel for schedule(static) if (local_bodies_.size() >= 256)
   for (std::size_t k = 0; k < local_bodies_.size(); ++k) {
     const std::size_t b = local_bodies_[k];
@@ -135,21 +133,19 @@ void Engine::body_loads() {
     body_force_[b] = F;
     body_torque_[b] = T;
   }
-  if (comm_) {
-    const std::size_t nb = bodies_.size();
-    std::vector<double> v(6 * nb);
-    for (std::size_t b = 0; b < nb; ++b)
-      for (int k = 0; k < 3; ++k) {
-        v[6 * b + k] = body_force_[b][k];
-        v[6 * b + 3 + k] = body_torque_[b][k];
-      }
-    comm_->sum(v);
-    for (std::size_t b = 0; b < nb; ++b)
-      for (int k = 0; k < 3; ++k) {
-        body_force_[b][k] = v[6 * b + k];
-        body_torque_[b][k] = v[6 * b + 3 + k];
-      }
-  }
+  const std::size_t nb = bodies_.size();
+  std::vector<double> v(6 * nb);
+  for (std::size_t b = 0; b < nb; ++b)
+    for (int k = 0; k < 3; ++k) {
+      v[6 * b + k] = body_force_[b][k];
+      v[6 * b + 3 + k] = body_torque_[b][k];
+    }
+  domain_->sum(v);
+  for (std::size_t b = 0; b < nb; ++b)
+    for (int k = 0; k < 3; ++k) {
+      body_force_[b][k] = v[6 * b + k];
+      body_torque_[b][k] = v[6 * b + 3 + k];
+    }
 }
 
 void Engine::rigid_kick() {

@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "filmdem/dem/column_decomposition.hpp"
 #include "filmdem/dem/communicator.hpp"
 #include "filmdem/dem/contact_history.hpp"
+#include "filmdem/dem/domain.hpp"
 #include "filmdem/dem/neighbour_list.hpp"
 #include "filmdem/dem/particle_store.hpp"
 #include "filmdem/dem/rigid_body.hpp"
@@ -51,36 +51,29 @@ class Engine {
   // list, wall and contact history are restored instead of recomputed, so a run split at any
   // step gives the bits of an unsplit one.
   //
-  // With a communicator of several ranks the film is divided into columns (see
-  // column_decomposition.hpp): every rank holds the whole film's arrays but integrates only the
-  // primaries it owns, computes each pair and bridge once, on the owner of its first primary
-  // (which keeps its history and sends the other primary's force and torque to that one's
-  // owner), and receives from their owners the state of the ghosts its lists read every step
-  // (of every ghost at a list build). Ownership moves with the primaries at list builds, with
-  // their contact, bridge and wall history. Each owned primary's force is summed in the same
-  // order as in one process: a run gives the same trajectory whatever the number of ranks (the
-  // rigid variant to round-off: its body loads are summed over ranks).
+  // With a communicator of several ranks the film is shared among them (domain.hpp and
+  // common/src/dem/column_domain.hpp): a run gives the same trajectory whatever the number of
+  // ranks (the rigid variant to round-off: its body loads are summed over ranks).
   Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicator> comm = nullptr);
   ~Engine();
   // Distributed runs (all trivially true / no-ops in one process).
-  bool is_root() const { return !comm_ || comm_->root(); }
-  bool distributed() const { return comm_ != nullptr; }
-  bool any_rank(bool flag) const { return comm_ ? comm_->max(flag ? 1.0 : 0.0) > 0 : flag; }
+  bool is_root() const { return domain_->is_root(); }
+  bool distributed() const { return domain_->distributed(); }
+  bool any_rank(bool flag) const { return domain_->max(flag ? 1.0 : 0.0) > 0; }
   // Makes rank 0's arrays hold every primary's state (positions and velocities; with `full` all
   // that state() and checkpoint_state() write), before it writes a frame, a checkpoint or the
   // output. Collective.
-  void gather_to_root(bool full);
+  void gather_to_root(bool full) { domain_->gather_to_root(full); }
   // Rebalance the columns at a list build when the busiest rank has this times the mean load:
   // list work, with `by_time` weighted by feedback on each rank's measured compute time
   // (correct_rank_weights: a slower node or core gets less). Where the columns lie never changes
   // a result.
   void set_rebalance_threshold(double t, bool by_time = false) {
-    rebalance_threshold_ = t;
-    rebalance_by_time_ = by_time;
+    domain_->set_rebalance_threshold(t, by_time);
   }
   // One line on the decomposition: ranks, columns, ghosts, imbalance, rebalances, exchange volume.
   // Collective; empty in one process.
-  std::string parallel_report() const;
+  std::string parallel_report() const { return domain_->report(); }
   void step();
   void run(long steps);
   Observables observe() const;
@@ -130,6 +123,9 @@ class Engine {
   const RigidBodies& bodies() const { return bodies_; }
 
  private:
+  // The two kinds of domain read and write the arrays below (domain.hpp).
+  friend class SerialDomain;
+  friend class ColumnDomain;
   template <unsigned E>
   void pair_forces();
   template <std::size_t... I>
@@ -166,42 +162,21 @@ class Engine {
   void for_blocks(Body&& body) {
     chunks_.for_each(body);
   }
-  // Every chunk of the primaries held on this rank (the neighbour search: ghosts' rows index
-  // the pairs whose forces their owners send); in one process the same as for_blocks.
-  const ThreadBlocks& held_chunks() const { return comm_ ? held_chunks_ : chunks_; }
-  template <class Body>
-  void for_held_blocks(Body&& body) {
-    held_chunks().for_each(body);
-  }
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
   // ContactHistoryRow rows of `cols` columns into the slots of the current list.
   void apply_contact_rows(const std::vector<double>& v, std::size_t cols);
-  // Distributed runs: at a list build, rebalance if needed, hand primaries that left the column
-  // to their new owners with their history, and set up the ghosts.
-  void redistribute();
-  void rebalance(double weight);
+  // Work of particle i's rows per step (the weights of the thread blocks and of the columns).
   double particle_work(std::size_t i) const;
-  // The owners' x, v, w to the ranks holding them as ghosts: all of them at a build, every step
-  // those the lists read.
-  void exchange_ghosts(const std::vector<std::vector<std::uint32_t>>& send,
-                       const std::vector<std::vector<std::uint32_t>>& recv);
-  // A pair across ranks is computed by the owner of its first primary (a bridge: of its i), which
-  // sends the force and the other primary's torque to that one's owner: set up at each build,
-  // exchanged every step between the force evaluation and the sums.
-  void setup_cross_forces();
-  void exchange_cross_forces();
   int block_count() const;
   // Distributed runs keep the primaries held here (owned and ghosts) in the first places of every
-  // per-particle array, in film order: the passes stream through one compact range, and pair and
-  // bridge sums keep the film's order.
+  // per-particle array (column_domain.hpp).
   // perm_[k] is the film index at engine index k; inv_ the reverse (both empty in one process).
   std::size_t film_index(std::size_t i) const { return perm_.empty() ? i : perm_[i]; }
   std::size_t engine_index(std::size_t g) const { return inv_.empty() ? g : inv_[g]; }
   // The same for bridges: those of held primaries first, in film order (bperm_, binv_).
   std::size_t bridge_film_index(std::size_t b) const { return bperm_.empty() ? b : bperm_[b]; }
   std::size_t bridge_engine_index(std::size_t g) const { return binv_.empty() ? g : binv_[g]; }
-  void permute_particles(const std::vector<std::uint32_t>& order);
   // What a contact, a bridge and a wall contact carry to a file or another rank, in film indices.
   void add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
                        std::uint32_t slot) const;
@@ -209,9 +184,6 @@ class Engine {
   SinterBridge bridge_in_film_indices(std::size_t b) const;
   void set_bridge_from_film_indices(std::size_t film_bridge, SinterBridge b);
   void build_bridge_incidence();
-  // Distributed runs: `terms` holds `width` values for each owned particle in engine order; the
-  // column sums over all particles in film order, the same on every rank.
-  std::vector<double> sums_in_film_order(const std::vector<double>& terms, int width) const;
 
   Film film_;  // static data and provenance; positions are taken from the arrays below
   Scene scene_;
@@ -235,9 +207,7 @@ class Engine {
   long step_ = 0;
   double time_ = 0;
   long builds_ = 0;
-  ThreadBlocks chunks_;  // runs of owned primaries: every per-step pass
-  ThreadBlocks
-      held_chunks_;  // runs of held primaries (distributed runs only): the neighbour search
+  ThreadBlocks chunks_;               // runs of owned primaries: every per-step pass
   std::vector<double> thread_moved_;  // per thread, scratch of step()
   long long bad_pair_ = -1, bad_slot_ = -1;
   bool restored_ = false;
@@ -247,39 +217,10 @@ class Engine {
   std::vector<Vec3> body_force_, body_torque_;
   std::vector<std::pair<std::size_t, Vec3>> external_;
   std::vector<std::uint32_t> local_bodies_;  // bodies with a primary held on this rank
-  // Distributed runs (in one process every particle is owned and local).
-  std::shared_ptr<Communicator> comm_;
-  ColumnDecomposition decomp_;
-  std::vector<std::uint32_t> perm_, inv_, bperm_, binv_;
-  // The reorder's index maps and the bridge arrays' targets (the particle arrays' are the
-  // store's), kept: a build's reorder then neither allocates nor page-faults.
-  struct ReorderScratch {
-    std::vector<std::uint32_t> from, to, body_of;
-    std::vector<SinterBridge> bridge;
-    std::vector<BridgeStiffness> stiffness;
-  } reorder_;
-  std::size_t local_count_ = 0;
-  // Per rank: every ghost (sent at each build, for the neighbour search) and the ghosts the
-  // receiver's lists read between builds (sent every step: about a tenth of them here).
-  std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;
-  std::vector<std::vector<std::uint32_t>> ghost_step_send_, ghost_step_recv_;
-  std::vector<std::vector<char>> ghost_out_, ghost_in_;
-  // Per rank: list entries and bridges whose forces go there / come from there, in the order
-  // both ranks agree on (film order of the first primary, then of the second; bridges: as sent).
-  std::vector<std::vector<std::uint32_t>> cross_pair_send_, cross_pair_recv_;
-  std::vector<std::vector<std::uint32_t>> cross_bridge_send_, cross_bridge_recv_;
-  std::vector<std::vector<char>> cross_out_, cross_in_;
-  std::vector<double> pending_rows_;   // contact history rows of primaries that arrived
-  std::vector<double> gathered_rows_;  // rank 0: every rank's contact history rows, sorted
-  double rebalance_threshold_ = 1.1;
-  bool rebalance_by_time_ = false;
-  long redistributions_ = 0, rebalances_ = 0, migrated_ = 0;
-  double imbalance_sum_ = 0, imbalance_max_ = 0;
-  double redistribute_seconds_ = 0;  // spent in redistribute() (the per-build O(N) passes)
-  // Load balance by time: the clock and waiting at the last build, this rank's compute time in the
-  // current window, and per rank the weight of a unit of work (1: as fast as the others).
-  double clock_at_build_ = 0, wait_at_build_ = 0, window_busy_ = 0;
-  std::vector<double> weight_;
+  // Which primaries are held and owned here, and what the other ranks send (domain.hpp).
+  std::unique_ptr<Domain> domain_;
+  std::vector<std::uint32_t> perm_, inv_, bperm_, binv_;  // index maps, written by the domain
+  std::size_t local_count_ = 0;                           // primaries held (owned or ghost)
   long steps_at_start_ = 0;
 };
 

@@ -1,0 +1,47 @@
+// One process's domain (domain.hpp), and the choice of domain.
+#include "filmdem/dem/domain.hpp"
+
+#include "column_domain.hpp"
+#include "filmdem/dem/engine.hpp"
+
+namespace filmdem::dem {
+
+// Declared here only; a friend of the engine, like ColumnDomain.
+class SerialDomain final : public Domain {
+ public:
+  explicit SerialDomain(const Engine& engine) : e_(engine) {}
+  bool is_root() const override { return true; }
+  bool distributed() const override { return false; }
+  double max(double x) const override { return x; }
+  void sum(std::vector<double>&) const override {}
+  // Engine order is film order here: the sums run through the terms as they come.
+  std::vector<double> sums_in_film_order(const std::vector<double>& terms,
+                                         int width) const override {
+    const auto w = static_cast<std::size_t>(width);
+    std::vector<double> s(w, 0.0);
+    for (std::size_t t = 0; t + w <= terms.size(); t += w)
+      for (std::size_t c = 0; c < w; ++c) s[c] += terms[t + c];
+    return s;
+  }
+  void before_build() override {}
+  const std::uint8_t* searched() const override { return nullptr; }
+  const ThreadBlocks& search_blocks() const override { return e_.chunks_; }
+  void balance_search_blocks(int) override {}
+  void after_build() override {}
+  void refresh_ghosts() override {}
+  void exchange_forces() override {}
+  void gather_to_root(bool) override {}
+  std::vector<double> contact_history_rows() const override { return e_.contact_rows(); }
+  void set_rebalance_threshold(double, bool) override {}
+  std::string report() const override { return {}; }
+
+ private:
+  const Engine& e_;
+};
+
+std::unique_ptr<Domain> make_domain(Engine& engine, std::shared_ptr<Communicator> comm) {
+  if (comm && comm->size() > 1) return std::make_unique<ColumnDomain>(engine, std::move(comm));
+  return std::make_unique<SerialDomain>(engine);
+}
+
+}  // namespace filmdem::dem
