@@ -59,7 +59,7 @@ void ColumnDomain::after_build() {
 
 void ColumnDomain::refresh_ghosts() {
   // A rigid body's primaries are placed from its state, which every rank integrates.
-  if (!e_.rigid_) exchange_ghosts(ghost_step_send_, ghost_step_recv_);
+  if (!e_.motion_->places_held_primaries()) exchange_ghosts(ghost_step_send_, ghost_step_recv_);
 }
 
 void ColumnDomain::rebalance(double weight) {
@@ -216,15 +216,7 @@ void ColumnDomain::redistribute() {
   exchange_ghosts(ghost_send_, ghost_recv_);
   redistribute_seconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  if (e_.rigid_) {
-    e_.local_bodies_.clear();
-    for (std::size_t b = 0; b < e_.bodies_.size(); ++b)
-      for (std::uint32_t q = e_.bodies_.member_start[b]; q < e_.bodies_.member_start[b + 1]; ++q)
-        if (e_.particles_.local[e_.bodies_.member[q]]) {
-          e_.local_bodies_.push_back(static_cast<std::uint32_t>(b));
-          break;
-        }
-  }
+  e_.motion_->held_changed();
 }
 
 void ColumnDomain::permute_particles(const std::vector<std::uint32_t>& order) {
@@ -282,13 +274,8 @@ void ColumnDomain::permute_particles(const std::vector<std::uint32_t>& order) {
       b.j = to[static_cast<std::size_t>(b.j)];
     }
   }
-  if (e_.rigid_) {  // the bodies' per-primary index, kept by the bodies (rigid_body.hpp)
-    auto& body_of = reorder_.body_of;
-    body_of.resize(e_.n_);
-    for (std::size_t k = 0; k < e_.n_; ++k) body_of[k] = e_.bodies_.body_of[from[k]];
-    e_.bodies_.body_of.swap(body_of);
-    for (auto& m : e_.bodies_.member) m = to[m];
-  }
+  e_.motion_->reorder(from, to);  // the bodies' per-primary index
+
   // The last list in the new indices (rows of primaries still held, entries still held: both
   // stay in film order, so the rows stay sorted), for the history carried over at this build.
   if (e_.list_.start.size() == e_.n_ + 1) {

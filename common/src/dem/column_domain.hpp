@@ -73,7 +73,7 @@ class ColumnDomain final : public Domain {
   // The reorder's index maps and the bridge arrays' targets (the particle arrays' are the
   // store's), kept: a build's reorder then neither allocates nor page-faults.
   struct ReorderScratch {
-    std::vector<std::uint32_t> from, to, body_of;
+    std::vector<std::uint32_t> from, to;
     std::vector<SinterBridge> bridge;
     std::vector<BridgeStiffness> stiffness;
   } reorder_;

@@ -109,21 +109,18 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   } else {
     bridges_ = film.bridges;  // kept in the output unchanged
   }
-  if (scene_.aggregate_model == AggregateModel::rigid) {
-    rigid_ = true;
-    build_bodies();
-  }
+  motion_ = make_motion(*this, scene_.aggregate_model == AggregateModel::rigid);
   particles_.owned.assign(n_, 1);
   particles_.local.assign(n_, 1);
   local_count_ = n_;
   domain_ = make_domain(*this, std::move(comm));
   if (!restore(film)) {
-    if (rigid_) place_members(false);  // the primaries take their body's rigid motion
+    motion_->start();
     build_neighbours();
     load_contact_history(film);
     compute_forces();
   }
-  if (rigid_) body_loads();
+  motion_->forces_ready();
   // The engine's arrays hold the dynamic state; film_ keeps only what state() does not rebuild.
   film_.position = {};
   film_.velocity = {};
@@ -183,25 +180,7 @@ bool Engine::restore(const Film& film) {
   const auto* wx = get(key::engine_wall_history, -1, 9);
   if (!fx || !tx || !bx) return false;
   if ((scene_.effects & effect::walls) && !wx) return false;
-  const auto nb = static_cast<std::int64_t>(bodies_.size());
-  const auto* body = rigid_ ? get(key::engine_body, nb, 17) : nullptr;
-  const auto* offset = rigid_ ? get(key::engine_body_offset, n, 3) : nullptr;
-  if (rigid_ && (!body || !offset)) return false;
-  if (rigid_) {
-    for (std::size_t b = 0; b < bodies_.size(); ++b) {
-      const double* r = body->values.data() + 17 * b;
-      RigidBodyState& bs = bodies_.state[b];
-      bs.centre = Vec3(r[0], r[1], r[2]);
-      bs.velocity = Vec3(r[3], r[4], r[5]);
-      bs.orientation = Eigen::Quaterniond(r[6], r[7], r[8], r[9]);
-      bs.momentum_body = Vec3(r[10], r[11], r[12]);
-      bodies_.inertia[b] = Vec3(r[13], r[14], r[15]);
-      bodies_.mass[b] = r[16];
-    }
-    for (std::size_t q = 0; q < n_; ++q)
-      bodies_.offset[q] =
-          Vec3(offset->values[3 * q], offset->values[3 * q + 1], offset->values[3 * q + 2]);
-  }
+  if (!motion_->restore(film)) return false;
   // The neighbour list exactly as it was last built (positions then were already wrapped).
   std::vector<Vec3> now = std::move(particles_.position);
   particles_.position.resize(n_);
@@ -241,6 +220,15 @@ bool Engine::restore(const Film& film) {
 }
 
 Engine::~Engine() = default;
+
+void Engine::wrap(Vec3& x) const {
+  const Box& box = film_.box;
+  for (int k = 0; k < 2; ++k)
+    if (box.periodic[k]) {
+      const double L = box.edges[k], o = box.offset[k];
+      if (x[k] < o || x[k] >= o + L) x[k] -= L * std::floor((x[k] - o) / L);
+    }
+}
 
 std::vector<Vec3> Engine::film_order(const std::vector<Vec3>& a) const {
   if (perm_.empty()) return a;
@@ -290,12 +278,13 @@ void Engine::build_neighbours() {
   // next rebuild (each particle moves less than half the skin until then).
   const CellList cells(particles_.position, box, cut, domain_->searched());
   if (chunks_.empty()) balance_blocks();  // the first build
+  const std::uint32_t* body = motion_->body_of();
   // Ghosts' rows too: they index the pairs whose forces their owners send.
   list_.build(n_, domain_->search_blocks(), [&](std::size_t i, std::vector<std::uint32_t>& buf) {
     cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
       // Within a rigid body contacts are internal forces: they would cancel, so they are left
       // out.
-      if (rigid_ && bodies_.body_of[i] == bodies_.body_of[j]) return;
+      if (body && body[i] == body[j]) return;
       if (!particles_.owned[i] && !particles_.owned[j])
         return;  // two ghosts: their owners compute the pair
       const double contact = particles_.contact_radius[i] + particles_.contact_radius[j];
@@ -348,34 +337,7 @@ void Engine::step() {
   const double dt = scene_.dt;
   if (chunks_.blocks() != block_count())
     balance_blocks();  // the thread count changed since the last build
-  std::fill(thread_moved_.begin(), thread_moved_.end(), 0.0);
-  // Displacement since the last build, as the minimum image (a rigid body's primaries are
-  // wrapped into the box as they go); measured in the drift pass, which reads particles_.position
-  // anyway.
-  if (rigid_) {
-    rigid_step();
-    for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
-      double m = thread_moved_[t];
-      for (std::size_t i = lo; i < hi; ++i) m = std::max(m, moved_since_build(i));
-      thread_moved_[t] = m;
-    });
-  } else {
-    for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
-      double m = thread_moved_[t];
-      // Owned primaries only: ghosts get their new state from their owners.
-      for (std::size_t i = lo; i < hi; ++i) {
-        if (!particles_.frozen[i]) {
-          particles_.velocity[i] += 0.5 * dt / particles_.mass[i] * particles_.force[i];
-          particles_.angular_velocity[i] += 0.5 * dt / particles_.inertia[i] * particles_.torque[i];
-        }
-        particles_.position[i] += dt * particles_.velocity[i];
-        m = std::max(m, moved_since_build(i));
-      }
-      thread_moved_[t] = m;
-    });
-  }
-  double moved = *std::max_element(thread_moved_.begin(), thread_moved_.end());
-  moved = domain_->max(moved);
+  const double moved = domain_->max(motion_->kick_drift(dt));
   wall_hi_ += dt * wall_velocity_;
   time_ += dt;
   ++step_;
@@ -384,19 +346,7 @@ void Engine::step() {
   else
     domain_->refresh_ghosts();
   compute_forces();
-  if (rigid_) {
-    body_loads();
-    rigid_kick();
-    place_members(false);
-  } else {
-    for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
-      for (std::size_t i = lo; i < hi; ++i) {
-        if (particles_.frozen[i]) continue;
-        particles_.velocity[i] += 0.5 * dt / particles_.mass[i] * particles_.force[i];
-        particles_.angular_velocity[i] += 0.5 * dt / particles_.inertia[i] * particles_.torque[i];
-      }
-    });
-  }
+  motion_->kick(dt);
   if (step_ % 1000 == 0) check_state();
 }
 

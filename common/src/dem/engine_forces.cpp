@@ -32,7 +32,9 @@ void Engine::pair_forces() {
       Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
       for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
         const std::uint32_t j = list_.partner[k], s = list_.slot[k];
-        ContactHistory history{s == no_slot ? nullptr : &list_.slip[s]};
+        // The slot's history, looked up only where a term may read it (below): for every entry up
+        // front it costs a few per cent of this loop.
+        auto history = [&] { return ContactHistory{s == no_slot ? nullptr : &list_.slip[s]}; };
         Vec3 d = xi - particles_.position[j];
         minimum_image(d, box);
         const double r2 = d.squaredNorm();
@@ -62,10 +64,12 @@ void Engine::pair_forces() {
           }
           const PairBodies bodies{particles_.velocity[i], particles_.velocity[j],
                                   particles_.angular_velocity[i], particles_.angular_velocity[j]};
-          touching = PairTerms::evaluate<E>(terms, setup, g, bodies, history, load);
+          ContactHistory h = history();
+          touching = PairTerms::evaluate<E>(terms, setup, g, bodies, h, load);
           load.force += load.fn * g.n;
         } else {
-          PairTerms::open<E>(history);
+          ContactHistory h = history();
+          PairTerms::open<E>(h);
         }
         list_.pair_force[k] = load.force;
         f_row += load.force;

@@ -87,13 +87,7 @@ Film Engine::state() const {
     f.bridges[bridge_film_index(k)] = bridge_in_film_indices(k);
   f.step = step_;
   f.time = time_;
-  if (rigid_) {  // each primary turns with its body: the body's principal frame -> world
-    f.orientation.resize(n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      const auto& q = bodies_.state[bodies_.body_of[engine_index(i)]].orientation;
-      f.orientation[i] = {q.w(), q.x(), q.y(), q.z()};
-    }
-  }
+  motion_->write_state(f);
   // Along open axes the box is only an extent: widen it to hold the particles where they went.
   for (int k = 0; k < 3; ++k) {
     if (f.box.periodic[k]) continue;
@@ -135,22 +129,7 @@ Film Engine::checkpoint_state() const {
   f.extras[key::engine_torque].unit = "N m";
   f.extras[key::engine_position_at_build] = vec3s(film_order(particles_.position_at_build));
   f.extras[key::engine_position_at_build].unit = "m";
-  if (rigid_) {
-    Film::Extra b;
-    b.dims = {static_cast<std::int64_t>(bodies_.size()), 17};
-    for (std::size_t k = 0; k < bodies_.size(); ++k) {
-      const RigidBodyState& s = bodies_.state[k];
-      const auto& q = s.orientation;
-      b.values.insert(b.values.end(),
-                      {s.centre.x(), s.centre.y(), s.centre.z(), s.velocity.x(), s.velocity.y(),
-                       s.velocity.z(), q.w(), q.x(), q.y(), q.z(), s.momentum_body.x(),
-                       s.momentum_body.y(), s.momentum_body.z(), bodies_.inertia[k].x(),
-                       bodies_.inertia[k].y(), bodies_.inertia[k].z(), bodies_.mass[k]});
-    }
-    f.extras[key::engine_body] = b;
-    f.extras[key::engine_body_offset] = vec3s(bodies_.offset);
-    f.extras[key::engine_body_offset].unit = "m";
-  }
+  motion_->write_checkpoint(f);
   Film::Extra st;
   st.dims = {4};
   st.values = {static_cast<double>(step_), drag_, wall_lo_, wall_hi_};

@@ -1,32 +1,25 @@
-// The rigid-aggregate variant of the engine: bodies from aggregate labels, their integration
-// (velocity Verlet for the centre of mass, kicks of the angular momentum around the symplectic
-// free-rotation splitting of rigid_body.hpp), and the primaries placed on their bodies.
+// Rigid aggregates (rigid_motion.hpp).
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numeric>
 
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/error.hpp"
+#include "filmdem/film_keys.hpp"
+#include "rigid_motion.hpp"
 
 namespace filmdem::dem {
 
-void Engine::wrap(Vec3& x) const {
-  const Box& box = film_.box;
-  for (int k = 0; k < 2; ++k)
-    if (box.periodic[k]) {
-      const double L = box.edges[k], o = box.offset[k];
-      if (x[k] < o || x[k] >= o + L) x[k] -= L * std::floor((x[k] - o) / L);
-    }
-}
-
-void Engine::build_bodies() {
-  const Box& box = film_.box;
+RigidMotion::RigidMotion(Engine& engine) : e_(engine) {
+  const Box& box = e_.film_.box;
   std::map<std::int64_t, std::uint32_t> index;
   std::vector<std::uint32_t> count;
-  bodies_.body_of.resize(n_);
-  for (std::size_t i = 0; i < n_; ++i) {
-    auto [it, fresh] = index.emplace(film_.aggregate[i], static_cast<std::uint32_t>(count.size()));
+  bodies_.body_of.resize(e_.n_);
+  for (std::size_t i = 0; i < e_.n_; ++i) {
+    auto [it, fresh] =
+        index.emplace(e_.film_.aggregate[i], static_cast<std::uint32_t>(count.size()));
     if (fresh) count.push_back(0);
     bodies_.body_of[i] = it->second;
     ++count[it->second];
@@ -35,30 +28,30 @@ void Engine::build_bodies() {
   bodies_.member_start.assign(nb + 1, 0);
   for (std::size_t b = 0; b < nb; ++b)
     bodies_.member_start[b + 1] = bodies_.member_start[b] + count[b];
-  bodies_.member.resize(n_);
+  bodies_.member.resize(e_.n_);
   std::vector<std::uint32_t> fill(bodies_.member_start.begin(), bodies_.member_start.end() - 1);
-  for (std::size_t i = 0; i < n_; ++i)
+  for (std::size_t i = 0; i < e_.n_; ++i)
     bodies_.member[fill[bodies_.body_of[i]]++] = static_cast<std::uint32_t>(i);
   bodies_.state.assign(nb, {});
   bodies_.mass.assign(nb, 0);
   bodies_.inertia.assign(nb, Vec3::Zero());
-  bodies_.offset.assign(n_, Vec3::Zero());
+  bodies_.offset.assign(e_.n_, Vec3::Zero());
   for (std::size_t b = 0; b < nb; ++b) {
     const std::uint32_t m0 = bodies_.member_start[b], m1 = bodies_.member_start[b + 1];
     // Members unwrapped next to the first one (aggregates are smaller than half the box).
-    const Vec3 ref = particles_.position[bodies_.member[m0]];
+    const Vec3 ref = e_.particles_.position[bodies_.member[m0]];
     std::vector<Vec3> r(m1 - m0);
     double M = 0;
     Vec3 com = Vec3::Zero(), p = Vec3::Zero();
     for (std::uint32_t q = m0; q < m1; ++q) {
       const std::uint32_t i = bodies_.member[q];
-      Vec3 d = particles_.position[i] - ref;
+      Vec3 d = e_.particles_.position[i] - ref;
       for (int k = 0; k < 2; ++k)
         if (box.periodic[k]) d[k] -= box.edges[k] * std::round(d[k] / box.edges[k]);
       r[q - m0] = ref + d;
-      M += particles_.mass[i];
-      com += particles_.mass[i] * r[q - m0];
-      p += particles_.mass[i] * particles_.velocity[i];
+      M += e_.particles_.mass[i];
+      com += e_.particles_.mass[i] * r[q - m0];
+      p += e_.particles_.mass[i] * e_.particles_.velocity[i];
     }
     com /= M;
     Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
@@ -66,11 +59,11 @@ void Engine::build_bodies() {
     for (std::uint32_t q = m0; q < m1; ++q) {
       const std::uint32_t i = bodies_.member[q];
       const Vec3 d = r[q - m0] - com;
-      I +=
-          particles_.mass[i] * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()) +
-          particles_.inertia[i] * Eigen::Matrix3d::Identity();
-      L += particles_.mass[i] * d.cross(particles_.velocity[i]) +
-           particles_.inertia[i] * particles_.angular_velocity[i];
+      I += e_.particles_.mass[i] *
+               (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()) +
+           e_.particles_.inertia[i] * Eigen::Matrix3d::Identity();
+      L += e_.particles_.mass[i] * d.cross(e_.particles_.velocity[i]) +
+           e_.particles_.inertia[i] * e_.particles_.angular_velocity[i];
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
     Eigen::Matrix3d axes = eig.eigenvectors();
@@ -78,7 +71,7 @@ void Engine::build_bodies() {
     RigidBodyState& s = bodies_.state[b];
     s.orientation = Eigen::Quaterniond(axes).normalized();
     s.centre = com;
-    wrap(s.centre);
+    e_.wrap(s.centre);
     s.velocity = p / M;
     // Angular momentum about the centre of mass of the primaries' motion, in the body frame
     // (the primaries' motion relative to the body is dropped: the body is rigid from now on).
@@ -94,7 +87,7 @@ void Engine::build_bodies() {
   std::iota(local_bodies_.begin(), local_bodies_.end(), 0u);
 }
 
-void Engine::place_members(bool positions) {
+void RigidMotion::place_members(bool positions) {
 #pragma omp parallel for schedule(static) if (local_bodies_.size() >= 256)
   for (std::size_t k = 0; k < local_bodies_.size(); ++k) {
     const std::size_t b = local_bodies_[k];
@@ -105,16 +98,16 @@ void Engine::place_members(bool positions) {
       const std::uint32_t i = bodies_.member[q];
       const Vec3 r = Q * bodies_.offset[q];
       if (positions) {
-        particles_.position[i] = s.centre + r;
-        wrap(particles_.position[i]);
+        e_.particles_.position[i] = s.centre + r;
+        e_.wrap(e_.particles_.position[i]);
       }
-      particles_.velocity[i] = s.velocity + w.cross(r);
-      particles_.angular_velocity[i] = w;
+      e_.particles_.velocity[i] = s.velocity + w.cross(r);
+      e_.particles_.angular_velocity[i] = w;
     }
   }
 }
 
-void Engine::body_loads() {
+void RigidMotion::body_loads() {
   // Each rank sums its owned primaries (its local bodies; one process: all), and the partial
   // loads are summed over the ranks: every rank then integrates every body from the same total.
   std::fill(body_force_.begin(), body_force_.end(), Vec3::Zero());
@@ -126,9 +119,9 @@ void Engine::body_loads() {
     Vec3 F = Vec3::Zero(), T = Vec3::Zero();
     for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q) {
       const std::uint32_t i = bodies_.member[q];
-      if (!particles_.owned[i]) continue;
-      F += particles_.force[i];
-      T += (Q * bodies_.offset[q]).cross(particles_.force[i]) + particles_.torque[i];
+      if (!e_.particles_.owned[i]) continue;
+      F += e_.particles_.force[i];
+      T += (Q * bodies_.offset[q]).cross(e_.particles_.force[i]) + e_.particles_.torque[i];
     }
     body_force_[b] = F;
     body_torque_[b] = T;
@@ -140,7 +133,7 @@ void Engine::body_loads() {
       v[6 * b + k] = body_force_[b][k];
       v[6 * b + 3 + k] = body_torque_[b][k];
     }
-  domain_->sum(v);
+  e_.domain_->sum(v);
   for (std::size_t b = 0; b < nb; ++b)
     for (int k = 0; k < 3; ++k) {
       body_force_[b][k] = v[6 * b + k];
@@ -148,8 +141,7 @@ void Engine::body_loads() {
     }
 }
 
-void Engine::rigid_kick() {
-  const double dt = scene_.dt;
+void RigidMotion::body_kick(double dt) {
 #pragma omp parallel for schedule(static) if (bodies_.size() >= 256)
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     RigidBodyState& s = bodies_.state[b];
@@ -158,17 +150,108 @@ void Engine::rigid_kick() {
   }
 }
 
-void Engine::rigid_step() {
-  const double dt = scene_.dt;
-  rigid_kick();
+double RigidMotion::kick_drift(double dt) {
+  body_kick(dt);
 #pragma omp parallel for schedule(static) if (bodies_.size() >= 256)
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     RigidBodyState& s = bodies_.state[b];
     s.centre += dt * s.velocity;
-    wrap(s.centre);
+    e_.wrap(s.centre);
     free_rotation(dt, bodies_.inertia[b], s);
   }
   place_members(true);
+  // The displacement since the last build, as the minimum image (a body's primaries are wrapped
+  // into the box as they go).
+  std::fill(e_.thread_moved_.begin(), e_.thread_moved_.end(), 0.0);
+  e_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
+    double m = e_.thread_moved_[t];
+    for (std::size_t i = lo; i < hi; ++i) m = std::max(m, e_.moved_since_build(i));
+    e_.thread_moved_[t] = m;
+  });
+  return *std::max_element(e_.thread_moved_.begin(), e_.thread_moved_.end());
+}
+
+void RigidMotion::kick(double dt) {
+  body_loads();
+  body_kick(dt);
+  place_members(false);
+}
+
+void RigidMotion::held_changed() {
+  local_bodies_.clear();
+  for (std::size_t b = 0; b < bodies_.size(); ++b)
+    for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q)
+      if (e_.particles_.local[bodies_.member[q]]) {
+        local_bodies_.push_back(static_cast<std::uint32_t>(b));
+        break;
+      }
+}
+
+void RigidMotion::reorder(const std::vector<std::uint32_t>& from,
+                          const std::vector<std::uint32_t>& to) {
+  reorder_body_of_.resize(from.size());
+  for (std::size_t k = 0; k < from.size(); ++k) reorder_body_of_[k] = bodies_.body_of[from[k]];
+  bodies_.body_of.swap(reorder_body_of_);
+  for (auto& m : bodies_.member) m = to[m];
+}
+
+bool RigidMotion::restore(const Film& film) {
+  auto get = [&](const char* name, std::size_t rows, std::int64_t cols) -> const Film::Extra* {
+    auto it = film.extras.find(name);
+    if (it == film.extras.end()) return nullptr;
+    const auto& x = it->second;
+    if (x.dims.size() != 2 || x.dims[0] != static_cast<std::int64_t>(rows) || x.dims[1] != cols ||
+        x.values.size() != static_cast<std::size_t>(x.dims[0] * x.dims[1]))
+      return nullptr;
+    return &x;
+  };
+  const auto* body = get(key::engine_body, bodies_.size(), 17);
+  const auto* offset = get(key::engine_body_offset, e_.n_, 3);
+  if (!body || !offset) return false;
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    const double* r = body->values.data() + 17 * b;
+    RigidBodyState& bs = bodies_.state[b];
+    bs.centre = Vec3(r[0], r[1], r[2]);
+    bs.velocity = Vec3(r[3], r[4], r[5]);
+    bs.orientation = Eigen::Quaterniond(r[6], r[7], r[8], r[9]);
+    bs.momentum_body = Vec3(r[10], r[11], r[12]);
+    bodies_.inertia[b] = Vec3(r[13], r[14], r[15]);
+    bodies_.mass[b] = r[16];
+  }
+  for (std::size_t q = 0; q < e_.n_; ++q)
+    bodies_.offset[q] =
+        Vec3(offset->values[3 * q], offset->values[3 * q + 1], offset->values[3 * q + 2]);
+  return true;
+}
+
+void RigidMotion::write_state(Film& f) const {
+  // Each primary turns with its body: the body's principal frame -> world.
+  f.orientation.resize(e_.n_);
+  for (std::size_t i = 0; i < e_.n_; ++i) {
+    const auto& q = bodies_.state[bodies_.body_of[e_.engine_index(i)]].orientation;
+    f.orientation[i] = {q.w(), q.x(), q.y(), q.z()};
+  }
+}
+
+void RigidMotion::write_checkpoint(Film& f) const {
+  Film::Extra b;
+  b.dims = {static_cast<std::int64_t>(bodies_.size()), 17};
+  for (std::size_t k = 0; k < bodies_.size(); ++k) {
+    const RigidBodyState& s = bodies_.state[k];
+    const auto& q = s.orientation;
+    b.values.insert(
+        b.values.end(),
+        {s.centre.x(), s.centre.y(), s.centre.z(), s.velocity.x(), s.velocity.y(), s.velocity.z(),
+         q.w(), q.x(), q.y(), q.z(), s.momentum_body.x(), s.momentum_body.y(), s.momentum_body.z(),
+         bodies_.inertia[k].x(), bodies_.inertia[k].y(), bodies_.inertia[k].z(), bodies_.mass[k]});
+  }
+  f.extras[key::engine_body] = b;
+  Film::Extra o;
+  o.dims = {static_cast<std::int64_t>(bodies_.offset.size()), 3};
+  o.unit = "m";
+  o.values.reserve(3 * bodies_.offset.size());
+  for (const Vec3& p : bodies_.offset) o.values.insert(o.values.end(), {p.x(), p.y(), p.z()});
+  f.extras[key::engine_body_offset] = o;
 }
 
 }  // namespace filmdem::dem

@@ -15,6 +15,7 @@
 #include "filmdem/dem/communicator.hpp"
 #include "filmdem/dem/contact_history.hpp"
 #include "filmdem/dem/domain.hpp"
+#include "filmdem/dem/motion.hpp"
 #include "filmdem/dem/neighbour_list.hpp"
 #include "filmdem/dem/particle_store.hpp"
 #include "filmdem/dem/rigid_body.hpp"
@@ -120,12 +121,15 @@ class Engine {
   // Elastic energy stored in the intact bridges, J (for energy-conservation checks).
   double bridge_energy() const;
   // Rigid-aggregate variant: the bodies (empty otherwise).
-  const RigidBodies& bodies() const { return bodies_; }
+  const RigidBodies& bodies() const { return motion_->bodies(); }
 
  private:
   // The two kinds of domain read and write the arrays below (domain.hpp).
   friend class SerialDomain;
   friend class ColumnDomain;
+  // And the two kinds of motion (motion.hpp).
+  friend class FreeMotion;
+  friend class RigidMotion;
   template <unsigned E>
   void pair_forces();
   template <std::size_t... I>
@@ -138,12 +142,7 @@ class Engine {
   void build_neighbours();
   void create_bridges();
   void check_state() const;
-  void build_bodies();
-  void rigid_step();
-  void rigid_kick();
-  void body_loads();                   // body forces and torques from the primaries'
-  void place_members(bool positions);  // primaries' positions (optionally) and velocities
-  void wrap(Vec3& x) const;            // into the box along the periodic axes
+  void wrap(Vec3& x) const;  // into the box along the periodic axes
   // Squared, minimum image; once per primary and step, so inline.
   double moved_since_build(std::size_t i) const {
     Vec3 d = particles_.position[i] - particles_.position_at_build[i];
@@ -211,12 +210,9 @@ class Engine {
   std::vector<double> thread_moved_;  // per thread, scratch of step()
   long long bad_pair_ = -1, bad_slot_ = -1;
   bool restored_ = false;
-  // Rigid aggregates.
-  bool rigid_ = false;
-  RigidBodies bodies_;
-  std::vector<Vec3> body_force_, body_torque_;
   std::vector<std::pair<std::size_t, Vec3>> external_;
-  std::vector<std::uint32_t> local_bodies_;  // bodies with a primary held on this rank
+  // How the primaries move: on their own or as rigid bodies (motion.hpp).
+  std::unique_ptr<Motion> motion_;
   // Which primaries are held and owned here, and what the other ranks send (domain.hpp).
   std::unique_ptr<Domain> domain_;
   std::vector<std::uint32_t> perm_, inv_, bperm_, binv_;  // index maps, written by the domain

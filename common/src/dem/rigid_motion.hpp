@@ -1,0 +1,46 @@
+#pragma once
+// Rigid aggregates (motion.hpp, rigid_body.hpp): the bodies built from the film's aggregate
+// labels, their integration (velocity Verlet for the centre of mass, kicks of the angular momentum
+// around the symplectic free-rotation splitting), and the primaries placed on their bodies. In a
+// distributed run each rank sums its owned primaries' loads, the partial loads are summed over
+// the ranks, and every rank integrates every body from the same total and places the primaries
+// it holds.
+#include <cstdint>
+#include <vector>
+
+#include "filmdem/dem/motion.hpp"
+#include "filmdem/dem/rigid_body.hpp"
+
+namespace filmdem::dem {
+
+class RigidMotion final : public Motion {
+ public:
+  explicit RigidMotion(Engine& engine);  // the bodies from the engine's primaries
+
+  double kick_drift(double dt) override;
+  void kick(double dt) override;
+  void start() override { place_members(false); }
+  void forces_ready() override { body_loads(); }
+  const std::uint32_t* body_of() const override { return bodies_.body_of.data(); }
+  bool places_held_primaries() const override { return true; }
+  void held_changed() override;
+  void reorder(const std::vector<std::uint32_t>& from,
+               const std::vector<std::uint32_t>& to) override;
+  bool restore(const Film& film) override;
+  void write_state(Film& film) const override;
+  void write_checkpoint(Film& film) const override;
+  const RigidBodies& bodies() const override { return bodies_; }
+
+ private:
+  void body_kick(double dt);
+  void body_loads();                   // body forces and torques from the primaries'
+  void place_members(bool positions);  // primaries' positions (optionally) and velocities
+
+  Engine& e_;
+  RigidBodies bodies_;
+  std::vector<Vec3> body_force_, body_torque_;
+  std::vector<std::uint32_t> local_bodies_;     // bodies with a primary held on this rank
+  std::vector<std::uint32_t> reorder_body_of_;  // the reorder's target, kept
+};
+
+}  // namespace filmdem::dem
