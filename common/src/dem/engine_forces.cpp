@@ -22,7 +22,8 @@ void Engine::pair_forces() {
   const PairTerms::Params& terms = scene_.pair_terms;
   const PairSetup setup{table_.get(), hertz_coef_.data(), scene_.dt,
                         scene_.params<SlidingFriction>().lever_arm_shift};
-  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+  // (setup by value: the loop then reads its members without going through the frame.)
+  for_blocks([&, setup](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = particles_.position[i];
       const double ri = particles_.radius[i], rci = particles_.contact_radius[i];
@@ -32,9 +33,6 @@ void Engine::pair_forces() {
       Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
       for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
         const std::uint32_t j = list_.partner[k], s = list_.slot[k];
-        // The slot's history, looked up only where a term may read it (below): for every entry up
-        // front it costs a few per cent of this loop.
-        auto history = [&] { return ContactHistory{s == no_slot ? nullptr : &list_.slip[s]}; };
         Vec3 d = xi - particles_.position[j];
         minimum_image(d, box);
         const double r2 = d.squaredNorm();
@@ -57,18 +55,26 @@ void Engine::pair_forces() {
           g.overlap = contact - g.r;
           g.rci = rci;
           g.rcj = rcj;
-          if (g.overlap > 0 && s == no_slot) {  // cannot happen while the list is rebuilt in time
+          // PairTerms::evaluate, with the check of the slot between its parts.
+          PairTerms::evaluate_range<E>(terms, setup, g, load);
+          if (g.overlap > 0) {
+            if (s == no_slot) {  // cannot happen while the list is rebuilt in time
 #pragma omp critical
-            bad_slot_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
-            continue;
+              bad_slot_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
+              continue;
+            }
+            const PairBodies bodies{particles_.velocity[i], particles_.velocity[j],
+                                    particles_.angular_velocity[i], particles_.angular_velocity[j]};
+            ContactHistory h{&list_.slip[s]};
+            PairTerms::evaluate_contact<E>(terms, setup, g, bodies, h, load);
+            touching = true;
+          } else if (s != no_slot) {
+            ContactHistory h{&list_.slip[s]};
+            PairTerms::open<E>(h);
           }
-          const PairBodies bodies{particles_.velocity[i], particles_.velocity[j],
-                                  particles_.angular_velocity[i], particles_.angular_velocity[j]};
-          ContactHistory h = history();
-          touching = PairTerms::evaluate<E>(terms, setup, g, bodies, h, load);
           load.force += load.fn * g.n;
-        } else {
-          ContactHistory h = history();
+        } else if (s != no_slot) {  // the slot's history, looked up only where a term reads it
+          ContactHistory h{&list_.slip[s]};
           PairTerms::open<E>(h);
         }
         list_.pair_force[k] = load.force;

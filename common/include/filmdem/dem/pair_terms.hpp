@@ -76,29 +76,47 @@ struct PairTermList {
     for_each_index(p, f, std::index_sequence_for<Terms...>{});
   }
 
-  // Pair i-j's load from the terms in E, given its geometry up to the overlap; in contact also sets
-  // g.reff and g.area. Returns whether the contact spheres touch. A pair in contact has history.
+  // Pair i-j's load from the terms in E, given its geometry up to the overlap: the range terms,
+  // then in contact the contact terms, apart `open`. Returns whether the contact spheres touch. A
+  // pair in contact has history. The pair loop makes the same calls, with its internal check
+  // between the two parts.
   template <unsigned E>
   FILMDEM_PAIR_INLINE static bool evaluate(const Params& p, const PairSetup& s, PairGeometry& g,
                                            const PairBodies& b, ContactHistory& h, PairLoad& load) {
-    PairKinematics k;
-    apply<E, PairReach::range>(p, s, g, k, h, load, std::index_sequence_for<Terms...>{});
+    evaluate_range<E>(p, s, g, load);
     if (g.overlap > 0) {
-      g.reff = g.rci * g.rcj / (g.rci + g.rcj);
-      if constexpr (uses<E>([](auto t) { return decltype(t)::uses_velocity; })) {
-        k.arm_i = g.rci - s.lever_arm_shift * g.overlap;
-        k.arm_j = g.rcj - s.lever_arm_shift * g.overlap;
-        k.vrel = b.vi - b.vj - (k.arm_i * b.wi + k.arm_j * b.wj).cross(g.n);
-        k.vn = k.vrel.dot(g.n);
-      }
-      if constexpr (uses<E>([](auto t) { return decltype(t)::uses_spin; })) k.wrel = b.wi - b.wj;
-      if constexpr (uses<E>([](auto t) { return decltype(t)::uses_area; }))
-        g.area = contact_area(g.rci, g.rcj, g.r);
-      apply<E, PairReach::contact>(p, s, g, k, h, load, std::index_sequence_for<Terms...>{});
+      evaluate_contact<E>(p, s, g, b, h, load);
       return true;
     }
     open<E>(h);
     return false;
+  }
+  // The range terms in E (at any separation within the list's cut-off; they keep no history).
+  template <unsigned E>
+  FILMDEM_PAIR_INLINE static void evaluate_range(const Params& p, const PairSetup& s,
+                                                 const PairGeometry& g, PairLoad& load) {
+    const PairKinematics k;
+    ContactHistory none;
+    apply<E, PairReach::range>(p, s, g, k, none, load, std::index_sequence_for<Terms...>{});
+  }
+  // The contact terms in E on a pair whose contact spheres overlap (g.overlap > 0); sets g.reff
+  // and, where a term uses it, g.area.
+  template <unsigned E>
+  FILMDEM_PAIR_INLINE static void evaluate_contact(const Params& p, const PairSetup& s,
+                                                   PairGeometry& g, const PairBodies& b,
+                                                   ContactHistory& h, PairLoad& load) {
+    PairKinematics k;
+    g.reff = g.rci * g.rcj / (g.rci + g.rcj);
+    if constexpr (uses<E>([](auto t) { return decltype(t)::uses_velocity; })) {
+      k.arm_i = g.rci - s.lever_arm_shift * g.overlap;
+      k.arm_j = g.rcj - s.lever_arm_shift * g.overlap;
+      k.vrel = b.vi - b.vj - (k.arm_i * b.wi + k.arm_j * b.wj).cross(g.n);
+      k.vn = k.vrel.dot(g.n);
+    }
+    if constexpr (uses<E>([](auto t) { return decltype(t)::uses_spin; })) k.wrel = b.wi - b.wj;
+    if constexpr (uses<E>([](auto t) { return decltype(t)::uses_area; }))
+      g.area = contact_area(g.rci, g.rcj, g.r);
+    apply<E, PairReach::contact>(p, s, g, k, h, load, std::index_sequence_for<Terms...>{});
   }
   // The pair is beyond the cut-off or apart: the terms in E with history forget it.
   template <unsigned E>
