@@ -86,8 +86,8 @@ for name, get, strength, scale, fmt in QUANTITIES:
             v = np.array(v, dtype=float)
             ok = v[np.isfinite(v)]
             stats[size] = (ok.mean() if len(ok) else np.nan, ok.std(ddof=1) if len(ok) > 1 else np.nan)
-            cell = "refused" if not len(ok) else fmt.format(ok.mean()) + (
-                " ± " + fmt.format(stats[size][1]) if len(ok) > 1 else "")
+            cell = ("refused" if len(v) else "not run yet") if not len(ok) else fmt.format(
+                ok.mean()) + (" ± " + fmt.format(stats[size][1]) if len(ok) > 1 else "")
             if len(ok) < len(v):
                 cell += f" ({len(v) - len(ok)} without a bulk)"
             print(f"| {label(size)} | {cell} | {len(v)} |")
@@ -105,7 +105,10 @@ for name, get, strength, scale, fmt in QUANTITIES:
                 print(f"\nconverged along {axis}: " + (label(conv) if conv else
                                                      "not within the films run"))
 print("\n**Cost: wall-clock time of one film's chain (deposit, equilibrate, one descent, the "
-      "releases), 15 GPa, median over the seeds**\n\n| film | time (min) |\n|---|---|")
+      "releases), 15 GPa, median over the seeds whose chain has ended**\n\n"
+      "| film | time (min) | seeds |\n|---|---|---|")
 for size in sizes:
-    t = [seconds(size, s, "15") for s in seeds[size]]
-    print(f"| {label(size)} | {np.median(t) / 60:.1f} |")
+    t = [seconds(size, s, "15") for s in seeds[size]
+         if os.path.exists(base(size, s, "15", PRESSURES[-1]) + "_all.json")]
+    print(f"| {label(size)} | {np.median(t) / 60:.1f} | {len(t)} |" if t else
+          f"| {label(size)} | not run yet | 0 |")
