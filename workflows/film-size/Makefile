@@ -34,7 +34,9 @@ STAGE = $(BIN)/dem-run --observe-every 500 --wall-speed $(WALL_SPEED) --ke-windo
 RESUME = $(if $(wildcard $@.checkpoint.h5),--resume $@.checkpoint.h5)
 part = $(word $(1),$(subst _, ,$(2)))
 # Every stage's start and end (s since the epoch) go to TARGET.time; the summary adds them up.
-TIMED = date +%s.%N >> $@.time; trap 'date +%s.%N >> $@.time' EXIT;
+# The TERM/INT trap makes a stopped stage record its end too (dash runs the EXIT trap only on exit).
+TIMED = echo start $$(date +%s.%N) >> $@.time; trap 'echo end $$(date +%s.%N) >> $@.time' EXIT; \
+  trap 'exit 143' TERM INT;
 comma := ,
 TARGETS = $(subst $(eval) ,$(comma),$(foreach p,$(PRESSURES),$(p)e6))
 LAST = $(lastword $(PRESSURES))

@@ -44,15 +44,42 @@ def broken(b):
         return r["broken_fraction_normal"][()] + r["broken_fraction_tangential"][()]
 
 
+def segments(path):
+    """The (start, end) pairs of one TARGET.time file, or None where a stage started and has no
+    recorded end (stopped before the Makefile recorded ends on a stop: its time is unknown).
+    Lines are 'start T' or 'end T'; bare times (older files) alternate start and end."""
+    pairs, begun, bare = [], None, 0
+    for line in open(path).read().splitlines():
+        words = line.split()
+        if not words:
+            continue
+        if len(words) == 1:
+            tag, value = ("start", "end")[bare % 2], words[0]
+            bare += 1
+        else:
+            tag, value = words
+        if tag == "start":
+            if begun is not None:
+                return None
+            begun = float(value)
+        elif begun is not None:
+            pairs.append((begun, float(value)))
+            begun = None
+    return pairs if begun is None else None
+
+
 def seconds(size, seed, strength):
     """Wall-clock time of one film's chain for one strength (its deposition, equilibration, one
-    descent and every release), from the stages' recorded start and end times."""
+    descent and every release), from the stages' recorded start and end times; None where a
+    stage's time is unknown."""
     tag = f"{size[0]}_{size[1]}_{seed}"
     total = 0.0
     for path in [os.path.join(OUT, f"film_{tag}.h5.time")] + \
             glob.glob(os.path.join(OUT, f"*_{tag}_{strength}*.time")):
-        t = [float(x) for x in open(path).read().split()]
-        total += sum(t[k + 1] - t[k] for k in range(0, len(t) - 1, 2))
+        pairs = segments(path)
+        if pairs is None:
+            return None
+        total += sum(end - start for start, end in pairs)
     return total
 
 
@@ -105,10 +132,12 @@ for name, get, strength, scale, fmt in QUANTITIES:
                 print(f"\nconverged along {axis}: " + (label(conv) if conv else
                                                      "not within the films run"))
 print("\n**Cost: wall-clock time of one film's chain (deposit, equilibrate, one descent, the "
-      "releases), 15 GPa, median over the seeds whose chain has ended**\n\n"
+      "releases), 15 GPa, median over the seeds whose chain has ended with every stage's "
+      "time recorded**\n\n"
       "| film | time (min) | seeds |\n|---|---|---|")
 for size in sizes:
     t = [seconds(size, s, "15") for s in seeds[size]
          if os.path.exists(base(size, s, "15", PRESSURES[-1]) + "_all.json")]
+    t = [x for x in t if x is not None]
     print(f"| {label(size)} | {np.median(t) / 60:.1f} | {len(t)} |" if t else
           f"| {label(size)} | not run yet | 0 |")

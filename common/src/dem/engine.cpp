@@ -281,14 +281,18 @@ void Engine::build_neighbours() {
   const std::uint32_t* body = motion_->body_of();
   // Ghosts' rows too: they index the pairs whose forces their owners send.
   list_.build(n_, domain_->search_blocks(), [&](std::size_t i, std::vector<std::uint32_t>& buf) {
+    // Locals, not loaded again after each push_back (CellList::visit_pairs_of says why).
+    const std::uint32_t* const body_of = body;
+    const std::uint8_t* const owned = particles_.owned.data();
+    const double* const contact_radius = particles_.contact_radius.data();
+    const double cut_extra = list_cut_extra_, skin = scene_.skin;
     cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
       // Within a rigid body contacts are internal forces: they would cancel, so they are left
       // out.
-      if (body && body[i] == body[j]) return;
-      if (!particles_.owned[i] && !particles_.owned[j])
-        return;  // two ghosts: their owners compute the pair
-      const double contact = particles_.contact_radius[i] + particles_.contact_radius[j];
-      const double range = contact + list_cut_extra_ + scene_.skin, near = contact + scene_.skin;
+      if (body_of && body_of[i] == body_of[j]) return;
+      if (!owned[i] && !owned[j]) return;  // two ghosts: their owners compute the pair
+      const double contact = contact_radius[i] + contact_radius[j];
+      const double range = contact + cut_extra + skin, near = contact + skin;
       const double r2 = d.squaredNorm();
       if (r2 < range * range)
         buf.push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));

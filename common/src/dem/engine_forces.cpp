@@ -17,28 +17,43 @@ namespace filmdem::dem {
 
 template <unsigned E>
 void Engine::pair_forces() {
-  const Box& box = film_.box;
   const AdhesionTable& table = *table_;
   const PairTerms::Params& terms = scene_.pair_terms;
   const PairSetup setup{table_.get(), hertz_coef_.data(), scene_.dt,
                         scene_.params<SlidingFriction>().lever_arm_shift};
-  // (setup by value: the loop then reads its members without going through the frame.)
   for_blocks([&, setup](std::size_t lo, std::size_t hi, std::size_t, int) {
+    // The arrays and constants the loop reads, as locals: a store through the byte array in_contact
+    // may alias any object, so what the loop read through `this` or the closure would be loaded
+    // again after each one.
+    const Box box = film_.box;
+    const double cut_extra = list_cut_extra_;
+    const Vec3 *const position = particles_.position.data(),
+                      *const velocity = particles_.velocity.data(),
+                      *const spin = particles_.angular_velocity.data();
+    const double *const radius = particles_.radius.data(), *const contact_radius =
+                                                               particles_.contact_radius.data();
+    const int* const size_class = particles_.size_class.data();
+    const std::uint32_t *const start = list_.start.data(), *const partner = list_.partner.data(),
+                               *const slot = list_.slot.data();
+    Vec3 *const slip = list_.slip.data(), *const pair_force = list_.pair_force.data(),
+                *const torque_on_j = list_.torque_on_j.data(),
+                *const force = particles_.force.data(), *const torque = particles_.torque.data();
+    std::uint8_t* const in_contact = list_.in_contact.data();
     for (std::size_t i = lo; i < hi; ++i) {
-      const Vec3 xi = particles_.position[i];
-      const double ri = particles_.radius[i], rci = particles_.contact_radius[i];
+      const Vec3 xi = position[i];
+      const double ri = radius[i], rci = contact_radius[i];
       // Row i's share of f_i and t_i, summed here in row order (the order compute_forces adds the
       // other rows' shares after it): the same bits as summing stored values later, without the
       // per-slot torque on i.
       Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
-      for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k) {
-        const std::uint32_t j = list_.partner[k], s = list_.slot[k];
-        Vec3 d = xi - particles_.position[j];
+      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+        const std::uint32_t j = partner[k], s = slot[k];
+        Vec3 d = xi - position[j];
         minimum_image(d, box);
         const double r2 = d.squaredNorm();
-        const double rcj = particles_.contact_radius[j];
+        const double rcj = contact_radius[j];
         const double contact = rci + rcj;
-        const double range = std::max(particles_.radius[j] + ri + list_cut_extra_, contact);
+        const double range = std::max(radius[j] + ri + cut_extra, contact);
         PairLoad load;
         bool touching = false;
         if (r2 < range * range) {
@@ -50,8 +65,8 @@ void Engine::pair_forces() {
             continue;
           }
           g.n = d / g.r;
-          g.pair = table.pair_index(particles_.size_class[i], particles_.size_class[j]);
-          g.gap = g.r - ri - particles_.radius[j];
+          g.pair = table.pair_index(size_class[i], size_class[j]);
+          g.gap = g.r - ri - radius[j];
           g.overlap = contact - g.r;
           g.rci = rci;
           g.rcj = rcj;
@@ -63,30 +78,29 @@ void Engine::pair_forces() {
               bad_slot_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
               continue;
             }
-            const PairBodies bodies{particles_.velocity[i], particles_.velocity[j],
-                                    particles_.angular_velocity[i], particles_.angular_velocity[j]};
-            ContactHistory h{&list_.slip[s]};
+            const PairBodies bodies{velocity[i], velocity[j], spin[i], spin[j]};
+            ContactHistory h{&slip[s]};
             PairTerms::evaluate_contact<E>(terms, setup, g, bodies, h, load);
             touching = true;
           } else if (s != no_slot) {
-            ContactHistory h{&list_.slip[s]};
+            ContactHistory h{&slip[s]};
             PairTerms::open<E>(h);
           }
           load.force += load.fn * g.n;
         } else if (s != no_slot) {  // the slot's history, looked up only where a term reads it
-          ContactHistory h{&list_.slip[s]};
+          ContactHistory h{&slip[s]};
           PairTerms::open<E>(h);
         }
-        list_.pair_force[k] = load.force;
+        pair_force[k] = load.force;
         f_row += load.force;
         if (s != no_slot) {
           t_row += load.ti;
-          list_.torque_on_j[s] = load.tj;
-          list_.in_contact[s] = touching;
+          torque_on_j[s] = load.tj;
+          in_contact[s] = touching;
         }
       }
-      particles_.force[i] = f_row;
-      particles_.torque[i] = t_row;
+      force[i] = f_row;
+      torque[i] = t_row;
     }
   });
 }
@@ -151,12 +165,17 @@ void Engine::compute_forces() {
   }
   domain_->exchange_forces();
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    const std::uint32_t *const by_j_start = list_.transposed_start.data(),
+                               *const by_j = list_.transposed.data(),
+                               *const slot = list_.slot.data();
+    const Vec3 *const pair_force = list_.pair_force.data(), *const torque_on_j =
+                                                                list_.torque_on_j.data();
     for (std::size_t i = lo; i < hi; ++i) {
       Vec3 f = particles_.force[i], t = particles_.torque[i];  // row i's pairs (pair_forces)
-      for (std::uint32_t q = list_.transposed_start[i]; q < list_.transposed_start[i + 1]; ++q) {
-        const std::uint32_t k = list_.transposed[q];
-        f -= list_.pair_force[k];
-        if (list_.slot[k] != no_slot) t += list_.torque_on_j[list_.slot[k]];
+      for (std::uint32_t q = by_j_start[i]; q < by_j_start[i + 1]; ++q) {
+        const std::uint32_t k = by_j[q];
+        f -= pair_force[k];
+        if (slot[k] != no_slot) t += torque_on_j[slot[k]];
       }
       if (!bridges_.empty() && (scene_.effects & effect::bridges)) {
         for (std::uint32_t q = bridges_of_i_start_[i]; q < bridges_of_i_start_[i + 1]; ++q) {

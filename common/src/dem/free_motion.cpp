@@ -18,14 +18,19 @@ class FreeMotion final : public Motion {
     // The displacement since the last build is measured in the drift pass, which reads the
     // position anyway. Owned primaries only: ghosts get their new state from their owners.
     e_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
+      const Arrays a(p);
+      const Vec3* const at_build = p.position_at_build.data();
+      const Box box = e_.film_.box;
       double m = e_.thread_moved_[t];
       for (std::size_t i = lo; i < hi; ++i) {
-        if (!p.frozen[i]) {
-          p.velocity[i] += 0.5 * dt / p.mass[i] * p.force[i];
-          p.angular_velocity[i] += 0.5 * dt / p.inertia[i] * p.torque[i];
+        if (!a.frozen[i]) {
+          a.velocity[i] += 0.5 * dt / a.mass[i] * a.force[i];
+          a.spin[i] += 0.5 * dt / a.inertia[i] * a.torque[i];
         }
-        p.position[i] += dt * p.velocity[i];
-        m = std::max(m, e_.moved_since_build(i));
+        a.position[i] += dt * a.velocity[i];
+        Vec3 d = a.position[i] - at_build[i];  // Engine::moved_since_build
+        minimum_image(d, box);
+        m = std::max(m, d.squaredNorm());
       }
       e_.thread_moved_[t] = m;
     });
@@ -35,10 +40,11 @@ class FreeMotion final : public Motion {
   void kick(double dt) override {
     ParticleStore& p = e_.particles_;
     e_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+      const Arrays a(p);
       for (std::size_t i = lo; i < hi; ++i) {
-        if (p.frozen[i]) continue;
-        p.velocity[i] += 0.5 * dt / p.mass[i] * p.force[i];
-        p.angular_velocity[i] += 0.5 * dt / p.inertia[i] * p.torque[i];
+        if (a.frozen[i]) continue;
+        a.velocity[i] += 0.5 * dt / a.mass[i] * a.force[i];
+        a.spin[i] += 0.5 * dt / a.inertia[i] * a.torque[i];
       }
     });
   }
@@ -55,6 +61,23 @@ class FreeMotion final : public Motion {
   const RigidBodies& bodies() const override { return none_; }
 
  private:
+  // The arrays a pass reads and writes, as locals: loaded once per block, not once per primary
+  // through the engine.
+  struct Arrays {
+    explicit Arrays(ParticleStore& p)
+        : position(p.position.data()),
+          velocity(p.velocity.data()),
+          spin(p.angular_velocity.data()),
+          force(p.force.data()),
+          torque(p.torque.data()),
+          mass(p.mass.data()),
+          inertia(p.inertia.data()),
+          frozen(p.frozen.data()) {}
+    Vec3 *position, *velocity, *spin;
+    const Vec3 *force, *torque;
+    const double *mass, *inertia;
+    const std::uint8_t* frozen;
+  };
   Engine& e_;
   RigidBodies none_;
 };

@@ -41,19 +41,27 @@ class CellList {
     // The spans reach at most one cell beyond the grid: wrapping is one add or subtract (an
     // integer modulo per visited cell cost more than the distance tests).
     auto wrap_cell = [](int a, int n) { return a < 0 ? a + n : (a >= n ? a - n : a); };
+    // Locals for what the loop reads: a visit that stores (a push_back) could otherwise change
+    // the members as far as the compiler knows, and they would be loaded again per candidate.
+    const Vec3 xi = x_[i];
+    const Box box = box_;
+    const double cut2 = cut2_;
+    const int nc[3] = {nc_[0], nc_[1], nc_[2]};
+    const std::uint32_t *const cell_start = start_.data(), *const items = items_.data();
+    const Vec3* const sorted_x = sorted_x_.data();
     for (int az = span[2][0]; az <= span[2][1]; ++az) {
-      const std::size_t wz = static_cast<std::size_t>(wrap_cell(az, nc_[2]));
+      const std::size_t wz = static_cast<std::size_t>(wrap_cell(az, nc[2]));
       for (int ay = span[1][0]; ay <= span[1][1]; ++ay) {
-        const std::size_t row = (wz * nc_[1] + static_cast<std::size_t>(wrap_cell(ay, nc_[1]))) *
-                                static_cast<std::size_t>(nc_[0]);
+        const std::size_t row = (wz * nc[1] + static_cast<std::size_t>(wrap_cell(ay, nc[1]))) *
+                                static_cast<std::size_t>(nc[0]);
         for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
-          const std::size_t cc = row + static_cast<std::size_t>(wrap_cell(ax, nc_[0]));
-          for (std::uint32_t q = start_[cc]; q < start_[cc + 1]; ++q) {
-            const std::uint32_t j = items_[q];
+          const std::size_t cc = row + static_cast<std::size_t>(wrap_cell(ax, nc[0]));
+          for (std::uint32_t q = cell_start[cc]; q < cell_start[cc + 1]; ++q) {
+            const std::uint32_t j = items[q];
             if (j <= i) continue;
-            Vec3 d = x_[i] - sorted_x_[q];
-            minimum_image(d, box_);
-            if (d.squaredNorm() < cut2_) visit(i, j, d);
+            Vec3 d = xi - sorted_x[q];
+            minimum_image(d, box);
+            if (d.squaredNorm() < cut2) visit(i, j, d);
           }
         }
       }
