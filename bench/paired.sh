@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Before/after of an engine change: two dem-run binaries on the same film, run alternately ROUNDS
 # times per effect set and thread count; prints each one's median particle-steps/s (the stage's
-# own rate, setup excluded) and the median of the per-round ratios NEW / OLD with their range.
+# own rate, setup excluded), the median of the per-round ratios NEW / OLD with their range, and the
+# ratio of the two binaries' best rounds (other load on the machine only ever slows a run down, so
+# the best round is the one nearest the binary's own speed).
 # Usage: bench/paired.sh OLD_DEM_RUN NEW_DEM_RUN FILM.h5 [STEPS] [ROUNDS]
 # Environment: SETS (effect sets separated by spaces; default contacts-only, bonded, full),
 # THREADS (default "1 2").
@@ -19,8 +21,8 @@ rate() { OMP_NUM_THREADS=$2 "$1" run "$FILM" --steps "$STEPS" --observe-every "$
 med() { sort -g | awk '{a[NR]=$1} END{m=(NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2; printf "%.3g", m}'; }
 echo "film: $FILM, $STEPS steps per run, $ROUNDS rounds; $(nproc) cores, $(date -u +%F)"
 echo
-echo "| effects | threads | before | after | after / before (median, range) |"
-echo "|---|---|---|---|---|"
+echo "| effects | threads | before | after | after / before (median, range) | best after / best before |"
+echo "|---|---|---|---|---|---|"
 for set in $SETS; do
   for th in $THREADS; do
     : > "$T/old"; : > "$T/new"; : > "$T/ratio"
@@ -30,6 +32,7 @@ for set in $SETS; do
       awk -v a="$a" -v b="$b" 'BEGIN{printf "%.4f\n", b / a}' >> "$T/ratio"
     done
     range=$(sort -g "$T/ratio" | awk 'NR==1{lo=$1} {hi=$1} END{printf "%.2f-%.2f", lo, hi}')
-    echo "| $set | $th | $(med < "$T/old") | $(med < "$T/new") | $(med < "$T/ratio") ($range) |"
+    best=$(awk -v a="$(sort -g "$T/old" | tail -1)" -v b="$(sort -g "$T/new" | tail -1)" 'BEGIN{printf "%.3f", b / a}')
+    echo "| $set | $th | $(med < "$T/old") | $(med < "$T/new") | $(med < "$T/ratio") ($range) | $best |"
   done
 done
