@@ -164,12 +164,20 @@ void Engine::compute_forces() {
       bridge_forces<false>();
   }
   domain_->exchange_forces();
+  const bool bridge_sums = !bridges_.empty() && (scene_.effects & effect::bridges);
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     const std::uint32_t *const by_j_start = list_.transposed_start.data(),
                                *const by_j = list_.transposed.data(),
                                *const slot = list_.slot.data();
     const Vec3 *const pair_force = list_.pair_force.data(), *const torque_on_j =
                                                                 list_.torque_on_j.data();
+    const std::uint32_t *const of_i_start = bridges_of_i_start_.data(),
+                               *const of_i = bridges_of_i_.data(),
+                               *const of_j_start = bridges_of_j_start_.data(),
+                               *const of_j = bridges_of_j_.data();
+    const Vec3 *const bridge_force = bridge_force_.data(),
+                      *const bridge_torque_i = bridge_torque_i_.data(),
+                      *const bridge_torque_j = bridge_torque_j_.data();
     for (std::size_t i = lo; i < hi; ++i) {
       Vec3 f = particles_.force[i], t = particles_.torque[i];  // row i's pairs (pair_forces)
       for (std::uint32_t q = by_j_start[i]; q < by_j_start[i + 1]; ++q) {
@@ -177,14 +185,14 @@ void Engine::compute_forces() {
         f -= pair_force[k];
         if (slot[k] != no_slot) t += torque_on_j[slot[k]];
       }
-      if (!bridges_.empty() && (scene_.effects & effect::bridges)) {
-        for (std::uint32_t q = bridges_of_i_start_[i]; q < bridges_of_i_start_[i + 1]; ++q) {
-          f += bridge_force_[bridges_of_i_[q]];
-          t += bridge_torque_i_[bridges_of_i_[q]];
+      if (bridge_sums) {
+        for (std::uint32_t q = of_i_start[i]; q < of_i_start[i + 1]; ++q) {
+          f += bridge_force[of_i[q]];
+          t += bridge_torque_i[of_i[q]];
         }
-        for (std::uint32_t q = bridges_of_j_start_[i]; q < bridges_of_j_start_[i + 1]; ++q) {
-          f -= bridge_force_[bridges_of_j_[q]];
-          t += bridge_torque_j_[bridges_of_j_[q]];
+        for (std::uint32_t q = of_j_start[i]; q < of_j_start[i + 1]; ++q) {
+          f -= bridge_force[of_j[q]];
+          t += bridge_torque_j[of_j[q]];
         }
       }
       if (drag_ > 0) {
