@@ -84,23 +84,35 @@ void Engine::bridge_forces() {
   // Each bridge is computed by the thread that owns its first particle (see for_blocks), on the
   // rank that owns it.
   for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    // Locals, as in the pair loop: a bridge's status is a byte, whose store may alias any member.
+    const Vec3 *const position = particles_.position.data(),
+                      *const velocity = particles_.velocity.data(),
+                      *const spin = particles_.angular_velocity.data();
+    const double *const radius = particles_.radius.data(), *const contact_radius =
+                                                               particles_.contact_radius.data();
+    SinterBridge* const bridges = bridges_.data();
+    const BridgeStiffness* const stiffness = bridge_k_.data();
+    Vec3 *const force = bridge_force_.data(), *const torque_i = bridge_torque_i_.data(),
+                *const torque_j = bridge_torque_j_.data();
+    const std::uint32_t* const of_i = bridges_of_i_.data();
+    const double now = time_;
     for (std::uint32_t q = bridges_of_i_start_[lo]; q < bridges_of_i_start_[hi]; ++q) {
-      const std::uint32_t b = bridges_of_i_[q];
-      SinterBridge& br = bridges_[b];
-      bridge_force_[b].setZero();
-      bridge_torque_i_[b].setZero();
-      bridge_torque_j_[b].setZero();
+      const std::uint32_t b = of_i[q];
+      SinterBridge& br = bridges[b];
+      force[b].setZero();
+      torque_i[b].setZero();
+      torque_j[b].setZero();
       if (br.status != BridgeStatus::intact) continue;
       const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
-      Vec3 d = particles_.position[i] - particles_.position[j];
+      Vec3 d = position[i] - position[j];
       minimum_image(d, box);
       const double r = d.norm();
       const Vec3 n = d / r;
-      double Ri = particles_.radius[i], Rj = particles_.radius[j];
+      double Ri = radius[i], Rj = radius[j];
       double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
       BridgeUpdate update;
       if constexpr (Conventions) {
-        const double Rci = particles_.contact_radius[i], Rcj = particles_.contact_radius[j];
+        const double Rci = contact_radius[i], Rcj = contact_radius[j];
         if (bp.dem_lever_arms) {
           li = Rci;
           lj = Rcj;
@@ -112,35 +124,31 @@ void Engine::bridge_forces() {
         if (bp.twist_gap_defect && r > Rci + Rcj) update.axial_scale = r;
         update.incremental = bp.incremental_loads;
       }
-      const Vec3 vrel =
-          particles_.velocity[i] - particles_.velocity[j] -
-          (li * particles_.angular_velocity[i] + lj * particles_.angular_velocity[j]).cross(n);
+      const Vec3 vrel = velocity[i] - velocity[j] - (li * spin[i] + lj * spin[j]).cross(n);
       const double vn = vrel.dot(n);
       const Vec3 vt = vrel - vn * n;
-      const Vec3 wrel =
-          bp.rotation == BridgeRotation::authors
-              ? Vec3((Ri * particles_.angular_velocity[i] - Rj * particles_.angular_velocity[j]) /
-                     r)
-              : Vec3(particles_.angular_velocity[i] - particles_.angular_velocity[j]);
-      sinter_bridge_step(bridge_k_[b], br, n, r, vn, vt, wrel, dt, update);
+      const Vec3 wrel = bp.rotation == BridgeRotation::authors
+                            ? Vec3((Ri * spin[i] - Rj * spin[j]) / r)
+                            : Vec3(spin[i] - spin[j]);
+      sinter_bridge_step(stiffness[b], br, n, r, vn, vt, wrel, dt, update);
       if (bp.breakable) {
         double sigma, tau;
-        bridge_stresses(bp, br, bridge_k_[b].normal * (r - br.rest_length), sigma, tau);
+        bridge_stresses(bp, br, stiffness[b].normal * (r - br.rest_length), sigma, tau);
         const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
         if (normal || tangential) {
           br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
-          br.break_time = time_;
-          Vec3 mid = particles_.position[j] + 0.5 * d;
+          br.break_time = now;
+          Vec3 mid = position[j] + 0.5 * d;
           br.break_position = mid;
           br.break_sigma = sigma;
           br.break_tau = tau;
           if (!Conventions || !bp.force_on_break_step) continue;
         }
       }
-      bridge_force_[b] = br.normal_force + br.shear_force;
+      force[b] = br.normal_force + br.shear_force;
       const Vec3 moment = br.twist_moment + br.bend_moment;
-      bridge_torque_i_[b] = moment + (-li * n).cross(br.shear_force);
-      bridge_torque_j_[b] = -moment - (lj * n).cross(br.shear_force);
+      torque_i[b] = moment + (-li * n).cross(br.shear_force);
+      torque_j[b] = -moment - (lj * n).cross(br.shear_force);
     }
   });
 }
