@@ -28,9 +28,7 @@ class FreeMotion final : public Motion {
           a.spin[i] += 0.5 * dt / a.inertia[i] * a.torque[i];
         }
         a.position[i] += dt * a.velocity[i];
-        Vec3 d = a.position[i] - at_build[i];  // Engine::moved_since_build
-        minimum_image(d, box);
-        m = std::max(m, d.squaredNorm());
+        m = std::max(m, Engine::squared_displacement(a.position[i], at_build[i], box));
       }
       e_.thread_moved_[t] = m;
     });

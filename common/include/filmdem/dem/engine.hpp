@@ -145,8 +145,11 @@ class Engine {
   void wrap(Vec3& x) const;  // into the box along the periodic axes
   // Squared, minimum image; once per primary and step, so inline.
   double moved_since_build(std::size_t i) const {
-    Vec3 d = particles_.position[i] - particles_.position_at_build[i];
-    minimum_image(d, film_.box);
+    return squared_displacement(particles_.position[i], particles_.position_at_build[i], film_.box);
+  }
+  static double squared_displacement(const Vec3& x, const Vec3& at_build, const Box& box) {
+    Vec3 d = x - at_build;
+    minimum_image(d, box);
     return d.squaredNorm();
   }
   // Every per-particle loop gives thread t first the chunks of its own contiguous block of
