@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Wall-clock time of one full compaction branch of the paper workflow: its elastic 15 GPa scene
-# on the default film (2,344 primaries in a 250 x 250 nm box, 37,500 per square micrometre):
+# on its SCALE=small film (2,344 primaries in a 250 x 250 nm box, 37,500 per square micrometre;
+# SCALE=default in the environment runs the 6,000-primary 400 nm film instead):
 # deposit, equilibrate, one descent to 3.4 MPa writing the six pressures' branches on the way,
 # release of the 3.4 MPa branch. Usage: bench/time_to_solution.sh [BUILD_DIR] [THREADS]
 # Prints each stage's seconds and steps and the total.
@@ -13,7 +14,7 @@ trap 'rm -rf "$T"' EXIT
 stage() {  # name target
   local t0 t1
   t0=$(date +%s.%N)
-  make -s -C "$HERE/workflows/paper" BIN="$B" OUT="$T" VARIANTS=elastic15 THREADS="$THREADS" "$T/$2" >/dev/null
+  make -s -C "$HERE/workflows/paper" BIN="$B" OUT="$T" SCALE="${SCALE:-small}" VARIANTS=elastic15 THREADS="$THREADS" "$T/$2" >/dev/null
   t1=$(date +%s.%N)
   awk -v a="$t0" -v b="$t1" -v n="$1" 'BEGIN{printf "| %s | %.1f |", n, b - a}'
 }

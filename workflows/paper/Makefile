@@ -4,9 +4,10 @@
 # porosity, pore sizes and fragmentation of every released film; a report with the analogues of
 # the paper's figures.
 #
-# Make variables scale it. The default (2,344 primaries in 250 x 250 nm, bulk region) took 16.2 min
-# with -j2 on the 2-core development machine (docs/reproduction/report.md), SCALE=quick (2,000
-# primaries in 400 x 400 nm, no bulk) 16.4 min:
+# Make variables scale it. The default (6,000 primaries in 400 x 400 nm, bulk region) took 34.5
+# min with -j2 on the 2-core development machine (docs/reproduction/report.md); SCALE=small (2,344
+# primaries in 250 x 250 nm, bulk region) 16.2 min, SCALE=quick (2,000 primaries in 400 x 400 nm,
+# no bulk) 16.4 min:
 #   make -C workflows/paper BIN=$PWD/build -j2
 # The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
@@ -19,16 +20,25 @@
 BIN ?= ../../build
 OUT ?= out
 # The default: 37,500 primaries per square micrometre (a quarter of the paper's areal density) in a
-# 250 x 250 nm box, thick enough for a bulk region; SCALE=quick is the earlier reduced film (2,000
-# primaries on 400 x 400 nm, 12,500 per square micrometre, no bulk: the whole film is analysed).
+# 400 x 400 nm box, the smallest film whose bulk porosity after release has converged along both
+# the areal density and the box width (docs/accuracy.md, "Film size"). SCALE=small is the same
+# density in a 250 x 250 nm box (half the time; its bulk porosity after 0.4 MPa reads about
+# 0.01 low, the largest aggregates spanning much of the box); SCALE=quick is the earliest
+# reduced film (2,000 primaries on 400 x 400 nm, 12,500 per square micrometre, no bulk: the whole
+# film is analysed).
 SCALE ?= default
 ifeq ($(SCALE),quick)
 PRIMARIES ?= 2000
 BOX ?= 4e-7,4e-7
 REGION ?= all
-endif
+else ifeq ($(SCALE),small)
 PRIMARIES ?= 2344
 BOX ?= 2.5e-7,2.5e-7
+else ifneq ($(SCALE),default)
+$(error SCALE=$(SCALE): expected default, small or quick)
+endif
+PRIMARIES ?= 6000
+BOX ?= 4e-7,4e-7
 SEED ?= 1
 VARIANTS ?= elastic15 elastic4.2 rigid single
 PRESSURES ?= 0.4 1.2 1.7 2.3 2.7 3.4

@@ -276,8 +276,8 @@ print("\nThe paper's trends:\n")
 print("| trend | holds here |\n|---|---|")
 
 
-def trend(text, ok):
-    print(f"| {text} | {'yes' if ok else 'no'} |")
+def trend(text, ok, why=""):
+    print(f"| {text} | {'yes' if ok else 'no'}{f' ({why})' if why and not ok else ''} |")
 
 
 if {"rigid", "single"} <= set(VARIANTS) and elastic:
@@ -286,8 +286,11 @@ if {"rigid", "single"} <= set(VARIANTS) and elastic:
     mixed = any(region_mark(v, k) for v in VARIANTS for k in range(len(P)))
     trend("porosity: rigid aggregates > elastic bridges > single primaries, at every pressure"
           + (" (some films analysed whole, see above)" if mixed else ""), order)
-trend("porosity falls with the pressure (every variant, every step)",
-      all(all(a > b for a, b in zip(phi[v], phi[v][1:])) for v in VARIANTS))
+not_falling = [f"{LABEL.get(v, v)} {PRESSURES[k]} -> {PRESSURES[k + 1]} MPa: "
+               f"{phi[v][k]:.4f} -> {phi[v][k + 1]:.4f}"
+               for v in VARIANTS for k in range(len(P) - 1) if not phi[v][k] > phi[v][k + 1]]
+trend("porosity falls with the pressure (every variant, every step)", not not_falling,
+      "; ".join(not_falling))
 for v in elastic:
     fr = frag[v][i1]
     total = broken_total(fr)
