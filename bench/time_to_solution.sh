@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Wall-clock time of one full compaction branch of the paper workflow: its elastic 15 GPa scene
 # on its SCALE=small film (2,344 primaries in a 250 x 250 nm box, 37,500 per square micrometre;
-# SCALE=default in the environment runs the 6,000-primary 400 nm film instead):
+# SCALE=medium in the environment runs the 6,000-primary 400 nm film instead):
 # deposit, equilibrate, one descent to 3.4 MPa writing the six pressures' branches on the way,
 # release of the 3.4 MPa branch. Usage: bench/time_to_solution.sh [BUILD_DIR] [THREADS]
 # Prints each stage's seconds and steps and the total.

@@ -3,6 +3,7 @@ figure is written, and the published ordering holds (rigid aggregates keep the m
 compaction lowers the porosity of the variants that can rearrange)."""
 import json
 import os
+import re
 import subprocess
 
 import h5py
@@ -65,6 +66,29 @@ def a_released_film_without_a_bulk_is_analysed_whole_and_marked():
     assert "(some films analysed whole, see above)" in report, report[:4000]
     left = [f for f in os.listdir(D) if f.endswith(".tmp") or f.endswith(".err")]
     assert not left, left
+
+
+@test
+def each_scale_deposits_the_film_the_docs_name():
+    # Areal density (primaries per square micrometre), box width and analysed region of each SCALE,
+    # as the Makefile's header and docs/accuracy.md's film-size tables name them.
+    named = {"quick": (12_500, 400e-9, "all"), "small": (37_500, 250e-9, "bulk"),
+             "medium": (37_500, 400e-9, "bulk"), "default": (75_000, 400e-9, "bulk"),
+             "paper-density": (150_000, 400e-9, "bulk")}
+    for scale, (density, width, region) in named.items():
+        plan = subprocess.run(["make", "-n", "-C", os.path.join(SOURCE, "workflows/paper"),
+                               f"SCALE={scale}", f"OUT={tmpdir()}", "BIN=/nonexistent"],
+                              capture_output=True, text=True, check=True).stdout
+        m = re.search(r"deposit --primaries (\d+) --box ([0-9.e+-]+),([0-9.e+-]+) ", plan)
+        assert m, (scale, plan[:500])
+        n, x, y = int(m[1]), float(m[2]), float(m[3])
+        assert abs(x - width) < 1e-12 and x == y, (scale, x, y)
+        assert abs(n / (x * y * 1e12) - density) <= 0.001 * density, (scale, n, x)
+        assert f"--region {region} " in plan, (scale, region)
+        assert region == "bulk" or "--region bulk" not in plan, scale
+    bad = subprocess.run(["make", "-n", "-C", os.path.join(SOURCE, "workflows/paper"), "SCALE=huge"],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "SCALE=huge" in bad.stderr, bad.stderr
 
 
 finish()

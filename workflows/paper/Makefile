@@ -4,10 +4,12 @@
 # porosity, pore sizes and fragmentation of every released film; a report with the analogues of
 # the paper's figures.
 #
-# Make variables scale it. The default (6,000 primaries in 400 x 400 nm, bulk region) took 34.5
-# min with -j2 on the 2-core development machine (docs/reproduction/report.md); SCALE=small (2,344
-# primaries in 250 x 250 nm, bulk region) 16.2 min, SCALE=quick (2,000 primaries in 400 x 400 nm,
-# no bulk) 16.4 min:
+# Make variables scale it. The default (12,000 primaries in 400 x 400 nm, bulk region) took 67
+# min with -j2 on the 2-core development machine (docs/reproduction/report.md); SCALE=medium
+# (6,000 primaries in 400 x 400 nm) 34.5 min, SCALE=small (2,344 primaries in 250 x 250 nm) 16.2
+# min, SCALE=quick (2,000 primaries in 400 x 400 nm, no bulk) 16.4 min; SCALE=paper-density
+# (24,000 primaries in 400 x 400 nm) is not yet timed end to end here (estimated 2.5-4 hours from
+# the film-size chains' cost per density, docs/accuracy.md):
 #   make -C workflows/paper BIN=$PWD/build -j2
 # The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
@@ -19,13 +21,15 @@
 # atomically and an interrupted stage resumes from its checkpoint, so an interrupted make resumes.
 BIN ?= ../../build
 OUT ?= out
-# The default: 37,500 primaries per square micrometre (a quarter of the paper's areal density) in a
-# 400 x 400 nm box, the smallest film whose bulk porosity after release has converged along both
-# the areal density and the box width (docs/accuracy.md, "Film size"). SCALE=small is the same
-# density in a 250 x 250 nm box (half the time; its bulk porosity after 0.4 MPa reads about
-# 0.01 low, the largest aggregates spanning much of the box); SCALE=quick is the earliest
-# reduced film (2,000 primaries on 400 x 400 nm, 12,500 per square micrometre, no bulk: the whole
-# film is analysed).
+# The default: 75,000 primaries per square micrometre (half the paper's areal density) in the
+# 400 x 400 nm box, the width at which docs/accuracy.md's film-size tables ("Film size") find the
+# bulk porosity converged: the densest of the tables' densities whose whole study runs on the
+# 2-core machine within 2.5 hours. The paper's density (150,000) still lowers the bulk porosity
+# after 0.4 MPa by about 0.01; SCALE=paper-density runs it in the same box (24,000 primaries).
+# SCALE=medium is 37,500 per square micrometre in the same box, SCALE=small the same density in a
+# 250 x 250 nm box (its bulk porosity after 0.4 MPa reads about 0.01 low, the largest aggregates
+# spanning much of the box), SCALE=quick the earliest reduced film (2,000 primaries on
+# 400 x 400 nm, 12,500 per square micrometre, no bulk: the whole film is analysed).
 SCALE ?= default
 ifeq ($(SCALE),quick)
 PRIMARIES ?= 2000
@@ -34,10 +38,14 @@ REGION ?= all
 else ifeq ($(SCALE),small)
 PRIMARIES ?= 2344
 BOX ?= 2.5e-7,2.5e-7
-else ifneq ($(SCALE),default)
-$(error SCALE=$(SCALE): expected default, small or quick)
-endif
+else ifeq ($(SCALE),medium)
 PRIMARIES ?= 6000
+else ifeq ($(SCALE),paper-density)
+PRIMARIES ?= 24000
+else ifneq ($(SCALE),default)
+$(error SCALE=$(SCALE): expected default, paper-density, medium, small or quick)
+endif
+PRIMARIES ?= 12000
 BOX ?= 4e-7,4e-7
 SEED ?= 1
 VARIANTS ?= elastic15 elastic4.2 rigid single
