@@ -8,8 +8,8 @@
 # min with -j2 on the 2-core development machine (docs/reproduction/report.md); SCALE=medium
 # (6,000 primaries in 400 x 400 nm) 34.5 min, SCALE=small (2,344 primaries in 250 x 250 nm) 16.2
 # min, SCALE=quick (2,000 primaries in 400 x 400 nm, no bulk) 16.4 min; SCALE=paper-density
-# (24,000 primaries in 400 x 400 nm) is not yet timed end to end here (estimated 2.5-4 hours from
-# the film-size chains' cost per density, docs/accuracy.md):
+# (24,000 primaries in 400 x 400 nm) is not yet timed end to end here (estimated at about 4 hours
+# from the measured rate of its first descent steps, docs/accuracy.md):
 #   make -C workflows/paper BIN=$PWD/build -j2
 # The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
