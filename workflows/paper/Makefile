@@ -8,8 +8,8 @@
 # min with -j2 on the 2-core development machine (docs/reproduction/report.md); SCALE=medium
 # (6,000 primaries in 400 x 400 nm) 34.5 min, SCALE=small (2,344 primaries in 250 x 250 nm) 16.2
 # min, SCALE=quick (2,000 primaries in 400 x 400 nm, no bulk) 16.4 min; SCALE=paper-density
-# (24,000 primaries in 400 x 400 nm) is not yet timed end to end here (estimated at about 4 hours
-# from the measured rate of its first descent steps, docs/accuracy.md):
+# (24,000 primaries in 400 x 400 nm, the paper's areal density) 4.2 hours
+# (docs/reproduction/paper-density/report.md):
 #   make -C workflows/paper BIN=$PWD/build -j2
 # The paper's scale, unchanged, on a bigger machine (weeks of CPU time; see docs/performance.md):
 #   make -C workflows/paper BIN=... PRIMARIES=600000 BOX=2e-6,2e-6 WALL_SPEED=0.5 \
@@ -24,8 +24,10 @@ OUT ?= out
 # The default: 75,000 primaries per square micrometre (half the paper's areal density) in the
 # 400 x 400 nm box, the width at which docs/accuracy.md's film-size tables ("Film size") find the
 # bulk porosity converged: the densest of the tables' densities whose whole study runs on the
-# 2-core machine within 2.5 hours. The paper's density (150,000) still lowers the bulk porosity
-# after 0.4 MPa by about 0.01; SCALE=paper-density runs it in the same box (24,000 primaries).
+# 2-core machine within 2.5 hours. In the 250 nm box the paper's density (150,000) lowered the bulk
+# porosity after 0.4 MPa by a further 0.010; in this box SCALE=paper-density (24,000 primaries)
+# moved the bulk porosity after release by at most 0.006 (elastic variants; one seed)
+# in 4.2 hours.
 # SCALE=medium is 37,500 per square micrometre in the same box, SCALE=small the same density in a
 # 250 x 250 nm box (its bulk porosity after 0.4 MPa reads about 0.01 low, the largest aggregates
 # spanning much of the box), SCALE=quick the earliest reduced film (2,000 primaries on
