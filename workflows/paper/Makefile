@@ -26,8 +26,7 @@ OUT ?= out
 # bulk porosity converged: the densest of the tables' densities whose whole study runs on the
 # 2-core machine within 2.5 hours. In the 250 nm box the paper's density (150,000) lowered the bulk
 # porosity after 0.4 MPa by a further 0.010; in this box SCALE=paper-density (24,000 primaries)
-# moved the bulk porosity after release by at most 0.006 (elastic variants; one seed)
-# in 4.2 hours.
+# moved the bulk porosity after release by at most 0.006 (elastic variants; one seed).
 # SCALE=medium is 37,500 per square micrometre in the same box, SCALE=small the same density in a
 # 250 x 250 nm box (its bulk porosity after 0.4 MPa reads about 0.01 low, the largest aggregates
 # spanning much of the box), SCALE=quick the earliest reduced film (2,000 primaries on
