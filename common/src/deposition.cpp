@@ -30,14 +30,22 @@ double aggregate_extent(const Aggregate& a) {
   return e;
 }
 
-LibrarySource::LibrarySource(std::vector<Aggregate> lib, std::uint64_t seed)
-    : lib_(std::move(lib)), seed_(seed) {
-  if (lib_.empty()) throw DataError("the aggregate library is empty");
-  for (const auto& a : lib_)
+LibrarySource::LibrarySource(std::vector<Aggregate> lib, std::uint64_t seed, bool reuse,
+                             std::string name)
+    : lib_(std::move(lib)), seed_(seed), reuse_(reuse), name_(std::move(name)) {
+  if (lib_.empty()) throw DataError(name_ + ": the aggregate library is empty");
+  for (const auto& a : lib_) {
+    primaries_ += static_cast<long>(a.radius.size());
     for (double r : a.radius) max_radius_ = std::max(max_radius_, r);
+  }
 }
 
 const Aggregate& LibrarySource::operator()(std::uint64_t k) {
+  if (k >= lib_.size() && !reuse_)
+    throw DataError(name_ + ": all " + std::to_string(lib_.size()) + " aggregates (" +
+                    std::to_string(primaries_) +
+                    " primaries) of the library have fallen and the target is not reached; "
+                    "lower the target, or pass --reuse-library to drop its aggregates again");
   const std::uint64_t pass = k / lib_.size();
   if (pass != pass_) {
     order_.resize(lib_.size());
@@ -220,6 +228,31 @@ Film deposit(const AggregateSource& source, double max_radius, const DepositionP
   summary.porosity =
       bf.height() > 0 ? 1 - bf.solid_volume() / (p.box_x * p.box_y * bf.height()) : 1.0;
   return std::move(bf.film());
+}
+
+Film deposit_library(LibrarySource& source, DepositionParams p, bool targets_given,
+                     std::uint64_t seed, bool quiet, DepositionSummary& summary) {
+  const long n_agg = static_cast<long>(source.aggregates());
+  if (!targets_given) {
+    p.target_aggregates = n_agg;
+  } else if (p.target_height <= 0) {
+    // Refused before any work: a count the library cannot give without repeating itself.
+    const bool by_aggregates = p.target_aggregates > 0;
+    const long want = by_aggregates ? p.target_aggregates : p.target_primaries;
+    const long have = by_aggregates ? n_agg : source.primaries();
+    if (want > have) source(static_cast<std::uint64_t>(n_agg));  // throws unless reuse is on
+  }
+  Film film = deposit(std::ref(source), source.max_radius(), p, seed, quiet, summary);
+  if (summary.aggregates > n_agg) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "deposit: the library's %ld aggregates were reused: %ld fell, each %.2f times on "
+                  "average (--reuse-library)\n",
+                  n_agg, summary.aggregates,
+                  static_cast<double>(summary.aggregates) / static_cast<double>(n_agg));
+    std::fputs(msg, stderr);
+  }
+  return film;
 }
 
 }  // namespace filmdem

@@ -99,6 +99,30 @@ Handle open_attr(const Reader& r, const std::string& object, const std::string& 
                 H5Aclose);
 }
 
+// The system's reason for the innermost failure on HDF5's error stack (its file drivers record
+// errno's text, e.g. "No space left on device"), as ": reason", or "" when it names none.
+herr_t find_system_reason(unsigned, const H5E_error2_t* e, void* data) {
+  auto* reason = static_cast<std::string*>(data);
+  if (!reason->empty() || e->desc == nullptr) return 0;
+  const std::string d = e->desc, key = "error message = '";
+  const auto k = d.find(key);
+  if (k != std::string::npos) {
+    const auto end = d.find('\'', k + key.size());
+    *reason = d.substr(k + key.size(), end == std::string::npos ? end : end - k - key.size());
+  }
+  return 0;
+}
+
+std::string system_reason() {
+  std::string reason;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, find_system_reason, &reason);
+  return reason.empty() ? "" : ": " + reason;
+}
+
+DataError write_failure(const std::string& path, const std::string& what) {
+  return DataError(path + ": " + what + system_reason());
+}
+
 std::string temp_name_for(const std::string& path) {
   std::random_device rd;
   return path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(rd() % 1000000);
@@ -129,6 +153,9 @@ int remove_stale_temporaries(const std::string& path) {
 
 void quiet_hdf5_errors() {
   static bool done = false;
+  // No library shutdown at exit: after a write that failed (a full disk) HDF5 1.10 keeps the
+  // file half closed, and closing it again at exit crashes. Our Writers remove their temporaries.
+  if (!done) H5dont_atexit();
   if (!done) H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   done = true;
 }
@@ -337,7 +364,11 @@ Writer::Writer(const std::string& path) : path_(path) {
     temp_path_ = temp_name_for(path);
     f = H5Fcreate(temp_path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   }
-  if (f < 0) throw DataError(path + ": cannot create output file");
+  if (f < 0) {
+    const DataError err = write_failure(path, "cannot create output file");
+    if (!temp_path_.empty()) std::remove(temp_path_.c_str());  // created, then its header failed
+    throw err;
+  }
   file_ = Handle(f, H5Fclose);
 }
 
@@ -356,7 +387,7 @@ Handle Writer::group(const std::string& path) {
     hid_t id = H5Lexists(file_, partial.c_str(), H5P_DEFAULT) > 0
                    ? H5Gopen2(file_, partial.c_str(), H5P_DEFAULT)
                    : H5Gcreate2(file_, partial.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    if (id < 0) throw DataError(path_ + ": cannot create group " + partial);
+    if (id < 0) throw write_failure(path_, "cannot create group " + partial);
     g = Handle(id, H5Gclose);
   }
   return g;
@@ -372,11 +403,11 @@ void write_raw(Writer& w, const std::string& path_name, const std::string& datas
   Handle d(
       H5Dcreate2(w.file(), dataset.c_str(), ftype, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
       H5Dclose);
-  if (!d.valid()) throw DataError(path_name + ": cannot create dataset " + dataset);
+  if (!d.valid()) throw write_failure(path_name, "cannot create dataset " + dataset);
   hsize_t total = 1;
   for (hsize_t v : dims) total *= v;
   if (total > 0 && H5Dwrite(d, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-    throw DataError(path_name + ": cannot write dataset " + dataset);
+    throw write_failure(path_name, "cannot write dataset " + dataset);
 }
 }  // namespace
 
@@ -422,7 +453,7 @@ void Writer::create_extendible(const std::string& dataset, hid_t type,
   H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data());
   Handle d(H5Dcreate2(file_, dataset.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
            H5Dclose);
-  if (!d.valid()) throw DataError(path_ + ": cannot create dataset " + dataset);
+  if (!d.valid()) throw write_failure(path_, "cannot create dataset " + dataset);
   if (!unit.empty()) attr(dataset, "unit", unit);
 }
 
@@ -439,7 +470,7 @@ void Writer::append(const std::string& dataset, hid_t mem_type, const void* data
   H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
   Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
   if (H5Dwrite(d, mem_type, mspace, fspace, H5P_DEFAULT, data) < 0)
-    throw DataError(path_ + ": cannot append to " + dataset);
+    throw write_failure(path_, "cannot append to " + dataset);
 }
 
 namespace {
@@ -489,16 +520,25 @@ void Writer::attr(const std::string& object, const std::string& name, double val
 
 void Writer::commit() {
   if (committed_) return;
-  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw DataError(path_ + ": flush failed");
+  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0)
+    throw write_failure(to_stdout_ ? "<stdout>" : path_, "cannot write");
   if (to_stdout_) {
     const ssize_t size = H5Fget_file_image(file_, nullptr, 0);
     std::vector<char> image(static_cast<std::size_t>(size));
     H5Fget_file_image(file_, image.data(), image.size());
     file_.reset();
-    std::fwrite(image.data(), 1, image.size(), stdout);
-    if (std::fflush(stdout) != 0) throw DataError("<stdout>: write failed");
+    if (std::fwrite(image.data(), 1, image.size(), stdout) != image.size() ||
+        std::fflush(stdout) != 0)
+      throw DataError(std::string("<stdout>: write failed: ") + std::strerror(errno));
   } else {
-    file_.reset();
+    // A close that fails (its last metadata did not fit) leaves an incomplete file: never renamed.
+    const hid_t id = file_.release();
+    if (H5Fclose(id) < 0) {
+      const DataError err = write_failure(path_, "cannot write");
+      std::remove(temp_path_.c_str());
+      committed_ = true;
+      throw err;
+    }
     if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
       std::remove(temp_path_.c_str());
       throw DataError(path_ + ": cannot move output into place: " + std::strerror(errno));

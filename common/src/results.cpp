@@ -1,10 +1,13 @@
 #include "filmdem/results.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <sstream>
 
+#include "filmdem/error.hpp"
 #include "filmdem/h5.hpp"
 
 namespace filmdem {
@@ -81,7 +84,14 @@ void write_results(const std::string& path, const Results& r,
 namespace filmdem {
 
 void print_table(const std::string& text, const std::string& output) {
-  (output == "-" ? std::cerr : std::cout) << text;
+  std::ostream& out = output == "-" ? std::cerr : std::cout;
+  errno = 0;
+  out << text;
+  out.flush();
+  // A redirected stdout on a full disk fails here, not silently at exit.
+  if (!out)
+    throw DataError(std::string(output == "-" ? "<stderr>" : "<stdout>") +
+                    ": write failed: " + std::strerror(errno != 0 ? errno : EIO));
 }
 
 }  // namespace filmdem

@@ -132,18 +132,22 @@ void write_text_atomic(const std::string& path, const std::string& content) {
   if (path == "-") {
     std::cout << content;
     std::cout.flush();
-    if (!std::cout) throw DataError("<stdout>: write failed");
+    if (!std::cout) throw DataError(std::string("<stdout>: write failed: ") + std::strerror(errno));
     return;
   }
   const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  {
-    std::ofstream out(tmp);
-    out << content;
-    out.close();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw DataError(path + ": cannot write");
-    }
+  // stdio keeps errno of the failing write or close (a full disk: ENOSPC), named in the message.
+  std::FILE* out = std::fopen(tmp.c_str(), "w");
+  if (out == nullptr) throw DataError(path + ": cannot create: " + std::strerror(errno));
+  errno = 0;
+  const bool written = std::fwrite(content.data(), 1, content.size(), out) == content.size() &&
+                       std::fflush(out) == 0;
+  const int write_errno = errno;
+  const bool closed = std::fclose(out) == 0;
+  if (!written || !closed) {
+    const int e = !written ? write_errno : errno;
+    std::remove(tmp.c_str());
+    throw DataError(path + ": cannot write: " + std::strerror(e != 0 ? e : EIO));
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());

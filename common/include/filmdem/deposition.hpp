@@ -60,18 +60,33 @@ Film deposit(const AggregateSource& source, double max_radius, const DepositionP
 double aggregate_extent(const Aggregate& a);
 
 // Aggregates drawn from a library: each pass uses every aggregate once, in a seeded random order.
+// Without `reuse` there is one pass: asking for aggregate number size() or later is an error
+// naming the library (`name`), so a target larger than the library never silently repeats it.
 class LibrarySource {
  public:
-  LibrarySource(std::vector<Aggregate> lib, std::uint64_t seed);
+  LibrarySource(std::vector<Aggregate> lib, std::uint64_t seed, bool reuse = true,
+                std::string name = "the library");
   const Aggregate& operator()(std::uint64_t k);
   double max_radius() const { return max_radius_; }
+  std::size_t aggregates() const { return lib_.size(); }
+  long primaries() const { return primaries_; }
 
  private:
   std::vector<Aggregate> lib_;
   std::vector<std::size_t> order_;
   std::uint64_t seed_, pass_ = UINT64_MAX;
   double max_radius_ = 0;
+  long primaries_ = 0;
+  bool reuse_;
+  std::string name_;
 };
+
+// What `deposit LIB` does with a library: with no target given (`targets_given` false) every
+// aggregate falls once; a --primaries or --aggregates target beyond the library is refused
+// unless `reuse`. Returns the film; `summary` as deposit's, and a reuse note on stderr (the mean
+// number of times each aggregate fell) when the library was drawn from more than once.
+Film deposit_library(LibrarySource& source, DepositionParams p, bool targets_given,
+                     std::uint64_t seed, bool quiet, DepositionSummary& summary);
 
 // Aggregates generated on the fly, aggregate k built from (seed, k) as gen-aggregates would.
 class GeneratedSource {

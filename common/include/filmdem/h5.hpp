@@ -29,6 +29,12 @@ class Handle {
     if (id_ >= 0 && closer_) closer_(id_);
     id_ = -1;
   }
+  // Gives up ownership: the caller closes the id (and sees whether closing failed).
+  hid_t release() {
+    const hid_t id = id_;
+    id_ = -1;
+    return id;
+  }
   hid_t get() const { return id_; }
   operator hid_t() const { return id_; }
   bool valid() const { return id_ >= 0; }

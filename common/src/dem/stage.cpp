@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -241,6 +242,26 @@ class ProgressObserver {
 };
 
 // The stage's observables table at its end (rank 0).
+// Keeps the failed state for inspection: beside the output, or where there is room (TMPDIR, /tmp)
+// when that folder is full; never an error of its own. Returns what became of it, for the message.
+std::string write_diagnostic(const StageOptions& opt, const Film& dump) {
+  std::vector<std::string> places{opt.diagnostic_path};
+  const char* tmp = std::getenv("TMPDIR");
+  const std::string name = opt.diagnostic_path.substr(opt.diagnostic_path.find_last_of('/') + 1);
+  for (const std::string& folder : {std::string(tmp && *tmp ? tmp : "/tmp"), std::string("/tmp")})
+    if (places.back() != folder + "/" + name) places.push_back(folder + "/" + name);
+  std::string why;
+  for (const auto& path : places) {
+    try {
+      write_film(path, dump);
+      return "state written to " + path;
+    } catch (const std::exception& e) {
+      if (why.empty()) why = e.what();
+    }
+  }
+  return "the failed state was not kept (" + why + ")";
+}
+
 void write_table(const StageOptions& opt, const Film& film, long first) {
   if (opt.table_path.empty()) return;
   if (opt.table_path == "-")
@@ -302,12 +323,7 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
       Film dump = e.state();
       dump.observables = film.observables;
       dump.provenance = chain;
-      try {
-        write_film(opt.diagnostic_path, dump);
-      } catch (const std::exception&) {
-      }
-      const std::string what =
-          std::string(err.what()) + "; state written to " + opt.diagnostic_path;
+      const std::string what = std::string(err.what()) + "; " + write_diagnostic(opt, dump);
       if (dynamic_cast<const OverlapError*>(&err)) throw OverlapError(what);
       throw DataError(what);
     }

@@ -164,14 +164,16 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
       for (;;) {
         if (!stage_done(e, st, c.protocol, film, o)) return false;
         if (next + 1 == targets.size()) return true;  // the last one is written at the end
+        // The table first, as at the end of a stage: a branch whose table does not fit (a full
+        // disk) leaves no output that make would take for done.
+        if (root && !c.stage.table_path.empty() && c.stage.table_path != "-")
+          write_text_atomic(expand_target(c.stage.table_path, targets[next]),
+                            observables_table(film, st.start_step));
         write_output(targets[next]);
         if (!so.quiet)
           std::fprintf(stderr, "dem-run compact: %s reached at step %ld (%s)\n",
                        pressure_text(targets[next]).c_str(), o.step,
                        expand_target(c.output, targets[next]).c_str());
-        if (root && !c.stage.table_path.empty() && c.stage.table_path != "-")
-          write_text_atomic(expand_target(c.stage.table_path, targets[next]),
-                            observables_table(film, st.start_step));
         st.target_pressure = targets[++next];
         st.converged = 0;
       }
