@@ -347,12 +347,6 @@ double climb(const Neighbourhood& nb, Vec3& c, double value, double relative_sto
   return value;
 }
 
-std::vector<double> log_grid(double lo, double hi, int n) {
-  std::vector<double> g(n);
-  for (int k = 0; k < n; ++k) g[k] = lo * std::pow(hi / lo, k / (n - 1.0));
-  return g;
-}
-
 }  // namespace
 
 PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
@@ -453,11 +447,18 @@ PoreSphere largest_pore_sphere(const SphereGrid& grid, const Vec3& p) {
   throw DataError("pore search did not converge (unbounded pore?)");
 }
 
-double weighted_quantile(const std::vector<double>& d, int k, double d_min, double q) {
+std::vector<double> log_grid(double lo, double hi, int n) {
+  std::vector<double> g(n);
+  for (int k = 0; k < n; ++k) g[k] = lo * std::pow(hi / lo, k / (n - 1.0));
+  return g;
+}
+
+double weighted_quantile(const std::vector<double>& d, PoreWeight weight, double d_min, double q) {
+  const int k = static_cast<int>(weight);
   std::vector<std::pair<double, double>> w;
   double total = 0;
   for (double x : d)
-    if (x >= d_min) {
+    if (x >= d_min && x > 0) {
       const double wt = std::pow(x, -k);
       w.push_back({x, wt});
       total += wt;
@@ -472,11 +473,12 @@ double weighted_quantile(const std::vector<double>& d, int k, double d_min, doub
   return w.back().first;
 }
 
-std::vector<double> weighted_cdf(const std::vector<double>& d, int k, double d_min,
+std::vector<double> weighted_cdf(const std::vector<double>& d, PoreWeight weight, double d_min,
                                  const std::vector<double>& grid) {
+  const int k = static_cast<int>(weight);
   std::vector<double> sorted;
   for (double x : d)
-    if (x >= d_min) sorted.push_back(x);
+    if (x >= d_min && x > 0) sorted.push_back(x);
   std::sort(sorted.begin(), sorted.end());
   std::vector<double> cum(sorted.size() + 1, 0.0);
   for (std::size_t i = 0; i < sorted.size(); ++i) cum[i + 1] = cum[i] + std::pow(sorted[i], -k);
@@ -523,9 +525,9 @@ PsdResult pore_size_distribution(const SphereGrid& grid, const Region& region, c
     res.points = static_cast<long>(res.diameters.size());
     const double dmax = *std::max_element(res.diameters.begin(), res.diameters.end());
     const auto g = log_grid(0.5e-9, std::max(dmax, 1e-9), 200);
-    const auto q2 = weighted_cdf(res.diameters, 1, pp.d_min, g);
+    const auto q2 = weighted_cdf(res.diameters, PoreWeight::area, pp.d_min, g);
     if (!previous.empty()) {
-      const auto q2_prev = weighted_cdf(previous, 1, pp.d_min, g);
+      const auto q2_prev = weighted_cdf(previous, PoreWeight::area, pp.d_min, g);
       double change = 0;
       for (std::size_t i = 0; i < g.size(); ++i)
         change = std::max(change, std::fabs(q2[i] - q2_prev[i]));
@@ -537,6 +539,30 @@ PsdResult pore_size_distribution(const SphereGrid& grid, const Region& region, c
     }
     previous = res.diameters;
   }
+  return res;
+}
+
+Results psd_results(const PsdResult& r, const PsdParams& p) {
+  Results res;
+  const std::pair<PoreWeight, std::string> reported[] = {{PoreWeight::area, ""},
+                                                         {PoreWeight::volume, "_volume"}};
+  for (const auto& [weight, suffix] : reported) {
+    for (int k = 0; k < 5; ++k)
+      res.add(psd_quantile_names[k] + suffix,
+              weighted_quantile(r.diameters, weight, p.d_min, psd_quantiles[k]), "m");
+    if (suffix.empty())
+      res.add("d_max", *std::max_element(r.diameters.begin(), r.diameters.end()), "m");
+  }
+  res.add("d50_number", weighted_quantile(r.diameters, PoreWeight::number, p.d_min, 0.5), "m");
+  res.add("d_min", p.d_min, "m");
+  res.add("samples", static_cast<double>(r.points));
+  res.add("last_change", r.last_change);
+  const auto grid = log_grid(0.5e-9, 500e-9, 200);
+  res.add_array("diameter", grid, "m");
+  res.add_array("Q2", weighted_cdf(r.diameters, PoreWeight::area, p.d_min, grid));
+  res.add_array("Q3", weighted_cdf(r.diameters, PoreWeight::volume, p.d_min, grid));
+  res.add_array("Q0", weighted_cdf(r.diameters, PoreWeight::number, p.d_min, grid));
+  res.add_array("sampled_diameters", r.diameters, "m");
   return res;
 }
 

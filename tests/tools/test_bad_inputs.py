@@ -154,12 +154,14 @@ case("convert_box_too_small", [tool("convert"), os.path.join(D, "spheres.txt"), 
 for t, opt, val, frag in [
         ("porosity", "--seed", "-1", "--seed"), ("porosity", "--samples", "-5", "--samples"),
         ("porosity", "--target-error", "nan", "--target-error"),
+        ("porosity", "--target-error", "-1e-3", "--target-error"),
         ("porosity", "--bin-width", "1e-30", "--bin-width"),
         ("porosity", "--flat-tolerance", "2", "--flat-tolerance"),
         ("porosity", "--smooth-length", "0", "--smooth-length"),
         ("porosity", "--points-per-10nm", "0", "--points-per-10nm"),
         ("psd", "--min-points", "-1", "--min-points"), ("psd", "--max-points", "0", "--max-points"),
         ("psd", "--tolerance", "inf", "--tolerance"), ("psd", "--batch", "0", "--batch"),
+        ("psd", "--d-min", "-1e-9", "--d-min"),
         ("fragments", "--z-bin", "1e-30", "--z-bin"),
         ("deposit", "--aggregates", "-3", "--aggregates"),
         ("deposit", "--height", "nan", "--height"),
@@ -193,6 +195,12 @@ case("dem-run_table_missing_folder", [tool("dem-run"), "run", FILM, "--steps", "
      "does not exist")
 case("deposit_unreachable_height", [tool("deposit"), "--height", "1e-3", "-o", "{out}"], 1,
      "--max-primaries", timeout=30)
+LIB = os.path.join(D, "lib20.h5")
+run([tool("gen-aggregates"), "--aggregates", "20", "--seed", "2", "-q", "-o", LIB])
+case("deposit_beyond_the_library", [tool("deposit"), LIB, "--aggregates", "21", "--box",
+                                    "3e-7,3e-7", "-o", "{out}"], 1, "--reuse-library")
+case("deposit_height_beyond_the_library", [tool("deposit"), LIB, "--height", "5e-6", "--box",
+                                           "3e-7,3e-7", "-o", "{out}"], 1, "--reuse-library")
 
 # ---- stages and checkpoints -------------------------------------------------------------------
 RUN = os.path.join(D, "run_stage.h5")

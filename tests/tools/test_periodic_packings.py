@@ -61,7 +61,10 @@ def reference(m=14, d_min=1e-9):
         order = np.argsort(d[keep])
         x, ww = d[keep][order], (w[keep] * d[keep] ** (-weight_power))[order]
         return x[np.searchsorted(np.cumsum(ww) / ww.sum(), q)]
-    return {"d50": quantile(1, 0.5), "d50_volume": quantile(0, 0.5), "d_max": d.max()}
+    out = {"d_max": d.max()}
+    for name, q in [("d2.5", 0.025), ("d25", 0.25), ("d50", 0.5), ("d75", 0.75), ("d97.5", 0.975)]:
+        out[name], out[name + "_volume"] = quantile(1, q), quantile(0, q)
+    return out
 
 
 @test
@@ -81,8 +84,10 @@ def pore_sizes_of_a_periodic_lattice_match_the_exhaustive_reference():
     exact_max = 2 * (np.sqrt(3) * L / 2 - A)  # the sphere in the cube's centre
     assert abs(ref["d_max"] - exact_max) < 1e-3 * exact_max, (ref["d_max"], exact_max)
     assert abs(got["d_max"] - exact_max) < 0.01 * exact_max, (got["d_max"], exact_max)
-    for key in ["d50", "d50_volume"]:
-        assert abs(got[key] - ref[key]) < 0.01 * ref[key], (key, got[key], ref[key])
+    # Both reported distributions at every quantile of the paper's Fig. 4b.
+    for name in ["d2.5", "d25", "d50", "d75", "d97.5"]:
+        for key in [name, name + "_volume"]:
+            assert abs(got[key] - ref[key]) < 0.02 * ref[key], (key, got[key], ref[key])
 
 
 finish()

@@ -14,12 +14,13 @@ using namespace filmdem::dem;
 int main(int argc, char** argv) {
   auto comm = start_parallel(argc, argv);
   const int status = run_tool("dem-run", [&] {
-    Cli cli("dem-run", "STAGE FILM.h5 -o OUT.h5 [--config SCENE.ini] [options]",
-            "Discrete element simulation of a film: contacts, adhesion, sinter bridges, walls.\n"
-            "Stages: run (any scene, --steps N), equilibrate (drag until the kinetic energy is\n"
-            "steady), compact (wall down to --target-pressure), release (wall up, porosity "
-            "steady).",
-            "dem-run compact eq.h5 --target-pressure 1.2e6 --config scene.ini -o c.h5");
+    Cli cli(
+        "dem-run", "STAGE FILM.h5 -o OUT.h5 [--config SCENE.ini] [options]",
+        "Discrete element simulation of a film: contacts, adhesion, sinter bridges, walls.\n"
+        "Stages: run (any scene, --steps N), equilibrate (drag until the kinetic energy is\n"
+        "steady), compact (wall down to --target-pressure), release (wall up, porosity "
+        "steady).",
+        "dem-run compact eq.h5 --target-pressure 1.2e6 --wall-speed 10 --config scene.ini -o c.h5");
     StageCommand c;
     FilmReadOptions in;
     bool list = false;

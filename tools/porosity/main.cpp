@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
                                   "print one JSON object instead of TSV");
     ro.add_to(cli);
     cli.positive("points-per-10nm");
+    cli.at_least("target-error", 0);
     cli.at_least("max-samples", 1);
     in.add_to(cli.options());
     cli.inputs(1, 1);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "filmdem/porosity.hpp"
+#include "filmdem/results.hpp"
 #include "filmdem/sphere_grid.hpp"
 
 namespace filmdem {
@@ -44,12 +45,27 @@ struct PsdResult {
 PsdResult pore_size_distribution(const SphereGrid& grid, const Region& region,
                                  const PsdParams& params, std::uint64_t seed, bool quiet);
 
-// Quantile of the weighted distribution: weights 1/D^k for k = 0 (volume, as sampled), 1 (area,
-// Q2) or 3 (number, Q0), diameters below d_min dropped.
-double weighted_quantile(const std::vector<double>& diameters, int inverse_power, double d_min,
+// The weight of a sampled diameter D in a reported distribution: points are sampled uniformly in
+// the pore space, so the sample is volume-weighted (Q3, weight 1); 1/D gives the area-weighted Q2
+// the paper's Fig. 4 names, 1/D^3 the number-weighted Q0. The value is the power of 1/D.
+enum class PoreWeight : int { volume = 0, area = 1, number = 3 };
+
+// Quantile q of the weighted distribution, diameters below d_min (and zero ones) dropped.
+double weighted_quantile(const std::vector<double>& diameters, PoreWeight weight, double d_min,
                          double q);
 // The cumulative distribution on the given grid of diameters.
-std::vector<double> weighted_cdf(const std::vector<double>& diameters, int inverse_power,
+std::vector<double> weighted_cdf(const std::vector<double>& diameters, PoreWeight weight,
                                  double d_min, const std::vector<double>& grid);
+// n diameters from lo to hi, evenly spaced in log D.
+std::vector<double> log_grid(double lo, double hi, int n);
+
+// The quantiles the paper's Fig. 4b draws (whiskers 2.5 and 97.5%, box 25 and 75%, median).
+inline constexpr double psd_quantiles[] = {0.025, 0.25, 0.5, 0.75, 0.975};
+inline constexpr const char* psd_quantile_names[] = {"d2.5", "d25", "d50", "d75", "d97.5"};
+
+// What psd reports of a sample: the quantiles of Q2 (d2.5 ... d97.5) and of the volume-weighted
+// distribution (d2.5_volume ... d97.5_volume), d_max, d50_number, and Q2, Q3, Q0 on a log grid of
+// 200 diameters from 0.5 nm to 500 nm.
+Results psd_results(const PsdResult& r, const PsdParams& p);
 
 }  // namespace filmdem
