@@ -57,6 +57,19 @@ inline void fail(const char* file, int line, const std::string& what) {
     }                                                                                   \
   } while (0)
 
+// Exact equality of two printable values; a failure prints both.
+#define CHECK_EQ(a, b)                                                \
+  do {                                                                \
+    const auto& check_a_ = (a);                                       \
+    const auto& check_b_ = (b);                                       \
+    if (!(check_a_ == check_b_)) {                                    \
+      std::ostringstream check_s_;                                    \
+      check_s_.precision(17);                                         \
+      check_s_ << #a " = " << check_a_ << ", " #b " = " << check_b_;  \
+      check::fail(__FILE__, __LINE__, "CHECK_EQ: " + check_s_.str()); \
+    }                                                                 \
+  } while (0)
+
 #define CHECK_REL(a, b, rel) CHECK_NEAR(a, b, (rel)*std::fabs(static_cast<double>(b)))
 
 #define CHECK_THROWS(expr, type)                                                        \

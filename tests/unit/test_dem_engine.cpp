@@ -205,24 +205,34 @@ TEST(bridged_pair_across_the_periodic_seam_matches_the_pair_inside) {
 }
 
 TEST(forces_do_not_depend_on_the_thread_count) {
+  // 1,152 primaries: above the 512 at which the pair loop, the per-particle sums and the list
+  // build split into one block per thread, so 1 and 2 threads take different paths and only the
+  // fixed sum order makes them agree. Aggregates of three lattice columns give bridges too.
   std::vector<Sphere> sp;
-  for (int a = 0; a < 4; ++a)
-    for (int b = 0; b < 4; ++b)
-      for (int c = 0; c < 3; ++c)
-        sp.push_back({Vec3(10e-9 + a * 9.9e-9, 10e-9 + b * 9.9e-9, 10e-9 + c * 10.05e-9),
-                      d + 0.3e-9 * ((a + b + c) % 3), (a + b) % 3,
-                      Vec3(0.1 * (a - 1.5), 0.05 * b, -0.02 * c)});
+  for (int a = 0; a < 12; ++a)
+    for (int b = 0; b < 12; ++b)
+      for (int c = 0; c < 8; ++c)
+        sp.push_back({Vec3(5e-9 + a * 10.4e-9, 5e-9 + b * 10.4e-9, 10e-9 + c * 10.45e-9),
+                      d + 0.3e-9 * ((a + b + c) % 3), (a / 3) * 12 + b,
+                      Vec3(0.1 * (a - 5.5), 0.05 * (b - 5.5), -0.02 * c)});
+  struct State {
+    std::vector<Vec3> x, f, t;
+  };
   auto run = [&](int threads) {
     omp_set_num_threads(threads);
-    Engine e(make_film(sp, 80e-9, true),
+    Engine e(make_film(sp, 12 * 10.4e-9, true),
              scene_with(effect::all_effects & ~effect::walls & ~effect::drag));
-    for (int step = 0; step < 400; ++step) e.step();
-    return e.positions();
+    for (int step = 0; step < 300; ++step) e.step();
+    return State{e.positions(), e.forces(), e.torques()};
   };
-  const auto a = run(1), b = run(2);
-  bool identical = true;
-  for (std::size_t i = 0; i < a.size(); ++i) identical = identical && a[i] == b[i];
-  CHECK(identical);
+  const State a = run(1), b = run(2);
+  long differ = 0, touched = 0;
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    differ += !(a.x[i] == b.x[i]) + !(a.f[i] == b.f[i]) + !(a.t[i] == b.t[i]);
+    touched += a.f[i].squaredNorm() > 0;
+  }
+  CHECK_EQ(differ, 0L);
+  CHECK(touched > static_cast<long>(a.x.size()) / 2);  // forces act on most primaries
   omp_set_num_threads(2);
 }
 
