@@ -48,24 +48,62 @@ def bulk(name):
 
 
 print("| state | porosity, bulk (region) | porosity, whole film | transient porosity between walls | "
-      "film height (nm) | pore d50 (nm, Q2) | bridges broken normal / tangential | median aggregate | "
-      "single primaries |")
+      "film height (nm) | pore d50 (nm, Q2 / volume) | bridges broken normal / tangential | "
+      "median aggregate | single primaries |")
 print("|---|---|---|---|---|---|---|---|---|")
+
+
+def d50s(psd):
+    return f"{psd['d50'] * 1e9:.1f} / {psd['d50_volume'] * 1e9:.1f}"
+
+
 print(f"| deposited | {bulk('film')} | {film['porosity']:.4f} | | {film['film_height'] * 1e9:.1f} | "
-      f"{psd_film['d50'] * 1e9:.1f} | | | |")
+      f"{d50s(psd_film)} | | | |")
 print(f"| equilibrated | {bulk('eq')} | {eq['porosity']:.4f} | | {eq['film_height'] * 1e9:.1f} | "
-      f"{psd_eq['d50'] * 1e9:.1f} | | | |")
-rows = []
+      f"{d50s(psd_eq)} | | | |")
+rows, released = [], {}
 for p in pressures:
     r, psd, frag = (load(f"release-{p}_porosity.json"), load(f"release-{p}_psd.json"),
                     load(f"release-{p}_fragments.json"))
     _, phi_walls = series(f"compact-{p}.h5", "porosity_walls")
     rows.append((float(p), r["porosity"]))
+    released[p] = (load(f"release-{p}_bulk.json"), psd, frag)
     print(f"| released from {p} MPa | {bulk(f'release-{p}')} | {r['porosity']:.4f} +- {r['standard_error']:.1e} | "
-          f"{phi_walls[-1]:.4f} | {r['film_height'] * 1e9:.1f} | {psd['d50'] * 1e9:.1f} | "
+          f"{phi_walls[-1]:.4f} | {r['film_height'] * 1e9:.1f} | {d50s(psd)} | "
           f"{int(frag['bridges_broken_normal'])} / {int(frag['bridges_broken_tangential'])} of "
           f"{int(frag['bridges_initial'])} | {frag['median_size_initial']:.0f} -> "
           f"{frag['median_size']:.0f} | {100 * frag['single_fraction']:.1f}% |")
+# The paper's values (Laube et al. 2018: sec. 3.1-3.4, Figs. 3-6) for the rows this run has: the
+# experiment's porosity and median pore, and its 4.2 GPa simulation's breakage and aggregates.
+PAPER = {"0.4": {"porosity": 0.83, "d50": 50, "median_initial": 35},
+         "3.4": {"porosity": 0.76, "d50": 30, "broken": 1.5, "median": 27, "single": 10}}
+shown = [p for p in pressures if p in PAPER]
+if shown:
+    print("\nBeside the paper (experiment: porosity and median pore; its 4.2 GPa simulation: "
+          "bridges broken, median aggregate and single primaries; this film is far smaller and "
+          "its wall faster, so these are orientation, not verdicts; docs/reproduction/report.md "
+          "has the study's):\n")
+    print("| after | quantity | paper | this run |\n|---|---|---|---|")
+    for p in shown:
+        b, psd, frag = released[p]
+        ref = PAPER[p]
+        whole = load(f"release-{p}_porosity.json")["porosity"]
+        phi = f"no bulk (whole film {whole:.3f})" if b.get("refused") else f"{b['porosity']:.3f}"
+        print(f"| {p} MPa | porosity (bulk) | {ref['porosity']:.2f} | {phi} |")
+        print(f"| {p} MPa | median pore d50 (Q2 / volume-weighted) | ~{ref['d50']} nm (Q2) | "
+              f"{d50s(psd)} nm |")
+        if "broken" in ref:
+            broken = 100 * (frag["broken_fraction_normal"] + frag["broken_fraction_tangential"])
+            print(f"| {p} MPa | bridges broken | about {ref['broken']}% | {broken:.2f}% |")
+        if "median_initial" in ref:
+            print(f"| deposited | median aggregate (primaries) | {ref['median_initial']} | "
+                  f"{frag['median_size_initial']:.0f} |")
+        if "median" in ref:
+            print(f"| {p} MPa | median aggregate (primaries) | {ref['median']} | "
+                  f"{frag['median_size']:.0f} |")
+        if "single" in ref:
+            print(f"| {p} MPa | single primaries (of aggregates) | {ref['single']}% | "
+                  f"{100 * frag['single_fraction']:.1f}% |")
 try:
     import matplotlib
 
