@@ -249,9 +249,14 @@ for v in VARIANTS:
     for i in (i0, i1):
         if P[i] in D_EXP:
             d = psd[v][i]["d50"]
+            # The paper's Fig. 4 is Q2 (docs/model.md, "Which distribution the paper shows"): the
+            # verdict is Q2's; the volume-weighted median stands beside it (older psd results
+            # without it show Q2 alone).
+            dv = psd[v][i].get("d50_volume")
+            beside = f" (volume-weighted {dv * 1e9:.1f} nm)" if dv else ""
             row(f"median pore d50 (Q2) after {PRESSURES[i]} MPa, {LABEL.get(v, v)}",
                 f"experiment ~{D_EXP[P[i]] * 1e9:.0f} nm (15 GPa: < 3 nm below)", "± 5 nm",
-                f"{d * 1e9:.1f} nm{region_mark(v, i)}", abs(d - D_EXP[P[i]]) <= 5e-9)
+                f"{d * 1e9:.1f} nm{beside}{region_mark(v, i)}", abs(d - D_EXP[P[i]]) <= 5e-9)
 for v in elastic:
     fr = frag[v][i1]
     total = broken_total(fr)
