@@ -5,6 +5,8 @@
 // and the gather to rank 0 all go through that list, so that a new array is one member and one
 // line there (a hand-kept list per operation is a bug that shows only on several ranks).
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -63,31 +65,42 @@ struct ParticleStore {
 
   static constexpr unsigned bit(ParticleRole r) { return 1u << static_cast<unsigned>(r); }
 
+  // Whether array `a` holds every one of the n particles. An array either does or is empty (the
+  // wall arrays of a scene without walls); any other size is a bug that would silently drop the
+  // array from a migration or reorder, so it is refused.
+  template <class V>
+  static bool holds_every(const V& a, std::size_t n) {
+    if (a.size() == n) return true;
+    if (a.empty()) return false;
+    throw std::logic_error("ParticleStore: an array of " + std::to_string(a.size()) +
+                           " elements among arrays of " + std::to_string(n));
+  }
+
   // Particle i's elements of the arrays with the given roles (bits of bit()), in for_each's order,
-  // to put(element) / from get(element&): one message layout for both sides. Arrays that do not
-  // hold every particle (the wall arrays of a scene without walls) are skipped on both.
+  // to put(element) / from get(element&): one message layout for both sides. Empty arrays are
+  // skipped on both.
   template <class Put>
   void pack(std::size_t i, unsigned roles, Put&& put) {
     const std::size_t n = position.size();
     for_each([&](auto& a, ParticleRole r) {
-      if ((roles & bit(r)) && a.size() == n) put(a[i]);
+      if ((roles & bit(r)) && holds_every(a, n)) put(a[i]);
     });
   }
   template <class Get>
   void unpack(std::size_t i, unsigned roles, Get&& get) {
     const std::size_t n = position.size();
     for_each([&](auto& a, ParticleRole r) {
-      if ((roles & bit(r)) && a.size() == n) get(a[i]);
+      if ((roles & bit(r)) && holds_every(a, n)) get(a[i]);
     });
   }
 
-  // Reorders every array of n elements: element k gets the one at from[k]. Arrays of another
-  // size (the wall arrays of a scene without walls) are left as they are. The targets are kept
-  // between calls, one per element type, so that a reorder neither allocates nor page-faults.
+  // Reorders every array: element k gets the one at from[k] (empty arrays stay empty). The
+  // targets are kept between calls, one per element type, so that a reorder neither allocates
+  // nor page-faults.
   void permute(const std::vector<std::uint32_t>& from) {
     const std::size_t n = from.size();
     for_each([&](auto& a, ParticleRole) {
-      if (a.size() != n) return;
+      if (!holds_every(a, n)) return;
       auto& out = std::get<std::decay_t<decltype(a)>>(scratch_);
       out.resize(n);
       for (std::size_t k = 0; k < n; ++k) out[k] = a[from[k]];

@@ -1,0 +1,92 @@
+// NeighbourList: rows in increasing partner order, slots for the near pairs only, the transposed
+// index, and contact history carried across rebuilds for the pairs that stay.
+#include <algorithm>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "check.hpp"
+#include "filmdem/dem/neighbour_list.hpp"
+
+using namespace filmdem;
+using namespace filmdem::dem;
+
+namespace {
+
+struct Pair {
+  std::uint32_t i, j;
+  bool near;
+};
+
+// Builds the list of n rows from explicit pairs, handed to the list in scrambled order.
+void build(NeighbourList& list, std::size_t n, std::vector<Pair> pairs) {
+  std::reverse(pairs.begin(), pairs.end());
+  std::vector<std::uint8_t> all(n, 1);
+  ThreadBlocks rows;
+  rows.make(all, 1, [](std::size_t) { return 1.0; });
+  list.build(n, rows, [&](std::size_t i, std::vector<std::uint32_t>& buf) {
+    for (const Pair& p : pairs)
+      if (p.i == i) buf.push_back((p.j << 1) | (p.near ? 1u : 0u));
+  });
+}
+
+// The slot of pair (i, j), or no_slot; -1 if the pair is not listed.
+long slot_of(const NeighbourList& l, std::uint32_t i, std::uint32_t j) {
+  for (std::uint32_t k = l.start[i]; k < l.start[i + 1]; ++k)
+    if (l.partner[k] == j)
+      return l.slot[k] == NeighbourList::no_slot ? -2L : static_cast<long>(l.slot[k]);
+  return -1;
+}
+
+}  // namespace
+
+TEST(rows_are_in_increasing_partner_order_and_only_near_pairs_own_slots) {
+  NeighbourList l;
+  build(l, 5, {{0, 3, true}, {0, 1, false}, {0, 4, true}, {1, 2, true}, {3, 4, false}});
+  CHECK(l.built(5));
+  CHECK(std::vector<std::uint32_t>(l.start.begin(), l.start.end()) ==
+        (std::vector<std::uint32_t>{0, 3, 4, 4, 5, 5}));
+  CHECK(l.partner == (std::vector<std::uint32_t>{1, 3, 4, 2, 4}));
+  CHECK_EQ(slot_of(l, 0, 1), -2L);
+  CHECK_EQ(slot_of(l, 3, 4), -2L);
+  std::set<long> slots{slot_of(l, 0, 3), slot_of(l, 0, 4), slot_of(l, 1, 2)};
+  CHECK(slots == (std::set<long>{0, 1, 2}));  // three near pairs, three distinct slots
+  CHECK_EQ(l.slip.size(), std::size_t{3});
+  CHECK_EQ(l.pair_force.size(), l.partner.size());
+  CHECK_EQ(l.torque_on_j.size(), l.slip.size());
+}
+
+TEST(the_transposed_index_lists_each_partners_entries_in_increasing_row) {
+  NeighbourList l;
+  build(l, 5, {{0, 4, true}, {2, 4, false}, {1, 4, true}, {0, 2, true}, {3, 4, true}});
+  // Entries of partner 4, in rows 0, 1, 2, 3; of partner 2, row 0.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> of4;
+  for (std::uint32_t q = l.transposed_start[4]; q < l.transposed_start[5]; ++q) {
+    const std::uint32_t k = l.transposed[q];
+    const auto row = static_cast<std::uint32_t>(
+        std::upper_bound(l.start.begin(), l.start.end(), k) - l.start.begin() - 1);
+    of4.push_back({row, l.partner[k]});
+  }
+  CHECK(of4 ==
+        (std::vector<std::pair<std::uint32_t, std::uint32_t>>{{0, 4}, {1, 4}, {2, 4}, {3, 4}}));
+  CHECK_EQ(l.transposed_start[3] - l.transposed_start[2], 1u);
+  CHECK_EQ(l.transposed_start[1] - l.transposed_start[0], 0u);
+}
+
+TEST(a_rebuild_carries_the_slip_of_pairs_that_stay_near_and_drops_the_others) {
+  NeighbourList l;
+  build(l, 4, {{0, 1, true}, {0, 2, true}, {1, 3, true}});
+  l.slip[slot_of(l, 0, 1)] = Vec3(1e-10, 0, 0);
+  l.slip[slot_of(l, 0, 2)] = Vec3(0, 2e-10, 0);
+  l.slip[slot_of(l, 1, 3)] = Vec3(0, 0, 3e-10);
+  l.in_contact.assign(l.slip.size(), 1);
+  // (0, 1) stays near, (0, 2) moves out of contact reach, (1, 3) leaves, (2, 3) arrives.
+  build(l, 4, {{0, 1, true}, {0, 2, false}, {2, 3, true}});
+  CHECK(l.slip[slot_of(l, 0, 1)] == Vec3(1e-10, 0, 0));
+  CHECK_EQ(slot_of(l, 0, 2), -2L);
+  CHECK_EQ(slot_of(l, 1, 3), -1L);
+  CHECK(l.slip[slot_of(l, 2, 3)] == Vec3::Zero());
+  for (std::uint8_t c : l.in_contact) CHECK_EQ(static_cast<int>(c), 0);  // starts at 0
+  CHECK(l.has_history(static_cast<std::uint32_t>(slot_of(l, 0, 1))));
+  CHECK(!l.has_history(static_cast<std::uint32_t>(slot_of(l, 2, 3))));
+}
