@@ -94,14 +94,25 @@ TEST(initial_overlaps_of_several_tenths_of_a_nanometre_resolve) {
 
 TEST(forces_stay_finite_at_the_table_edges) {
   Scene s = scene_with(effect::capillary | effect::solvation | effect::hertz);
-  for (double sep :
-       {s.table.s_max - 1e-15, s.table.s_max + 1e-15, s.table.s_min - 0.2e-9, -1.5e-9}) {
+  auto force_on_0 = [&](double sep) {
     Film f = make_film(
         {{Vec3(100e-9, 100e-9, 100e-9), 10e-9, 0}, {Vec3(110e-9 + sep, 100e-9, 100e-9), 10e-9, 1}});
-    Engine e(f, s);
-    CHECK(e.forces()[0].allFinite());
-    CHECK(std::fabs(e.forces()[0].x()) < 1e-6);
+    return Engine(f, s).forces()[0];
+  };
+  // At the table's far end the adhesion has decayed to nothing (its nN scale times < 1e-3).
+  for (double sep : {s.table.s_max - 1e-15, s.table.s_max + 1e-15}) {
+    const Vec3 f = force_on_0(sep);
+    CHECK(f.allFinite());
+    CHECK(f.norm() < 1e-12);
   }
+  // Below the table's near end Hertz repulsion takes over: pointing away from the partner (-x),
+  // of the scale 4/3 E* sqrt(R*) delta^1.5 for 10 nm TiO2 spheres at 1-1.5 nm (tens of nN),
+  // growing with the overlap.
+  const Vec3 near = force_on_0(s.table.s_min - 0.2e-9), deep = force_on_0(-1.5e-9);
+  CHECK(near.allFinite() && deep.allFinite());
+  CHECK(near.x() < -1e-9 && near.x() > -1e-6);
+  CHECK(deep.x() < near.x() && deep.x() > -1e-6);
+  CHECK(std::fabs(near.y()) < 1e-20 && std::fabs(deep.z()) < 1e-20);  // central
   // Just inside and just outside the table end the force differs by the tiny solvation tail only.
   auto fx = [&](double sep) {
     Film f = make_film(

@@ -1,5 +1,5 @@
 # Regenerates docs/accuracy.md: error against time for every accuracy knob of the analysers
-# (Monte Carlo samples, psd tolerance), the engine (table resolution, class width, time step,
+# (Monte Carlo samples, psd tolerance and cut-off), the engine (table resolution, class width, time step,
 # skin), the protocol (wall speed, time step, skin, table points -> porosity after release) and the
 # film size (areal density, box width). About an hour on 2 cores without the film size, which
 # takes hours more; each table is a target, so an interrupted make resumes.
@@ -15,6 +15,11 @@ all: $(OUT)/accuracy.md
 $(OUT)/analysers.md:
 	@mkdir -p $(OUT)
 	bash $(ROOT)/bench/accuracy.sh $(BIN) > $@.tmp && mv $@.tmp $@
+
+# The psd cut-off on released films with a bulk (the demo's films, three seeds; about 40 min).
+$(OUT)/psd-cutoff.md:
+	@mkdir -p $(OUT)
+	bash $(ROOT)/bench/psd_cutoff.sh $(BIN) "1 2 3" $(abspath $(OUT))/psd-cutoff > $@.tmp && mv $@.tmp $@
 
 $(OUT)/film20k.h5:
 	@mkdir -p $(OUT)
@@ -33,7 +38,7 @@ FILM_SIZE_ARGS ?=
 $(OUT)/film-size/summary.md:
 	$(MAKE) -C ../film-size BIN=$(abspath $(BIN)) OUT=$(abspath $(OUT))/film-size -j2 $(FILM_SIZE_ARGS)
 
-$(OUT)/accuracy.md: assemble.py $(OUT)/analysers.md $(OUT)/engine.md $(OUT)/protocol.md \
+$(OUT)/accuracy.md: assemble.py $(OUT)/analysers.md $(OUT)/psd-cutoff.md $(OUT)/engine.md $(OUT)/protocol.md \
   $(OUT)/film-size/summary.md $(wildcard notes/*.md)
 	$(PYTHON) assemble.py $(OUT) > $@.tmp && mv $@.tmp $@
 

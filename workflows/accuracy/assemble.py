@@ -21,6 +21,9 @@ cut = analysers.index("## psd")
 sys.stdout.write(note("00-intro.md"))
 sys.stdout.write(analysers[:cut].strip() + "\n\n" + note("10-porosity.md"))
 sys.stdout.write(analysers[cut:].strip() + "\n\n" + note("20-psd.md"))
+sys.stdout.write("## psd: the cut-off --d-min against both reported distributions\n\nCommand: "
+                 "`bench/psd_cutoff.sh build`.\n\n" + generated("psd-cutoff.md") +
+                 note("25-psd-cutoff.md"))
 sys.stdout.write("## dem-run: adhesion table resolution and class width; time step; neighbour skin\n\n")
 sys.stdout.write(generated("engine.md") + note("30-engine.md"))
 sys.stdout.write("## The protocol: wall speed, time step, skin and table points against the porosity "
