@@ -3,7 +3,7 @@
 # volume-weighted distribution, on the demo's released films (2,344 primaries on 250 x 250 nm, bulk
 # region) at 0.4 and 3.4 MPa, three seeds (mean ± standard deviation over the seeds), with the
 # time of one psd run. Prints a Markdown table.
-#   bench/psd_cutoff.sh build [SEEDS] [WORK]      # about 40 minutes on 2 cores
+#   bench/psd_cutoff.sh build [SEEDS] [WORK]      # about 15 minutes on 2 cores, most of it the films
 set -euo pipefail
 B=$(cd "${1:-build}" && pwd)
 SEEDS=${2:-1 2 3}
@@ -22,7 +22,7 @@ for s in $SEEDS; do
       "$B/psd" "$T/seed$s/release-$p.h5" --d-min "${d}e-9" --seed "$s" --json -q > "$j.tmp"
       end=$(date +%s.%N)
       python3 -c "import json,sys; r=json.load(open(sys.argv[1])); r['seconds']=float(sys.argv[2]); json.dump(r,open(sys.argv[1],'w'))" \
-        "$j.tmp" "$(echo "$end - $start" | bc)"
+        "$j.tmp" "$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')"
       mv "$j.tmp" "$j"
     done
   done
