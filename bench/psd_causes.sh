@@ -11,6 +11,8 @@ B=$(cd "${1:-build}" && pwd)
 T=$2
 SEEDS=${3:-1 2 3}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+# Debian's python3 (h5py, numpy), not one earlier on PATH without them.
+PY=$([ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 psd() {  # psd FILM OUT.json [options]: skipped when OUT.json exists
   local film=$1 out=$2
   shift 2
@@ -30,7 +32,7 @@ for s in $SEEDS; do
     psd "$W/release-$p.h5" "$W/cause-bulk-$p.json" --seed "$s"
     psd "$W/release-$p.h5" "$W/cause-whole-$p.json" --seed "$s" --region all
     c="$W/release-$p-contact.h5"
-    [ -f "$c" ] || python3 - "$W/release-$p.h5" "$c" <<'EOF'
+    [ -f "$c" ] || "$PY" - "$W/release-$p.h5" "$c" <<'EOF'
 import shutil, sys
 import h5py
 shutil.copy(sys.argv[1], sys.argv[2] + ".tmp")
@@ -42,7 +44,7 @@ EOF
     psd "$c" "$W/cause-contact-$p.json" --seed "$s"
   done
 done
-python3 - "$T" "$SEEDS" <<'EOF'
+"$PY" - "$T" "$SEEDS" <<'EOF'
 import json, statistics, sys
 work, seeds = sys.argv[1], sys.argv[2].split()
 

@@ -9,6 +9,8 @@ B=$(cd "${1:-build}" && pwd)
 SEEDS=${2:-1 2 3}
 T=${3:-$(mktemp -d)}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+# Debian's python3 (h5py, numpy), not one earlier on PATH without them.
+PY=$([ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 CUTOFFS="0 0.5 1 2 5"
 mkdir -p "$T"
 for s in $SEEDS; do
@@ -21,13 +23,13 @@ for s in $SEEDS; do
       start=$(date +%s.%N)
       "$B/psd" "$T/seed$s/release-$p.h5" --d-min "${d}e-9" --seed "$s" --json -q > "$j.tmp"
       end=$(date +%s.%N)
-      python3 -c "import json,sys; r=json.load(open(sys.argv[1])); r['seconds']=float(sys.argv[2]); json.dump(r,open(sys.argv[1],'w'))" \
+      "$PY" -c "import json,sys; r=json.load(open(sys.argv[1])); r['seconds']=float(sys.argv[2]); json.dump(r,open(sys.argv[1],'w'))" \
         "$j.tmp" "$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')"
       mv "$j.tmp" "$j"
     done
   done
 done
-python3 - "$T" "$SEEDS" "$CUTOFFS" <<'EOF'
+"$PY" - "$T" "$SEEDS" "$CUTOFFS" <<'EOF'
 import json, statistics, sys
 work, seeds, cutoffs = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
 
