@@ -11,7 +11,7 @@ import h5py
 from common import BIN, SOURCE, finish, test, tmpdir
 
 D = tmpdir()
-PRESSURES = ["0.5", "2"]
+PRESSURES = ["0.4", "3.4"]  # the experiment's pressures: the report's statement rows need them
 VARIANTS = ["elastic15", "elastic4.2", "rigid", "single"]
 
 
@@ -31,13 +31,21 @@ def tiny_paper_study_runs_and_shows_the_published_ordering():
                 assert f["results/Q2"].shape[0] > 10
             phi[v, p] = json.load(open(os.path.join(D, f"release_{v}_{p}_porosity.json")))["porosity"]
     for v in ["elastic15", "elastic4.2", "single"]:
-        assert phi[v, "2"] < phi[v, "0.5"], (v, phi)
+        assert phi[v, "3.4"] < phi[v, "0.4"], (v, phi)
     for p in PRESSURES:
         assert phi["rigid", p] > max(phi[v, p] for v in ["elastic15", "elastic4.2", "single"]), phi
     report = open(os.path.join(D, "report.md")).read()
     for fig in ["fig1_film", "fig2_compaction", "fig3_porosity", "fig4_psd", "fig5_broken",
                 "fig6_broken_positions", "fig7_aggregates"]:
         assert fig + ".png" in report and os.path.getsize(os.path.join(D, fig + ".png")) > 5000, fig
+    # One row per statement of the paper's results, each with a verdict, and a cause for a "no".
+    rows = [ln for ln in report[report.index("The paper's statements"):].splitlines()
+            if ln.startswith("| 3.") or ln.startswith("| 4 |")]
+    assert len(rows) >= 18, rows
+    for ln in rows:
+        cells = [c.strip() for c in ln.strip("|").split("|")]
+        assert cells[3] in ("yes", "no") and (cells[3] == "yes") == (cells[4] == ""), cells
+    assert any("rigid aggregates largely overestimate" in ln for ln in rows), rows
     assert not [f for f in os.listdir(D) if ".tmp" in f or "checkpoint" in f]
 
 

@@ -310,6 +310,149 @@ for v in elastic:
               fr["median_size"] < fr["median_size_initial"] and fr["single_fraction"] > 0)
     else:
         trend(f"{LABEL.get(v, v)}: no bridge breaks", total == 0)
+
+# The paper's statements of its results (sections 3.1-3.4 and the conclusions), one row each, with
+# its words, our number and whether it holds here. A "no" names its measured cause where one is
+# known (docs/model.md, docs/accuracy.md), or says it is unexplained.
+CAUSE = {
+    "psd": "what is reported, not the search: the paper's Q2 is read as area-weighted; no cut-off "
+           "up to 5 nm moves its median by more than 5 nm (docs/accuracy.md, psd: the cut-off); "
+           "the deposited film's pores are 70 nm (Q2) before compaction and neither contact radii nor "
+           "the region explain the rest (psd: what moves the median pore): unexplained",
+    "range": "the 1/D weight makes crevices at contacts, of every size down to the cut-off, the "
+             "smallest 2.5% of the pore area (docs/accuracy.md, psd: the cut-off)",
+    "breakage": "not yet measured against the wall speed (ours 5-10 m/s, the paper's 0.5 m/s); the "
+                "bridge rules' effect: docs/accuracy.md (breakage at 4.2 GPa): unexplained",
+}
+print("\nThe paper's statements (sections 3.1-3.4, conclusions), one row each:\n")
+print("| section | the paper says | ours | holds | where not, why |\n|---|---|---|---|---|")
+
+
+def statement(section, words, ours, ok, cause="unexplained"):
+    why = "" if ok else cause
+    print(f"| {section} | {words} | {ours} | {'yes' if ok else 'no'} | {why} |")
+
+
+def nearest(pressure):
+    return min(range(len(P)), key=lambda k: abs(P[k] - pressure))
+
+
+def transient(v, k):
+    """Porosity between the walls when the descent reached pressure k (the branch's last row)."""
+    _, pw = observable(f"compact_{v}_{PRESSURES[k]}.h5", "porosity_walls")
+    return pw[-1]
+
+
+fmt = lambda xs: " / ".join(f"{x:.3f}" for x in xs)  # noqa: E731
+if elastic and {"rigid", "single"} <= set(VARIANTS):
+    # 3.1: the three stages of the pressure-height curve, read on the first elastic variant's
+    # descent: (1) the pressure first rises, (2) a plateau over at least a fifth of the height
+    # lost where it stays below a tenth of the final pressure, (3) a last tenth of the height
+    # lost that brings at least half of the final pressure.
+    v = elastic[0]
+    with h5py.File(path(f"eq_{v}.h5"), "r") as f:
+        after = f["observables/kinetic_energy/step"][-1]
+    hh = stage_rows(f"compact_{v}_{top}.h5", "film_height", after)
+    pp = stage_rows(f"compact_{v}_{top}.h5", "pressure_upper", after)
+    lost = (hh[0] - hh) / max(hh[0] - hh[-1], 1e-30)
+    low = lost[pp < 0.1 * pp[-1]]
+    plateau = (low.max() - low.min()) if len(low) else 0.0
+    p_late = pp[lost <= 0.9]
+    late_rise = (pp[-1] - (p_late[-1] if len(p_late) else 0.0)) / max(pp[-1], 1e-30)
+    first = pp[: max(2, len(pp) // 20)]
+    statement("3.1", "three stages while compacting: a quick initial rise, a plateau with the height "
+              "massively reduced, a steep final rise (Fig. 2a)",
+              f"{LABEL.get(v, v)}: pressure rises from {first[0] * 1e-6:.2f} MPa; below a tenth of "
+              f"the final pressure over {100 * plateau:.0f}% of the height lost; the last tenth "
+              f"brings {100 * late_rise:.0f}% of it", first[-1] > first[0] and plateau >= 0.2
+              and late_rise >= 0.5)
+    ks = range(len(P))
+    tr = {w: [transient(w, k) for k in ks] for w in VARIANTS}
+    statement("3.1", "at a given pressure, rigid aggregates the highest porosity, single particles "
+              "the lowest (transient, Fig. 2b)",
+              f"rigid {fmt(tr['rigid'])}; single {fmt(tr['single'])} ({PRESSURES[0]}-{top} MPa)",
+              all(tr["rigid"][k] > max(tr[w][k] for w in elastic) > tr["single"][k] for k in ks))
+    e0 = elastic[0]
+    statement("3.1", "elastic bridges intermediate, significantly closer to the single particles",
+              f"{LABEL.get(e0, e0)} {fmt(tr[e0])}",
+              all(tr[e0][k] - tr["single"][k] < tr["rigid"][k] - tr[e0][k] for k in ks))
+    if "elastic15" in VARIANTS and "elastic4.2" in VARIANTS:
+        d = [tr["elastic15"][k] - tr["elastic4.2"][k] for k in ks]
+        statement("3.1", "15 -> 4.2 GPa: marginally smaller transient porosities",
+                  "differences " + " / ".join(f"{x:+.3f}" for x in d),
+                  all(0 <= x < 0.02 for x in d))
+    lo, hi = nearest(0.4), nearest(3.4)
+    band = 0.02
+    # The experiment's numbers are at 0.4 and 3.4 MPa: its rows need those pressures.
+    paper_pressures = 0.4 in P and 3.4 in P
+    if paper_pressures:
+        statement("3.2", "rigid aggregates largely overestimate the porosity at all pressures",
+                  f"{phi['rigid'][lo]:.3f} / {phi['rigid'][hi]:.3f} against 0.83 / 0.76",
+                  phi["rigid"][lo] > 0.83 + band and phi["rigid"][hi] > 0.76 + band)
+        statement("3.2", "single primaries underestimate the porosity except at the smallest pressure",
+                  f"{phi['single'][lo]:.3f} / {phi['single'][hi]:.3f} against 0.83 / 0.76",
+                  phi["single"][lo] >= 0.83 - band and phi["single"][hi] < 0.76 - band)
+        if "elastic15" in VARIANTS:
+            f15 = phi["elastic15"]
+            statement("3.2", "15 GPa: a perfect match at all pressures except the smallest (±0.02 here)",
+                      f"{f15[lo]:.3f} / {f15[hi]:.3f} against 0.83 / 0.76",
+                      abs(f15[hi] - 0.76) <= band and abs(f15[lo] - 0.83) > band)
+        if "elastic15" in VARIANTS and "elastic4.2" in VARIANTS:
+            d = [phi["elastic15"][k] - phi["elastic4.2"][k] for k in ks]
+            statement("4", "4.2 GPa: a slight underestimation of the porosity against 15 GPa",
+                      "15 GPa minus 4.2 GPa " + " / ".join(f"{x:+.3f}" for x in d),
+                      all(0 <= x < 0.02 for x in d))
+        if "elastic15" in VARIANTS:
+            d = [psd["elastic15"][k]["d50"] for k in (lo, hi)]
+            statement("3.3", "15 GPa: median pores less than 3 nm below the experiment's (about 50 / 30 "
+                      "nm)", f"{d[0] * 1e9:.1f} / {d[1] * 1e9:.1f} nm (Q2)",
+                      all(0 <= e - x < 3e-9 for x, e in zip(d, (50e-9, 30e-9))), CAUSE["psd"])
+            q = psd["elastic15"]
+            statement("3.3", "about 95% of the pore sizes between 10 and 100 nm (every PSD)",
+                      " ; ".join(f"{PRESSURES[k]} MPa {q[k]['d2.5'] * 1e9:.1f}-{q[k]['d97.5'] * 1e9:.1f} nm"
+                                 for k in (lo, hi)),
+                      all(q[k]["d2.5"] >= 8e-9 and q[k]["d97.5"] <= 120e-9 for k in (lo, hi)),
+                      CAUSE["range"])
+            statement("3.3", "the simulated d97.5 below the experiment's (pores above 100 nm there)",
+                      " / ".join(f"{q[k]['d97.5'] * 1e9:.0f} nm" for k in ks),
+                      all(q[k]["d97.5"] < 100e-9 for k in ks))
+            width = {w: np.log(psd[w][hi]["d75"] / psd[w][hi]["d25"]) for w in ("rigid", "single", "elastic15")}
+            statement("3.3", f"rigid aggregates and single primaries: larger pores than 15 GPa, the PSD "
+                      f"narrower for rigid, broader for single ({top} MPa)",
+                      "d50 " + ", ".join(f"{w} {psd[w][hi]['d50'] * 1e9:.1f} nm" for w in ("rigid", "single", "elastic15"))
+                      + "; ln(d75/d25) " + ", ".join(f"{w} {width[w]:.2f}" for w in width),
+                      psd["rigid"][hi]["d50"] > psd["elastic15"][hi]["d50"]
+                      and psd["single"][hi]["d50"] > psd["elastic15"][hi]["d50"]
+                      and width["rigid"] < width["elastic15"] < width["single"])
+    for w in elastic:
+        b = [100 * broken_total(f) for f in frag[w]]
+        if "4.2" not in w:
+            statement("3.4", "15 GPa: no bridge breaks at any pressure",
+                      " / ".join(f"{x:.2f}%" for x in b), all(x == 0 for x in b))
+            continue
+        fit = np.polyfit(P, b, 1)
+        resid = np.array(b) - np.polyval(fit, P)
+        r2 = 1 - (resid ** 2).sum() / max(((np.array(b) - np.mean(b)) ** 2).sum(), 1e-30)
+        statement("3.4", "4.2 GPa: broken bridges grow linearly with the pressure",
+                  " / ".join(f"{x:.2f}%" for x in b) + f" (R^2 of a line {r2:.3f})",
+                  fit[0] > 0 and r2 >= 0.9)
+        statement("3.4", "4.2 GPa: 1.5% broken at 3.4 MPa (±0.5% here)", f"{b[hi]:.2f}%",
+                  abs(b[hi] - 1.5) <= 0.5, CAUSE["breakage"])
+        fr = frag[w][hi]
+        statement("3.4", "almost all bridges break in normal (tensile) mode (>= 90% here)",
+                  f"{100 * fr['broken_fraction_normal'] / max(broken_total(fr), 1e-30):.0f}% normal",
+                  fr["broken_fraction_normal"] >= 0.9 * broken_total(fr))
+        im = nearest(1.1)
+        fm = frag[w][im]
+        statement("3.4", "the median aggregate: 35 initially, 31 at 1.10 MPa, 27 at 3.40 MPa (±3 here)",
+                  f"{fr['median_size_initial']:.0f} / {fm['median_size']:.0f} ({PRESSURES[im]} MPa) / "
+                  f"{fr['median_size']:.0f}",
+                  abs(fr["median_size_initial"] - 35) <= 3 and abs(fm["median_size"] - 31) <= 3
+                  and abs(fr["median_size"] - 27) <= 3, CAUSE["breakage"])
+        statement("3.4", "single particles: 0% initially, 6% at 1.10 MPa, 10% at 3.40 MPa (±3% here)",
+                  f"{100 * fm['single_fraction']:.1f}% / {100 * fr['single_fraction']:.1f}%",
+                  abs(100 * fm["single_fraction"] - 6) <= 3 and abs(100 * fr["single_fraction"] - 10) <= 3,
+                  CAUSE["breakage"])
 print()
 for name, caption in figures:
     print(f"![{caption}]({name})\n\n{caption}\n")
