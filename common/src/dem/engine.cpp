@@ -9,6 +9,7 @@
 #include <numeric>
 #include <utility>
 
+#include "filmdem/dem/engine_checkpoint_rows.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
 #include "filmdem/memory_limit.hpp"
@@ -172,12 +173,14 @@ bool Engine::restore(const Film& film) {
     return &x;
   };
   auto st = film.extras.find(key::engine_state);
-  if (st == film.extras.end() || st->second.values.size() != 4) return false;
+  EngineContinuation cont;
+  if (st == film.extras.end() || !EngineContinuation::read(st->second.values, cont)) return false;
   // A film edited after it was written (other step, other size) is started afresh.
-  if (static_cast<std::int64_t>(st->second.values[0]) != film.step) return false;
+  if (static_cast<std::int64_t>(cont.step) != film.step) return false;
   const auto *fx = get(key::engine_force, n, 3), *tx = get(key::engine_torque, n, 3),
              *bx = get(key::engine_position_at_build, n, 3);
-  const auto* wx = get(key::engine_wall_history, -1, 9);
+  const auto* wx =
+      get(key::engine_wall_history, -1, static_cast<std::int64_t>(WallHistoryRow::columns));
   if (!fx || !tx || !bx) return false;
   if ((scene_.effects & effect::walls) && !wx) return false;
   if (!motion_->restore(film)) return false;
@@ -194,17 +197,19 @@ bool Engine::restore(const Film& film) {
   load_contact_history(film);
   if ((scene_.effects & effect::walls) && wx) {
     const auto& v = wx->values;
-    for (std::size_t r = 0; r + 9 <= v.size(); r += 9) {
-      if (static_cast<std::size_t>(v[r]) >= n_) continue;
-      const std::size_t i = engine_index(static_cast<std::size_t>(v[r]));
-      auto& h = v[r + 1] == 0 ? particles_.wall_history_lower[i] : particles_.wall_history_upper[i];
-      (v[r + 1] == 0 ? particles_.wall_force_lower[i] : particles_.wall_force_upper[i]) = v[r + 2];
-      h.slip = Vec3(v[r + 3], v[r + 4], v[r + 5]);
-      h.rolling_torque = Vec3(v[r + 6], v[r + 7], v[r + 8]);
+    constexpr std::size_t cols = WallHistoryRow::columns;
+    for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
+      const WallHistoryRow row = WallHistoryRow::read(&v[r]);
+      if (row.i >= n_) continue;
+      const std::size_t i = engine_index(row.i);
+      (row.side == 0 ? particles_.wall_history_lower[i] : particles_.wall_history_upper[i]) =
+          row.history;
+      (row.side == 0 ? particles_.wall_force_lower[i] : particles_.wall_force_upper[i]) =
+          row.normal_force;
     }
   }
   // A stage that switches drag on or off: the stored forces carry the old drag term.
-  const double old_drag = st->second.values[1];
+  const double old_drag = cont.drag;
   if (old_drag != drag_)
     for (std::size_t i = 0; i < n_; ++i) {
       particles_.force[i] += (old_drag - drag_) * particles_.velocity[i];
@@ -212,8 +217,8 @@ bool Engine::restore(const Film& film) {
                               particles_.contact_radius[i] * particles_.angular_velocity[i];
     }
   if (scene_.effects & effect::walls) {
-    wall_lo_ = st->second.values[2];
-    wall_hi_ = st->second.values[3];
+    wall_lo_ = cont.wall_lower;
+    wall_hi_ = cont.wall_upper;
   }
   restored_ = true;
   return true;

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "filmdem/dem/engine.hpp"
+#include "filmdem/dem/engine_checkpoint_rows.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
 #include "filmdem/memory_limit.hpp"
@@ -131,28 +132,25 @@ Film Engine::checkpoint_state() const {
   f.extras[key::engine_position_at_build].unit = "m";
   motion_->write_checkpoint(f);
   Film::Extra st;
-  st.dims = {4};
-  st.values = {static_cast<double>(step_), drag_, wall_lo_, wall_hi_};
+  st.values = EngineContinuation{step_, drag_, wall_lo_, wall_hi_}.values();
+  st.dims = {static_cast<std::int64_t>(st.values.size())};
   f.extras[key::engine_state] = st;
   if (scene_.effects & effect::walls) {
-    // Rows (i, side 0 lower / 1 upper, normal force, slip xyz, rolling torque xyz) for touching
-    // walls.
+    // The primaries touching a wall, or with history left from touching it.
     Film::Extra w;
-    long rows = 0;
     for (std::size_t g = 0; g < n_; ++g)
       for (int side = 0; side < 2; ++side) {
         const std::size_t i = engine_index(g);
-        const WallHistory& h =
-            side == 0 ? particles_.wall_history_lower[i] : particles_.wall_history_upper[i];
-        const double fn =
-            side == 0 ? particles_.wall_force_lower[i] : particles_.wall_force_upper[i];
-        if (fn == 0 && h.slip.squaredNorm() == 0 && h.rolling_torque.squaredNorm() == 0) continue;
-        w.values.insert(w.values.end(), {static_cast<double>(g), static_cast<double>(side), fn,
-                                         h.slip.x(), h.slip.y(), h.slip.z(), h.rolling_torque.x(),
-                                         h.rolling_torque.y(), h.rolling_torque.z()});
-        ++rows;
+        WallHistoryRow row{
+            g, side, side == 0 ? particles_.wall_force_lower[i] : particles_.wall_force_upper[i],
+            side == 0 ? particles_.wall_history_lower[i] : particles_.wall_history_upper[i]};
+        if (row.normal_force == 0 && row.history.slip.squaredNorm() == 0 &&
+            row.history.rolling_torque.squaredNorm() == 0)
+          continue;
+        row.append_to(w.values);
       }
-    w.dims = {rows, 9};
+    constexpr auto cols = static_cast<std::int64_t>(WallHistoryRow::columns);
+    w.dims = {static_cast<std::int64_t>(w.values.size()) / cols, cols};
     f.extras[key::engine_wall_history] = w;
   }
   return f;
