@@ -14,14 +14,15 @@ SEEDS=${3:-1 2 3}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PY=$([ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
 SCENE="$ROOT/workflows/demo/scene.ini"
-VARIANTS="default f_create=1.05 f_create=1.2 lambda=0.40 lambda=0.56 conventions=all"
+# KEY-VALUE (no "=" in a folder name: make would read the target as a variable).
+VARIANTS="default f_create-1.05 f_create-1.2 lambda-0.40 lambda-0.56 conventions-all"
 mkdir -p "$T/scenes"
 for v in $VARIANTS; do
   s="$T/scenes/$v.ini"
   cp "$SCENE" "$s"
   case $v in
-    f_create=* | lambda=*) sed -i "/^\[bridges\]/a ${v%%=*} = ${v#*=}" "$s" ;;
-    conventions=*) printf '\n[authors]\nconventions = %s\n' "${v#*=}" >> "$s" ;;
+    f_create-* | lambda-*) sed -i "/^\[bridges\]/a ${v%%-*} = ${v#*-}" "$s" ;;
+    conventions-*) printf '\n[authors]\nconventions = %s\n' "${v#*-}" >> "$s" ;;
   esac
 done
 for v in $VARIANTS; do

@@ -18,12 +18,21 @@ NAMES="default truncated-2-40nm mass-median-9nm"
 for name in $NAMES; do
   targets=()
   for s in $SEEDS; do
-    for p in 0.4 3.4; do
-      targets+=("$T/$name/release_37500_250_${s}_15_${p}_psd.h5" "$T/$name/release_37500_250_${s}_15_${p}_bulk.json")
-    done
+    for p in 0.4 3.4; do targets+=("$T/$name/release_37500_250_${s}_15_${p}.h5"); done
   done
   make -s -C "$ROOT/workflows/film-size" BIN="$B" OUT="$T/$name" DENSITIES=37500 WIDTHS=250 \
     SEEDS="$SEEDS" DEPOSIT_ARGS="${ARGS[$name]}" -j2 "${targets[@]}" >&2
+  # The analyses as the film-size workflow runs them (psd falls back to the whole film without
+  # a bulk; a porosity without a bulk is recorded as refused).
+  for r in "${targets[@]}"; do
+    base=${r%.h5}
+    [ -f "${base}_psd.h5" ] || "$B/psd" "$r" --region bulk --tolerance 0.01 --min-points 2000 -q \
+      -o "${base}_psd.h5" > /dev/null 2>&1 ||
+      "$B/psd" "$r" --region all --tolerance 0.01 --min-points 2000 -q -o "${base}_psd.h5" > /dev/null
+    [ -f "${base}_bulk.json" ] || { "$B/porosity" "$r" --region bulk --target-error 1e-3 --json -q \
+      > "${base}_bulk.json.tmp" 2> /dev/null && mv "${base}_bulk.json.tmp" "${base}_bulk.json"; } ||
+      { echo '{"refused": true}' > "${base}_bulk.json"; rm -f "${base}_bulk.json.tmp"; }
+  done
 done
 "$PY" - "$T" "$SEEDS" "$NAMES" <<'EOF'
 import json, os, statistics, sys
