@@ -2,19 +2,22 @@
 # The primary size distribution against the median pore: what the paper's "median diameter of 9.0 nm
 # and a geometrical standard deviation of 1.45" leaves open, on the film-size protocol
 # (workflows/film-size: 37,500 primaries per um^2 in a 250 nm box, elastic bridges of 15 GPa, wall
-# 5 m/s; three seeds): the truncation (ours 5-20 nm, against 2-40 nm) and whether 9.0 nm is the
-# number median (ours) or the mass median (a number median of 9.0 exp(-3 ln^2 1.45) = 5.95 nm).
+# 5 m/s; three seeds): whether 9.0 nm is the number median (ours) or the mass median (a number
+# median of 9.0 exp(-3 ln^2 1.45) = 5.95 nm, within the same 5-20 nm truncation). A wider
+# truncation (2-40 nm) is not run: at the scene's time step of 5e-13 s its 2 nm primaries make the
+# equilibration unstable (dem-run stops with a non-finite position), and a smaller step is another
+# study.
 # Prints a Markdown table of the bulk porosity and both median pores after release (mean ±
 # standard deviation over the seeds) and the time of one chain.
-#   bench/psd_primary_sizes.sh build WORK [SEEDS]      # about 20 minutes on 2 cores
+#   bench/psd_primary_sizes.sh build WORK [SEEDS]      # about 15 minutes on 2 cores
 set -euo pipefail
 B=$(cd "${1:-build}" && pwd)
 T=$2
 SEEDS=${3:-1 2 3}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PY=$([ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
-declare -A ARGS=([default]="" [truncated-2-40nm]="--dp-min 2 --dp-max 40" [mass-median-9nm]="--dp-median 5.95")
-NAMES="default truncated-2-40nm mass-median-9nm"
+declare -A ARGS=([default]="" [mass-median-9nm]="--dp-median 5.95")
+NAMES="default mass-median-9nm"
 for name in $NAMES; do
   targets=()
   for s in $SEEDS; do
@@ -38,8 +41,7 @@ done
 import json, os, statistics, sys
 import h5py
 work, seeds, names = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
-ARGS_TEXT = {"default": "(5-20 nm, number median 9.0 nm)", "truncated-2-40nm": "(--dp-min 2 --dp-max 40)",
-             "mass-median-9nm": "(--dp-median 5.95)"}
+ARGS_TEXT = {"default": "(number median 9.0 nm, 5-20 nm)", "mass-median-9nm": "(--dp-median 5.95)"}
 
 def ms(v, fmt):
     return (fmt + " ± " + fmt).format(statistics.mean(v), statistics.stdev(v)) if len(v) > 1 else fmt.format(v[0])

@@ -24,6 +24,9 @@ sys.stdout.write(analysers[cut:].strip() + "\n\n" + note("20-psd.md"))
 sys.stdout.write("## psd: the cut-off --d-min against both reported distributions\n\nCommand: "
                  "`bench/psd_cutoff.sh build`.\n\n" + generated("psd-cutoff.md") +
                  note("25-psd-cutoff.md"))
+# Measured on the same films by bench/psd_causes.sh, psd_primary_sizes.sh and breakage_causes.sh
+# (their tables are in the notes, with the commands).
+sys.stdout.write(note("26-psd-causes.md") + note("27-breakage.md"))
 sys.stdout.write("## dem-run: adhesion table resolution and class width; time step; neighbour skin\n\n")
 sys.stdout.write(generated("engine.md") + note("30-engine.md"))
 sys.stdout.write("## The protocol: wall speed, time step, skin and table points against the porosity "

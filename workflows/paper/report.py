@@ -321,8 +321,10 @@ CAUSE = {
            "the region explain the rest (psd: what moves the median pore): unexplained",
     "range": "the 1/D weight makes crevices at contacts, of every size down to the cut-off, the "
              "smallest 2.5% of the pore area (docs/accuracy.md, psd: the cut-off)",
-    "breakage": "not yet measured against the wall speed (ours 5-10 m/s, the paper's 0.5 m/s); the "
-                "bridge rules' effect: docs/accuracy.md (breakage at 4.2 GPa): unexplained",
+    "breakage": "the bridge rules (f_create 1.05-1.2, lambda 0.40-0.56), the authors' conventions "
+                "and the film size move it within the seeds' spread (docs/accuracy.md, Breakage and "
+                "fragments at 4.2 GPa); the wall speed (ours 5-10 m/s, the paper's 0.5 m/s) is not "
+                "measured yet: unexplained",
 }
 print("\nThe paper's statements (sections 3.1-3.4, conclusions), one row each:\n")
 print("| section | the paper says | ours | holds | where not, why |\n|---|---|---|---|---|")
