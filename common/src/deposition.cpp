@@ -40,12 +40,15 @@ LibrarySource::LibrarySource(std::vector<Aggregate> lib, std::uint64_t seed, boo
   }
 }
 
+void LibrarySource::exhausted() const {
+  throw DataError(name_ + ": the library's " + std::to_string(lib_.size()) + " aggregates (" +
+                  std::to_string(primaries_) +
+                  " primaries) do not reach the target; lower it, or pass --reuse-library to "
+                  "drop the aggregates again");
+}
+
 const Aggregate& LibrarySource::operator()(std::uint64_t k) {
-  if (k >= lib_.size() && !reuse_)
-    throw DataError(name_ + ": all " + std::to_string(lib_.size()) + " aggregates (" +
-                    std::to_string(primaries_) +
-                    " primaries) of the library have fallen and the target is not reached; "
-                    "lower the target, or pass --reuse-library to drop its aggregates again");
+  if (k >= lib_.size() && !reuse_) exhausted();
   const std::uint64_t pass = k / lib_.size();
   if (pass != pass_) {
     order_.resize(lib_.size());
@@ -240,7 +243,7 @@ Film deposit_library(LibrarySource& source, DepositionParams p, bool targets_giv
     const bool by_aggregates = p.target_aggregates > 0;
     const long want = by_aggregates ? p.target_aggregates : p.target_primaries;
     const long have = by_aggregates ? n_agg : source.primaries();
-    if (want > have) source(static_cast<std::uint64_t>(n_agg));  // throws unless reuse is on
+    if (want > have && !source.reuses()) source.exhausted();
   }
   Film film = deposit(std::ref(source), source.max_radius(), p, seed, quiet, summary);
   if (summary.aggregates > n_agg) {

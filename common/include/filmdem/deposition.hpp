@@ -70,6 +70,9 @@ class LibrarySource {
   double max_radius() const { return max_radius_; }
   std::size_t aggregates() const { return lib_.size(); }
   long primaries() const { return primaries_; }
+  bool reuses() const { return reuse_; }
+  // The error of a target that needs more than one pass without reuse.
+  [[noreturn]] void exhausted() const;
 
  private:
   std::vector<Aggregate> lib_;

@@ -241,7 +241,6 @@ class ProgressObserver {
   ProgressBar bar_;
 };
 
-// The stage's observables table at its end (rank 0).
 // Keeps the failed state for inspection: beside the output, or where there is room (TMPDIR, /tmp)
 // when that folder is full; never an error of its own. Returns what became of it, for the message.
 std::string write_diagnostic(const StageOptions& opt, const Film& dump) {
@@ -262,6 +261,7 @@ std::string write_diagnostic(const StageOptions& opt, const Film& dump) {
   return "the failed state was not kept (" + why + ")";
 }
 
+// The stage's observables table at its end (rank 0).
 void write_table(const StageOptions& opt, const Film& film, long first) {
   if (opt.table_path.empty()) return;
   if (opt.table_path == "-")
