@@ -1,7 +1,7 @@
 # Regenerates docs/accuracy.md: error against time for every accuracy knob of the analysers
 # (Monte Carlo samples, psd tolerance and cut-off), the engine (table resolution, class width, time step,
 # skin), the protocol (wall speed, time step, skin, table points -> porosity after release) and the
-# film size (areal density, box width). About an hour on 2 cores without the film size, which
+# film size (areal density, box width). About 75 minutes on 2 cores without the film size, which
 # takes hours more; each table is a target, so an interrupted make resumes.
 #   make -C workflows/accuracy BIN=$PWD/build            # writes out/accuracy.md
 #   make -C workflows/accuracy BIN=$PWD/build install    # ... and copies it to docs/accuracy.md
