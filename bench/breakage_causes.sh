@@ -7,12 +7,7 @@
 # fragments reports after release from 0.4 and 3.4 MPa (mean ± standard deviation over the seeds)
 # and the time of one chain. WORK may be bench/psd_cutoff.sh's folder: its films are the default.
 #   bench/breakage_causes.sh build WORK [SEEDS]      # about an hour on 2 cores
-set -euo pipefail
-B=$(cd "${1:-build}" && pwd)
-T=$2
-SEEDS=${3:-1 2 3}
-ROOT=$(cd "$(dirname "$0")/.." && pwd)
-PY=$([ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
+. "$(dirname "$0")/study_setup.sh"
 SCENE="$ROOT/workflows/demo/scene.ini"
 # KEY-VALUE (no "=" in a folder name: make would read the target as a variable).
 VARIANTS="default f_create-1.05 f_create-1.2 lambda-0.40 lambda-0.56 conventions-all"

@@ -6,13 +6,7 @@
 # film instead of the bulk. Prints a Markdown table of d50 (Q2 and volume-weighted), mean ±
 # standard deviation over the seeds, nm.
 #   bench/psd_causes.sh build WORK [SEEDS]
-set -euo pipefail
-B=$(cd "${1:-build}" && pwd)
-T=$2
-SEEDS=${3:-1 2 3}
-ROOT=$(cd "$(dirname "$0")/.." && pwd)
-# Debian's python3 (h5py, numpy), not one earlier on PATH without them.
-PY=$([ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
+. "$(dirname "$0")/study_setup.sh"
 psd() {  # psd FILM OUT.json [options]: skipped when OUT.json exists
   local film=$1 out=$2
   shift 2

@@ -10,12 +10,7 @@
 # Prints a Markdown table of the bulk porosity and both median pores after release (mean ±
 # standard deviation over the seeds) and the time of one chain.
 #   bench/psd_primary_sizes.sh build WORK [SEEDS]      # about 15 minutes on 2 cores
-set -euo pipefail
-B=$(cd "${1:-build}" && pwd)
-T=$2
-SEEDS=${3:-1 2 3}
-ROOT=$(cd "$(dirname "$0")/.." && pwd)
-PY=$([ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)
+. "$(dirname "$0")/study_setup.sh"
 declare -A ARGS=([default]="" [mass-median-9nm]="--dp-median 5.95")
 NAMES="default mass-median-9nm"
 for name in $NAMES; do
