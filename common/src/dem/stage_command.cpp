@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <optional>
 #include <set>
 
 #include "filmdem/error.hpp"
@@ -102,13 +103,37 @@ Film::Extra input_fingerprint(const Film& f) {
   return x;
 }
 
+// Where a branch starts: a film with its provenance chain and the targets still to reach
+// (ascending), and for a continuation the checkpoint's stage state, the trajectory segments its
+// run committed and the fingerprint of the film the interrupted stage started from.
+struct BranchStart {
+  Film film;
+  std::vector<ProvenanceEntry> chain;
+  std::vector<double> targets;
+  struct Resume {
+    StageState stage;
+    long trajectory_segments = 0;
+    Film::Extra fingerprint;
+  };
+  std::optional<Resume> resume;  // empty: a fresh start
+};
+
+// The highest pressure the upper wall has carried in the film's observables, Pa.
+double highest_pressure(const Film& film) {
+  double highest = 0;
+  for (double p : film.observables.at("pressure_upper").value) highest = std::max(highest, p);
+  return highest;
+}
+
 // One run of the stage. A compaction to several targets is one descent: on the way down, the
 // state at the first observation at or above each target is written as that target's output
 // (what an independent run to that target alone would write, bit for bit), and the descent goes
-// on to the next; `targets` holds the ones still to reach, ascending.
-void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> chain,
-                std::vector<double> targets, const StageState* resumed,
-                long trajectory_segments = 0, const Film::Extra* fingerprint = nullptr) {
+// on to the next.
+void run_branch(const StageCommand& c, BranchStart start) {
+  Film& film = start.film;
+  std::vector<ProvenanceEntry>& chain = start.chain;
+  std::vector<double>& targets = start.targets;
+  const auto& resumed = start.resume;
   if (targets.empty()) targets = {0.0};
   const double last = targets.back();
   std::size_t next = 0;  // the target pursued
@@ -123,7 +148,7 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
     throw DataError(c.resume +
                     ": /filmdem/engine_*: the engine state is missing or does not "
                     "match the film (step, particle count): not a usable checkpoint");
-  StageState st = resumed ? *resumed : begin_stage(e, c.kind, c.protocol, targets[0]);
+  StageState st = resumed ? resumed->stage : begin_stage(e, c.kind, c.protocol, targets[0]);
   if (resumed) resume_stage(e, st);
   const double limit = e.stability_limit();
   if (scene.dt > scene.dt_safety * limit && !c.stage.quiet && root)
@@ -135,12 +160,12 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
   so.trajectory_path = expand_target(so.trajectory_path, last);
   so.label = stage_name(c.kind);
   so.first_step = st.start_step;
-  so.resumed = resumed != nullptr;
-  so.trajectory_segments = trajectory_segments;
+  so.resumed = resumed.has_value();
+  so.trajectory_segments = resumed ? resumed->trajectory_segments : 0;
   so.steps = c.kind == StageKind::run ? c.run_steps : stage_max_steps(e, scene, st, c.protocol);
   so.checkpoint_path = checkpoint;
   so.diagnostic_path = final_output == "-" ? "" : final_output + ".diagnostic.h5";
-  const Film::Extra origin = fingerprint ? *fingerprint : input_fingerprint(film);
+  const Film::Extra origin = resumed ? resumed->fingerprint : input_fingerprint(film);
   so.add_to_checkpoint = [&](Film& ck) {
     StageState now = st;
     now.wall_velocity = e.wall_velocity();
@@ -187,10 +212,9 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
     run_stage(e, so, film, chain, stop);
   } catch (const OverlapError& err) {
     if (c.kind != StageKind::compact) throw;
-    double highest = 0;
-    for (double p : film.observables.at("pressure_upper").value) highest = std::max(highest, p);
     throw DataError("compact: target pressure " + pressure_text(targets[next]) +
-                    " not reached: the film carried at most " + pressure_text(highest) +
+                    " not reached: the film carried at most " +
+                    pressure_text(highest_pressure(film)) +
                     " before its particles overlapped beyond max-overlap (" + err.what() +
                     "). A target the model cannot reach, or raise --max-overlap");
   }
@@ -210,13 +234,11 @@ void run_branch(const StageCommand& c, Film film, std::vector<ProvenanceEntry> c
         o.time * 1e9, (o.wall_upper - o.wall_lower) * 1e9, o.pressure_upper * 1e-6, o.porosity_film,
         o.bridges_broken_normal, o.bridges_broken_tangential);
   }
-  if (c.kind == StageKind::compact && !st.converged) {
-    double highest = 0;
-    for (double p : film.observables.at("pressure_upper").value) highest = std::max(highest, p);
+  if (c.kind == StageKind::compact && !st.converged)
     throw DataError("compact: target pressure " + pressure_text(targets[next]) +
                     " not reached within the stage's time limit (highest " +
-                    pressure_text(highest) + "); raise --max-time or check the film");
-  }
+                    pressure_text(highest_pressure(film)) +
+                    "); raise --max-time or check the film");
   if (c.kind != StageKind::run && !st.converged && !so.quiet)
     std::cerr << "dem-run: warning: " << stage_name(c.kind)
               << " reached its time limit before its steady criterion\n";
@@ -282,7 +304,8 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
       throw UsageError("--resume " + c.resume + ": the checkpoint pursues " +
                        pressure_text(st.target_pressure) +
                        ", which --target-pressure does not list; give the interrupted command");
-    run_branch(c, ck, chain, rest, &st, segments, &origin);
+    run_branch(c, BranchStart{std::move(ck), std::move(chain), std::move(rest),
+                              BranchStart::Resume{st, segments, origin}});
     return;
   }
   Film film = read_everywhere(c.input, c.read, c.comm.get());
@@ -293,7 +316,7 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
     throw UsageError("several --target-pressure values need {p} in -o (one file per target)");
   if (targets.size() > 1 && c.output == "-")
     throw UsageError("several --target-pressure values cannot all go to stdout");
-  run_branch(c, film, chain, sorted_targets(c), nullptr);
+  run_branch(c, BranchStart{std::move(film), std::move(chain), sorted_targets(c), std::nullopt});
 }
 
 }  // namespace filmdem::dem
