@@ -41,7 +41,7 @@ long slot_of(const NeighbourList& l, std::uint32_t i, std::uint32_t j) {
 }  // namespace
 
 TEST(rows_are_in_increasing_partner_order_and_only_near_pairs_own_slots) {
-  NeighbourList l;
+  NeighbourList l(2);
   build(l, 5, {{0, 3, true}, {0, 1, false}, {0, 4, true}, {1, 2, true}, {3, 4, false}});
   CHECK(l.built(5));
   CHECK(std::vector<std::uint32_t>(l.start.begin(), l.start.end()) ==
@@ -51,9 +51,13 @@ TEST(rows_are_in_increasing_partner_order_and_only_near_pairs_own_slots) {
   CHECK_EQ(slot_of(l, 3, 4), -2L);
   std::set<long> slots{slot_of(l, 0, 3), slot_of(l, 0, 4), slot_of(l, 1, 2)};
   CHECK(slots == (std::set<long>{0, 1, 2}));  // three near pairs, three distinct slots
-  CHECK_EQ(l.slip.size(), std::size_t{3});
+  CHECK_EQ(l.slots(), std::size_t{3});
+  CHECK_EQ(l.history.size(), std::size_t{6});  // two values a slot
   CHECK_EQ(l.pair_force.size(), l.partner.size());
-  CHECK_EQ(l.torque_on_j.size(), l.slip.size());
+  CHECK_EQ(l.torque_on_j.size(), l.slots());
+  CHECK_EQ(l.slot_of(0, 3), static_cast<std::uint32_t>(slot_of(l, 0, 3)));
+  CHECK_EQ(l.slot_of(0, 1), NeighbourList::no_slot);  // listed, not near
+  CHECK_EQ(l.slot_of(0, 2), NeighbourList::no_slot);  // not listed
 }
 
 TEST(the_transposed_index_lists_each_partners_entries_in_increasing_row) {
@@ -73,20 +77,55 @@ TEST(the_transposed_index_lists_each_partners_entries_in_increasing_row) {
   CHECK_EQ(l.transposed_start[1] - l.transposed_start[0], 0u);
 }
 
-TEST(a_rebuild_carries_the_slip_of_pairs_that_stay_near_and_drops_the_others) {
-  NeighbourList l;
+TEST(a_rebuild_carries_the_history_of_pairs_that_stay_near_and_drops_the_others) {
+  NeighbourList l(3);
   build(l, 4, {{0, 1, true}, {0, 2, true}, {1, 3, true}});
-  l.slip[slot_of(l, 0, 1)] = Vec3(1e-10, 0, 0);
-  l.slip[slot_of(l, 0, 2)] = Vec3(0, 2e-10, 0);
-  l.slip[slot_of(l, 1, 3)] = Vec3(0, 0, 3e-10);
-  l.in_contact.assign(l.slip.size(), 1);
+  auto set = [&](std::uint32_t i, std::uint32_t j, Vec3 v) {
+    double* h = l.history_of(static_cast<std::uint32_t>(slot_of(l, i, j)));
+    for (int c = 0; c < 3; ++c) h[c] = v[c];
+  };
+  auto get = [&](std::uint32_t i, std::uint32_t j) {
+    const double* h = l.history_of(static_cast<std::uint32_t>(slot_of(l, i, j)));
+    return Vec3(h[0], h[1], h[2]);
+  };
+  set(0, 1, Vec3(1e-10, 0, 0));
+  set(0, 2, Vec3(0, 2e-10, 0));
+  set(1, 3, Vec3(0, 0, 3e-10));
+  l.in_contact.assign(l.slots(), 1);
   // (0, 1) stays near, (0, 2) moves out of contact reach, (1, 3) leaves, (2, 3) arrives.
   build(l, 4, {{0, 1, true}, {0, 2, false}, {2, 3, true}});
-  CHECK(l.slip[slot_of(l, 0, 1)] == Vec3(1e-10, 0, 0));
+  CHECK(get(0, 1) == Vec3(1e-10, 0, 0));
   CHECK_EQ(slot_of(l, 0, 2), -2L);
   CHECK_EQ(slot_of(l, 1, 3), -1L);
-  CHECK(l.slip[slot_of(l, 2, 3)] == Vec3::Zero());
+  CHECK(get(2, 3) == Vec3::Zero());
   for (std::uint8_t c : l.in_contact) CHECK_EQ(static_cast<int>(c), 0);  // starts at 0
   CHECK(l.has_history(static_cast<std::uint32_t>(slot_of(l, 0, 1))));
   CHECK(!l.has_history(static_cast<std::uint32_t>(slot_of(l, 2, 3))));
+}
+
+TEST(a_slot_written_as_a_row_and_read_back_is_the_same_history) {
+  NeighbourList a(2), b(2);
+  build(a, 3, {{0, 2, true}, {1, 2, true}});
+  build(b, 3, {{1, 2, true}, {0, 2, true}, {0, 1, true}});
+  const std::uint32_t s = a.slot_of(1, 2);
+  a.history_of(s)[0] = 0.1 + 1e-17;  // not a round number: the row keeps every bit
+  a.history_of(s)[1] = -3e-11;
+  a.in_contact[s] = 1;
+  std::vector<double> rows;
+  a.append_row(rows, 1, 2, s);
+  CHECK_EQ(rows.size(), a.row_columns());
+  CHECK_EQ(a.row_columns(), std::size_t{5});
+  const ContactHistoryRow row = ContactHistoryRow::read(rows.data(), 2, rows.size());
+  CHECK(row.i == 1 && row.j == 2 && row.has_flag && row.in_contact);
+  const std::uint32_t t = b.slot_of(1, 2);
+  b.set_from_row(t, row);
+  CHECK(b.history_of(t)[0] == a.history_of(s)[0] && b.history_of(t)[1] == -3e-11);
+  CHECK_EQ(static_cast<int>(b.in_contact[t]), 1);
+  // A row without the flag (older files) leaves the flag as it is.
+  const ContactHistoryRow old = ContactHistoryRow::read(rows.data(), 2, rows.size() - 1);
+  CHECK(!old.has_flag && !old.in_contact);
+  const std::uint32_t u = b.slot_of(0, 1);
+  b.set_from_row(u, old);
+  CHECK_EQ(static_cast<int>(b.in_contact[u]), 0);
+  CHECK(b.history_of(u)[0] == a.history_of(s)[0]);
 }

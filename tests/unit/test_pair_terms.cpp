@@ -114,7 +114,9 @@ TEST(one_pairs_load_is_the_sum_of_the_laws_called_one_by_one) {
   PairGeometry g = touching_pair(0.1e-9);
   Vec3 slip(0.05e-9, -0.02e-9, 0);
   Vec3 slip_expected = slip;
-  ContactHistory history{&slip};
+  static_assert(PairTerms::history_size == 3 && PairTerms::history_offset<SlidingFriction>() == 0,
+                "the registry's history is sliding friction's slip");
+  ContactHistory history{slip.data()};
   PairLoad load;
   constexpr unsigned all = effect::pair_effects;
   CHECK(PairTerms::evaluate<all>(scene.pair_terms, setup, g, bodies, history, load));
@@ -146,7 +148,7 @@ TEST(a_disabled_term_adds_nothing_and_an_opened_contact_forgets_its_slip) {
   // Hertz alone on a touching pair: exactly C delta^1.5, no tangential force, no torque.
   PairGeometry g = touching_pair(0.2e-9);
   Vec3 slip(1e-10, 0, 0);
-  ContactHistory history{&slip};
+  ContactHistory history{slip.data()};
   PairLoad load;
   CHECK(PairTerms::evaluate<effect::hertz>(scene.pair_terms, setup, g, bodies, history, load));
   CHECK(load.fn == hertz_force_from_constant(C, 0.2e-9));

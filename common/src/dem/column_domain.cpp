@@ -51,7 +51,7 @@ void ColumnDomain::balance_search_blocks(int blocks) {
 
 void ColumnDomain::after_build() {
   if (!pending_rows_.empty()) {  // the history of primaries that arrived from other ranks
-    e_.apply_contact_rows(pending_rows_, ContactHistoryRow::columns);
+    e_.apply_contact_rows(pending_rows_, e_.list_.row_columns());
     pending_rows_.clear();
   }
   setup_cross_forces();

@@ -239,7 +239,7 @@ void ColumnDomain::gather_to_root(bool full) {
   }
   if (!full) return;
   // Contact rows sorted by (i, j), as one process writes them.
-  constexpr std::size_t cols = ContactHistoryRow::columns;
+  const std::size_t cols = e_.list_.row_columns();
   const std::size_t nrows = rows.size() / cols;
   std::vector<std::size_t> order(nrows);
   for (std::size_t k = 0; k < nrows; ++k) order[k] = k;

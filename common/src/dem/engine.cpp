@@ -139,25 +139,21 @@ void Engine::load_contact_history(const Film& film) {
   auto hist = film.extras.find(key::contact_history);
   if (hist == film.extras.end() || hist->second.dims.size() != 2) return;
   const auto cols = static_cast<std::size_t>(hist->second.dims[1]);
-  if (cols != ContactHistoryRow::columns && cols != ContactHistoryRow::columns_without_flag) return;
+  const std::size_t width = list_.history_width;
+  if (cols != ContactHistoryRow::columns(width) &&
+      cols != ContactHistoryRow::columns_without_flag(width))
+    return;
   apply_contact_rows(hist->second.values, cols);
 }
 
 void Engine::apply_contact_rows(const std::vector<double>& v, std::size_t cols) {
   for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
-    const ContactHistoryRow row = ContactHistoryRow::read(&v[r], cols);
-    const std::size_t gi = row.i, gj = row.j;
-    if (gi >= n_ || gj >= n_) continue;
-    const auto i = static_cast<std::uint32_t>(engine_index(gi)),
-               j = static_cast<std::uint32_t>(engine_index(gj));
-    auto first = list_.partner.begin() + list_.start[i],
-         last = list_.partner.begin() + list_.start[i + 1];
-    auto it = std::lower_bound(first, last, j);
-    if (it == last || *it != j) continue;
-    const std::uint32_t slot = list_.slot[static_cast<std::size_t>(it - list_.partner.begin())];
-    if (slot == no_slot) continue;  // too far apart to touch: no history to keep
-    list_.slip[slot] = row.slip;
-    if (row.has_flag) list_.in_contact[slot] = row.in_contact;
+    const ContactHistoryRow row = ContactHistoryRow::read(&v[r], list_.history_width, cols);
+    if (row.i >= n_ || row.j >= n_) continue;
+    const std::size_t i = engine_index(row.i), j = engine_index(row.j);
+    const std::uint32_t slot = list_.slot_of(i, static_cast<std::uint32_t>(j));
+    if (slot == no_slot) continue;  // not listed or too far apart to touch: no history to keep
+    list_.set_from_row(slot, row);
   }
 }
 

@@ -35,8 +35,9 @@ void Engine::pair_forces() {
     const int* const size_class = particles_.size_class.data();
     const std::uint32_t *const start = list_.start.data(), *const partner = list_.partner.data(),
                                *const slot = list_.slot.data();
-    Vec3 *const slip = list_.slip.data(), *const pair_force = list_.pair_force.data(),
-                *const torque_on_j = list_.torque_on_j.data(),
+    double* const history = list_.history.data();
+    constexpr std::size_t width = PairTerms::history_size;
+    Vec3 *const pair_force = list_.pair_force.data(), *const torque_on_j = list_.torque_on_j.data(),
                 *const force = particles_.force.data(), *const torque = particles_.torque.data();
     std::uint8_t* const in_contact = list_.in_contact.data();
     for (std::size_t i = lo; i < hi; ++i) {
@@ -70,25 +71,17 @@ void Engine::pair_forces() {
           g.overlap = contact - g.r;
           g.rci = rci;
           g.rcj = rcj;
-          // PairTerms::evaluate, with the check of the slot between its parts.
-          PairTerms::evaluate_range<E>(terms, setup, g, load);
-          if (g.overlap > 0) {
-            if (s == no_slot) {  // cannot happen while the list is rebuilt in time
+          if (g.overlap > 0 && s == no_slot) {  // cannot happen while the list is rebuilt in time
 #pragma omp critical
-              bad_slot_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
-              continue;
-            }
-            const PairBodies bodies{velocity[i], velocity[j], spin[i], spin[j]};
-            ContactHistory h{&slip[s]};
-            PairTerms::evaluate_contact<E>(terms, setup, g, bodies, h, load);
-            touching = true;
-          } else if (s != no_slot) {
-            ContactHistory h{&slip[s]};
-            PairTerms::open<E>(h);
+            bad_slot_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
+            continue;
           }
+          const PairBodies bodies{velocity[i], velocity[j], spin[i], spin[j]};
+          ContactHistory h{s == no_slot ? nullptr : history + std::size_t{s} * width};
+          touching = PairTerms::evaluate<E>(terms, setup, g, bodies, h, load);
           load.force += load.fn * g.n;
         } else if (s != no_slot) {  // the slot's history, looked up only where a term reads it
-          ContactHistory h{&slip[s]};
+          ContactHistory h{history + std::size_t{s} * width};
           PairTerms::open<E>(h);
         }
         pair_force[k] = load.force;

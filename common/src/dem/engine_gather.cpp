@@ -5,9 +5,7 @@ namespace filmdem::dem {
 
 void Engine::add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
                              std::uint32_t slot) const {
-  if (!list_.has_history(slot)) return;
-  ContactHistoryRow{film_index(i), film_index(j), list_.slip[slot], list_.in_contact[slot] != 0}
-      .append_to(rows);
+  if (list_.has_history(slot)) list_.append_row(rows, film_index(i), film_index(j), slot);
 }
 
 std::vector<double> Engine::contact_rows() const {

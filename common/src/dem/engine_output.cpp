@@ -103,12 +103,12 @@ Film Engine::state() const {
     while (lo + edge < hi) edge = std::nextafter(edge, 1e300);
     f.box.edges[k] = edge;
   }
-  // Contact history: (i, j, slip, in contact) for pairs in contact or with a non-zero slip.
+  // Contact history (contact_history.hpp) of the pairs in contact or with history left.
   // (On several ranks: rank 0's rows of all ranks, after gather_to_root(true).)
   Film::Extra h;
   h.unit = "1";
   h.values = domain_->contact_history_rows();
-  constexpr auto cols = static_cast<std::int64_t>(ContactHistoryRow::columns);
+  const auto cols = static_cast<std::int64_t>(list_.row_columns());
   const auto rows = static_cast<std::int64_t>(h.values.size()) / cols;
   h.dims = {rows, cols};
   if (rows > 0) f.extras[key::contact_history] = h;

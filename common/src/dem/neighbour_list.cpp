@@ -87,7 +87,8 @@ void NeighbourList::build(
     slot_start[i + 1] += slot_start[i];
   }
   std::vector<std::uint32_t> new_partner(new_start[n]), new_slot(new_start[n]);
-  std::vector<Eigen::Vector3d> new_slip(slot_start[n], Eigen::Vector3d::Zero());
+  const std::size_t width = history_width;
+  std::vector<double> new_history(std::size_t{slot_start[n]} * width, 0.0);
   rows.for_each([&](std::size_t lo, std::size_t hi, std::size_t c, int) {
     const std::uint32_t* entry = found[c].data();
     for (std::size_t i = lo; i < hi; ++i) {
@@ -97,7 +98,7 @@ void NeighbourList::build(
         new_slot[k] = (*entry & 1u) ? next++ : no_slot;
       }
       if (!carry) continue;
-      // Carry the slip of pairs that stay in the list (both rows sorted by j).
+      // Carry the history of pairs that stay in the list (both rows sorted by j).
       std::uint32_t a = start[i], b = new_start[i];
       while (a < start[i + 1] && b < new_start[i + 1]) {
         if (partner[a] < new_partner[b]) {
@@ -105,7 +106,9 @@ void NeighbourList::build(
         } else if (partner[a] > new_partner[b]) {
           ++b;
         } else {
-          if (slot[a] != no_slot && new_slot[b] != no_slot) new_slip[new_slot[b]] = slip[slot[a]];
+          if (slot[a] != no_slot && new_slot[b] != no_slot)
+            std::copy_n(history.begin() + static_cast<std::ptrdiff_t>(slot[a] * width), width,
+                        new_history.begin() + static_cast<std::ptrdiff_t>(new_slot[b] * width));
           ++a;
           ++b;
         }
@@ -116,12 +119,29 @@ void NeighbourList::build(
   start = std::move(new_start);
   partner = std::move(new_partner);
   slot = std::move(new_slot);
-  slip = std::move(new_slip);
+  history = std::move(new_history);
   // Every pair's force and every slot's torque are written by each force evaluation: no fill.
   pair_force.resize(partner.size());
-  torque_on_j.resize(slip.size());
-  in_contact.assign(slip.size(), 0);
+  torque_on_j.resize(slot_start[n]);
+  in_contact.assign(slot_start[n], 0);
   build_transposed(n);
+}
+
+std::uint32_t NeighbourList::slot_of(std::size_t i, std::uint32_t j) const {
+  const auto first = partner.begin() + start[i], last = partner.begin() + start[i + 1];
+  const auto it = std::lower_bound(first, last, j);
+  if (it == last || *it != j) return no_slot;
+  return slot[static_cast<std::size_t>(it - partner.begin())];
+}
+
+void NeighbourList::append_row(std::vector<double>& rows, std::size_t gi, std::size_t gj,
+                               std::uint32_t s) const {
+  ContactHistoryRow{gi, gj, history_of(s), history_width, in_contact[s] != 0}.append_to(rows);
+}
+
+void NeighbourList::set_from_row(std::uint32_t s, const ContactHistoryRow& row) {
+  std::copy_n(row.history, history_width, history_of(s));
+  if (row.has_flag) in_contact[s] = row.in_contact;
 }
 
 void NeighbourList::build_transposed(std::size_t n) {

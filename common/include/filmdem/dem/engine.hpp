@@ -166,7 +166,8 @@ class Engine {
   }
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
-  // ContactHistoryRow rows of `cols` columns into the slots of the current list.
+  // ContactHistoryRow rows of `cols` columns (with or without the flag) into the slots of the
+  // current list.
   void apply_contact_rows(const std::vector<double>& v, std::size_t cols);
   // Work of particle i's rows per step (the weights of the thread blocks and of the columns).
   double particle_work(std::size_t i) const;
@@ -195,7 +196,7 @@ class Engine {
   std::vector<double> hertz_coef_;  // per class pair: -F_nb(d_m) / delta0^1.5
   // The half neighbour list with its contact slots and their history (neighbour_list.hpp).
   static constexpr std::uint32_t no_slot = NeighbourList::no_slot;
-  NeighbourList list_;
+  NeighbourList list_{PairTerms::history_size};
   double list_cut_extra_ = 0;  // pair range beyond contact: table reach or contact offset
   // Bridges.
   std::vector<SinterBridge> bridges_;

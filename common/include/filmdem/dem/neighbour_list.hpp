@@ -1,14 +1,15 @@
 #pragma once
 // The half neighbour list and the cell search that builds it. Row i lists its partners j > i
 // within reach, in increasing j; pairs that may touch before the next build own a contact slot,
-// which holds the pair's contact history between steps. A transposed index lists each j's
-// entries in increasing i, the order the per-particle sums read them in.
+// which holds the pair's contact history between steps (contact_history.hpp). A transposed index
+// lists each j's entries in increasing i, the order the per-particle sums read them in.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <vector>
 
+#include "filmdem/dem/contact_history.hpp"
 #include "filmdem/dem/thread_blocks.hpp"
 #include "filmdem/film.hpp"
 #include "filmdem/geometry.hpp"
@@ -93,6 +94,9 @@ void for_pairs_within(const std::vector<Vec3>& x, const Box& box, double cut, Vi
 // The list's arrays are the engine's hot data: read directly by the pair loop and the sums.
 struct NeighbourList {
   static constexpr std::uint32_t no_slot = 0xffffffffu;
+  // history_width: the values each contact slot keeps (the pair terms' history_size).
+  explicit NeighbourList(std::size_t width = 0) : history_width(width) {}
+
   // Row i is entries [start[i], start[i + 1]), partner their j > i in increasing order;
   // transposed holds, for each j from transposed_start[j], the entries with that partner in
   // increasing i. Entries closer than contact + skin at the build own a slot (slot[k], else
@@ -100,16 +104,38 @@ struct NeighbourList {
   std::vector<std::uint32_t> start, partner, transposed_start, transposed, slot;
   std::vector<Eigen::Vector3d> pair_force;   // per entry: the pair's force on i, each step
   std::vector<Eigen::Vector3d> torque_on_j;  // per slot: the pair's torque on j, each step
-  // Contact history, per slot: sliding friction's slip and whether the spheres touch.
-  std::vector<Eigen::Vector3d> slip;
+  // Contact history, per slot: history_width values (the terms' history, in registry order) and
+  // whether the spheres touch.
+  std::size_t history_width = 0;
+  std::vector<double> history;
   std::vector<std::uint8_t> in_contact;
 
   bool built(std::size_t n) const { return start.size() == n + 1; }
-  bool has_history(std::uint32_t s) const {
-    return s != no_slot && (in_contact[s] || slip[s].squaredNorm() != 0);
+  std::size_t slots() const { return in_contact.size(); }
+  double* history_of(std::uint32_t s) { return history.data() + std::size_t{s} * history_width; }
+  const double* history_of(std::uint32_t s) const {
+    return history.data() + std::size_t{s} * history_width;
   }
+  // A slot worth keeping: in contact, or with history left from a contact.
+  bool has_history(std::uint32_t s) const {
+    if (s == no_slot) return false;
+    if (in_contact[s]) return true;
+    const double* h = history_of(s);
+    for (std::size_t v = 0; v < history_width; ++v)
+      if (h[v] != 0) return true;
+    return false;
+  }
+  // The slot of entry i-j (j > i), or no_slot (not listed, or listed without a slot).
+  std::uint32_t slot_of(std::size_t i, std::uint32_t j) const;
+  // Slot s as a ContactHistoryRow of pair (gi, gj) in film indices, appended to rows.
+  void append_row(std::vector<double>& rows, std::size_t gi, std::size_t gj, std::uint32_t s) const;
+  // A row's history into slot s (the flag too where the row has it).
+  void set_from_row(std::uint32_t s, const ContactHistoryRow& row);
+  // Columns of this list's rows.
+  std::size_t row_columns() const { return ContactHistoryRow::columns(history_width); }
+
   // search(i, buf) appends row i's entries as (j << 1) | near, in any order. Rebuilds the list
-  // over the rows of `rows` (n in all), carrying the slip of pairs that stay; in_contact starts
+  // over the rows of `rows` (n in all), carrying the history of pairs that stay; in_contact starts
   // at 0 and the per-step arrays are sized, not filled.
   void build(std::size_t n, const ThreadBlocks& rows,
              const std::function<void(std::size_t, std::vector<std::uint32_t>&)>& search);

@@ -10,8 +10,12 @@
 //   uses_spin            needs PairKinematics' relative angular velocity,
 //   uses_area            needs the contact circle's area,
 //   Params               its parameter struct (SI, declare(keys) of its option keys, validate()),
-//   evaluate(...)        adds to the load; a term with history also has open(history), called
-//                        when the pair is out of contact.
+//   evaluate(...)        adds to the load,
+//   history (optional)   the values it keeps per contact from step to step, each a name and a unit
+//                        (HistoryValue): its evaluate reads and writes them through
+//                        ContactHistory::values, the neighbour list keeps them per contact slot and
+//                        carries them through list builds, checkpoints, migration and the gather,
+//                        and they are set to zero when the contact spheres part (a contact term's).
 #include <Eigen/Core>
 
 #include "filmdem/dem/parameter_keys.hpp"
@@ -62,10 +66,17 @@ struct PairLoad {
   Eigen::Vector3d ti = Eigen::Vector3d::Zero(), tj = Eigen::Vector3d::Zero();
 };
 
-// Per-contact history a term carries from step to step (contact_history.hpp stores and moves it).
-// A pair without a contact slot (never in contact since the last list build) has none.
+// One value a term keeps per contact: a column of the contact-history rows (contact_history.hpp).
+struct HistoryValue {
+  const char* name;
+  const char* unit;
+};
+
+// A contact's history as a term sees it: its own values, in the order of its `history` row (the
+// composition points each term at its part of the slot). A pair without a contact slot (not
+// within contact + skin at the last list build) has none: values is null.
 struct ContactHistory {
-  Eigen::Vector3d* slip = nullptr;  // sliding friction's tangential spring
+  double* values = nullptr;
 };
 
 // What the engine prepares from the film's size classes, shared by all pairs.

@@ -2,7 +2,8 @@
 // The registry of pair terms (pair_term.hpp says what a term is). The pair loop composes the
 // scene's terms in the order listed here, which is the order their contributions are added and so
 // part of every result's bits; an effect's bit is its row's position (capillary = bit 0, ...).
-// Adding a term: its header, one entry in PairTerms, its tests.
+// A contact slot holds the history of every term that has one, in list order (history_offset).
+// Adding a term, with or without history: its header, one entry in PairTerms, its tests, its docs.
 #include <cstddef>
 #include <iterator>
 #include <tuple>
@@ -19,11 +20,12 @@
 
 namespace filmdem::dem {
 
+// How many values term T keeps per contact (its `history` row; none without one).
 template <class T, class = void>
-struct has_contact_history : std::false_type {};
+struct history_size_of : std::integral_constant<std::size_t, 0> {};
 template <class T>
-struct has_contact_history<T, std::void_t<decltype(T::open(std::declval<ContactHistory&>()))>>
-    : std::true_type {};
+struct history_size_of<T, std::void_t<decltype(T::history)>>
+    : std::integral_constant<std::size_t, std::size(T::history)> {};
 
 // The velocities a pair's terms may read (read only inside the terms that use them).
 struct PairBodies {
@@ -39,6 +41,10 @@ struct PairTermList {
   static constexpr std::size_t effect_count = (std::size(Terms::effects) + ...);
   static_assert(effect_count <= 16, "pair effects use bits 0-15 (effects.hpp)");
   static constexpr unsigned all_bits = (1u << effect_count) - 1;
+  // Values per contact slot: every term's history, in list order.
+  static constexpr std::size_t history_size = (history_size_of<Terms>::value + ... + 0);
+  static_assert(((history_size_of<Terms>::value == 0 || Terms::reach == PairReach::contact) && ...),
+                "history is kept per contact: only contact terms have it");
 
   template <class T>
   static constexpr std::size_t index_of() {
@@ -55,6 +61,26 @@ struct PairTermList {
     std::size_t offset = 0;
     for (std::size_t k = 0; k < t; ++k) offset += rows[k];
     return ((1u << rows[t]) - 1) << offset;
+  }
+
+  // Where term T's history starts in a slot.
+  template <class T>
+  static constexpr std::size_t history_offset() {
+    constexpr std::size_t t = index_of<T>();
+    static_assert(t < size, "not a term of this list");
+    constexpr std::size_t sizes[] = {history_size_of<Terms>::value..., 0};
+    std::size_t offset = 0;
+    for (std::size_t k = 0; k < t; ++k) offset += sizes[k];
+    return offset;
+  }
+  // f(value) for every value of a slot, in slot order (the contact-history rows' columns).
+  template <class F>
+  static void for_each_history_value(F&& f) {
+    auto values_of = [&](auto term) {
+      if constexpr (history_size_of<decltype(term)>::value > 0)
+        for (const HistoryValue& v : decltype(term)::history) f(v);
+    };
+    (values_of(Terms{}), ...);
   }
 
   // f(row, bit) for every effect row in list order.
@@ -78,8 +104,8 @@ struct PairTermList {
 
   // Pair i-j's load from the terms in E, given its geometry up to the overlap: the range terms,
   // then in contact the contact terms, apart `open`. Returns whether the contact spheres touch. A
-  // pair in contact has history. The pair loop makes the same calls, with its internal check
-  // between the two parts.
+  // pair in contact has history (h.values: the slot's history_size values). The pair loop calls
+  // this for every pair within range.
   template <unsigned E>
   FILMDEM_PAIR_INLINE static bool evaluate(const Params& p, const PairSetup& s, PairGeometry& g,
                                            const PairBodies& b, ContactHistory& h, PairLoad& load) {
@@ -118,10 +144,11 @@ struct PairTermList {
       g.area = contact_area(g.rci, g.rcj, g.r);
     apply<E, PairReach::contact>(p, s, g, k, h, load, std::index_sequence_for<Terms...>{});
   }
-  // The pair is beyond the cut-off or apart: the terms in E with history forget it.
+  // The pair is beyond the cut-off or apart: the terms in E with history forget it (their values
+  // set to zero; a pair without a slot has none).
   template <unsigned E>
   FILMDEM_PAIR_INLINE static void open(ContactHistory& h) {
-    if (h.slip == nullptr) return;
+    if (h.values == nullptr) return;
     (open_one<Terms, E>(h), ...);
   }
 
@@ -146,11 +173,20 @@ struct PairTermList {
   FILMDEM_PAIR_INLINE static void apply_one(const typename T::Params& p, const PairSetup& s,
                                             const PairGeometry& g, const PairKinematics& k,
                                             ContactHistory& h, PairLoad& load) {
-    if constexpr ((E & bits<T>()) != 0 && T::reach == R) T::evaluate(p, s, g, k, h, load);
+    if constexpr ((E & bits<T>()) != 0 && T::reach == R) {
+      if constexpr (history_size_of<T>::value > 0) {
+        ContactHistory own{h.values + history_offset<T>()};
+        T::evaluate(p, s, g, k, own, load);
+      } else {
+        T::evaluate(p, s, g, k, h, load);
+      }
+    }
   }
   template <class T, unsigned E>
   FILMDEM_PAIR_INLINE static void open_one(ContactHistory& h) {
-    if constexpr ((E & bits<T>()) != 0 && has_contact_history<T>::value) T::open(h);
+    if constexpr ((E & bits<T>()) != 0 && history_size_of<T>::value > 0)
+      for (std::size_t v = 0; v < history_size_of<T>::value; ++v)
+        h.values[history_offset<T>() + v] = 0.0;
   }
 };
 

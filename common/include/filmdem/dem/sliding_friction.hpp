@@ -57,20 +57,21 @@ struct SlidingFriction {
       {"sliding", "stick-slip sliding friction, limit tau_s A_c, spring reaching it over 0.5 nm"}};
   static constexpr PairReach reach = PairReach::contact;
   static constexpr bool uses_velocity = true, uses_spin = false, uses_area = true;
+  static constexpr HistoryValue history[] = {{"slip_x", "m"}, {"slip_y", "m"}, {"slip_z", "m"}};
   using Params = SlidingParams;
   FILMDEM_PAIR_INLINE static void evaluate(const Params& p, const PairSetup& setup,
                                            const PairGeometry& g, const PairKinematics& k,
                                            ContactHistory& h, PairLoad& load) {
-    const Eigen::Vector3d ft =
-        sliding_force(p, g.area, g.n, k.vrel - k.vn * g.n, setup.dt, *h.slip);
+    Eigen::Vector3d slip(h.values[0], h.values[1], h.values[2]);
+    const Eigen::Vector3d ft = sliding_force(p, g.area, g.n, k.vrel - k.vn * g.n, setup.dt, slip);
+    h.values[0] = slip.x();
+    h.values[1] = slip.y();
+    h.values[2] = slip.z();
     load.force += ft;
     const Eigen::Vector3d lever_i = -k.arm_i * g.n, lever_j = -k.arm_j * g.n;
     load.ti += lever_i.cross(ft);
     load.tj += lever_j.cross(ft);
   }
-  FILMDEM_PAIR_INLINE static void open(ContactHistory& h) {
-    h.slip->setZero();
-  }  // the contact has opened
 };
 
 }  // namespace filmdem::dem
