@@ -109,6 +109,9 @@ class Engine {
   const std::vector<Vec3>& forces() const { return particles_.force; }
   const std::vector<Vec3>& torques() const { return particles_.torque; }
   const std::vector<SinterBridge>& bridge_state() const { return bridges_; }
+  // The neighbour list with the loads and contact history of the last force evaluation (tests
+  // compare the pair loop with the pair terms' composition through it).
+  const NeighbourList& neighbour_list() const { return list_; }
   // A per-particle array of the engine in the film's order (a copy).
   std::vector<Vec3> film_order(const std::vector<Vec3>& a) const;
   // Particle i of the film from here on.
