@@ -5,7 +5,8 @@
 # the smallest film each quantity has converged at) in OUT/summary.md.
 #   make -C workflows/film-size BIN=$PWD/build -j2
 #   make -C workflows/film-size BIN=$PWD/build DENSITIES="12500 37500" WIDTHS=250 SEEDS="1 2"
-# A case is DENSITY_WIDTH_SEED_STRENGTH: primaries per um^2, box width (nm), seed, bridge strength.
+# A case is DENSITY_WIDTH_SEED_MODEL: primaries per um^2, box width (nm), seed, and the model: a
+# bridge strength (15, 4.2: ../paper/scenes/elasticM.ini) or single (single primaries, no bridges).
 BIN ?= ../../build
 OUT ?= out
 DENSITIES ?= 12500 37500 75000 150000
@@ -14,6 +15,9 @@ WIDTHS ?= 250 400 600
 WIDTH_DENSITY ?= 37500
 SEEDS ?= 1 2 3
 PRESSURES ?= 0.4 3.4
+MODELS ?= 15 4.2
+# The models whose released films get a pore size distribution (it takes longest of the analyses).
+PSD_MODELS ?= 15
 # Extra deposit options (e.g. another aggregate size distribution, as bench/film_height.py tries).
 DEPOSIT_ARGS ?=
 WALL_SPEED ?= 5
@@ -44,13 +48,19 @@ FIRST_WIDTH = $(firstword $(WIDTHS))
 
 FILMS = $(sort $(foreach d,$(DENSITIES),$(foreach s,$(SEEDS),$(d)_$(FIRST_WIDTH)_$(s))) \
   $(foreach w,$(WIDTHS),$(foreach s,$(SEEDS),$(WIDTH_DENSITY)_$(w)_$(s))))
-CASES = $(foreach f,$(FILMS),$(f)_15 $(f)_4.2)
+CASES = $(foreach f,$(FILMS),$(foreach m,$(MODELS),$(f)_$(m)))
 RELEASED = $(foreach c,$(CASES),$(foreach p,$(PRESSURES),$(OUT)/release_$(c)_$(p)))
-RESULTS = $(foreach r,$(RELEASED),$(r)_all.json $(r)_bulk.json $(r)_fragments.h5) \
-  $(foreach r,$(filter %_15_$(firstword $(PRESSURES)) %_15_$(LAST),$(RELEASED)),$(r)_psd.h5)
+# Fragments need bridges: every model but single primaries.
+RESULTS = $(foreach r,$(RELEASED),$(r)_all.json $(r)_bulk.json) \
+  $(foreach c,$(filter-out %_single,$(CASES)),$(foreach p,$(PRESSURES),$(OUT)/release_$(c)_$(p)_fragments.h5)) \
+  $(foreach m,$(PSD_MODELS),$(foreach r,$(filter %_$(m)_$(firstword $(PRESSURES)) %_$(m)_$(LAST),$(RELEASED)),$(r)_psd.h5))
+scene = $(PAPER)/$(if $(filter single,$(1)),single,elastic$(1)).ini
 
 all: $(OUT)/summary.md
 	@cat $<
+
+# Every result without the summary (for workflows that summarise several runs of this one).
+results: $(RESULTS)
 
 # N = density x width^2 (the box is periodic in x and y).
 $(OUT)/film_%.h5:
@@ -60,11 +70,11 @@ $(OUT)/film_%.h5:
 
 .SECONDEXPANSION:
 $(OUT)/eq_%.h5: $(OUT)/film_$$(call part,1,$$*)_$$(call part,2,$$*)_$$(call part,3,$$*).h5
-	$(TIMED) $(STAGE) equilibrate $< --config $(PAPER)/elastic$(call part,4,$*).ini \
+	$(TIMED) $(STAGE) equilibrate $< --config $(call scene,$(call part,4,$*)) \
 	  --max-time $(EQ_MAX_TIME) $(RESUME) -o $@
 
 $(OUT)/compact_%.stamp: $(OUT)/eq_%.h5
-	$(TIMED) $(STAGE) compact $< --config $(PAPER)/elastic$(call part,4,$*).ini \
+	$(TIMED) $(STAGE) compact $< --config $(call scene,$(call part,4,$*)) \
 	  --target-pressure $(TARGETS) \
 	  $(if $(wildcard $(OUT)/compact_$*_$(LAST).h5.checkpoint.h5),--resume $(OUT)/compact_$*_$(LAST).h5.checkpoint.h5) \
 	  -o '$(OUT)/compact_$*_{p}.h5'
@@ -74,7 +84,7 @@ $(OUT)/compact_%.h5: $(OUT)/compact_$$(call part,1,$$*)_$$(call part,2,$$*)_$$(c
 	@test -f $@
 
 $(OUT)/release_%.h5: $(OUT)/compact_%.h5
-	$(TIMED) $(STAGE) release $< --config $(PAPER)/elastic$(call part,4,$*).ini $(RESUME) -o $@
+	$(TIMED) $(STAGE) release $< --config $(call scene,$(call part,4,$*)) $(RESUME) -o $@
 
 $(OUT)/%_all.json: $(OUT)/%.h5
 	$(BIN)/porosity $< --region all --target-error 1e-3 --json $(Q) > $@.tmp && mv $@.tmp $@
@@ -100,6 +110,6 @@ $(OUT)/summary.md: summary.py $(RESULTS) FORCE
 
 clean:
 	rm -rf $(OUT)
-.PHONY: all clean FORCE
+.PHONY: all results clean FORCE
 .DELETE_ON_ERROR:
 .SECONDARY:

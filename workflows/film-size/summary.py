@@ -11,6 +11,8 @@ import os
 import h5py
 import numpy as np
 
+from stage_times import segments
+
 ap = argparse.ArgumentParser()
 ap.add_argument("out")
 ap.add_argument("--films", required=True)
@@ -42,30 +44,6 @@ def broken(b):
     with h5py.File(f"{b}_fragments.h5", "r") as f:
         r = f["results"]
         return r["broken_fraction_normal"][()] + r["broken_fraction_tangential"][()]
-
-
-def segments(path):
-    """The (start, end) pairs of one TARGET.time file, or None where a stage started and has no
-    recorded end (stopped before the Makefile recorded ends on a stop: its time is unknown).
-    Lines are 'start T' or 'end T'; bare times (older files) alternate start and end."""
-    pairs, begun, bare = [], None, 0
-    for line in open(path).read().splitlines():
-        words = line.split()
-        if not words:
-            continue
-        if len(words) == 1:
-            tag, value = ("start", "end")[bare % 2], words[0]
-            bare += 1
-        else:
-            tag, value = words
-        if tag == "start":
-            if begun is not None:
-                return None
-            begun = float(value)
-        elif begun is not None:
-            pairs.append((begun, float(value)))
-            begun = None
-    return pairs if begun is None else None
 
 
 def seconds(size, seed, strength):

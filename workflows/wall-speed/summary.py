@@ -1,0 +1,143 @@
+"""Summary of workflows/wall-speed: each quantity of the paper report against the wall speed, mean
+and sample standard deviation over the seeds, its difference to the slowest speed with that
+difference's standard error, and the time of a chain.
+
+    python3 summary.py OUT --speeds "0.5 1 2 5 10" --seeds "1 2 3" --models "15 4.2 single" \
+        --film 37500_250 --pressures "0.4 3.4"
+"""
+import argparse
+import glob
+import json
+import math
+import os
+import sys
+
+import h5py
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "film-size"))
+from stage_times import segments  # noqa: E402 (the film-size workflow's reader of TARGET.time)
+
+ap = argparse.ArgumentParser()
+ap.add_argument("out")
+ap.add_argument("--speeds", required=True)
+ap.add_argument("--seeds", required=True)
+ap.add_argument("--models", required=True)
+ap.add_argument("--film", required=True)
+ap.add_argument("--pressures", required=True)
+a = ap.parse_args()
+OUT, SPEEDS, SEEDS = a.out, a.speeds.split(), a.seeds.split()
+MODELS, PRESSURES, FILM = a.models.split(), a.pressures.split(), a.film
+LABEL = {"15": "elastic 15 GPa", "4.2": "elastic 4.2 GPa", "single": "single primaries"}
+
+
+def base(speed, seed, model, p):
+    return os.path.join(OUT, speed, f"release_{FILM}_{seed}_{model}_{p}")
+
+
+def porosity(region):
+    def get(b):
+        with open(f"{b}_{region}.json") as f:
+            j = json.load(f)
+        return math.nan if j.get("refused") else j["porosity"]
+    return get
+
+
+def psd(key):
+    def get(b):
+        with h5py.File(f"{b}_psd.h5", "r") as f:
+            r = f["results"]
+            return r[key][()] * 1e9 if key in r else math.nan
+    return get
+
+
+def fragments(key, scale=1.0):
+    def get(b):
+        with h5py.File(f"{b}_fragments.h5", "r") as f:
+            return f["results"][key][()] * scale
+    return get
+
+
+QUANTITIES = [
+    ("porosity, whole film", porosity("all"), "{:.4f}", None),
+    ("porosity, bulk", porosity("bulk"), "{:.4f}", None),
+    ("d50 of Q2 (nm)", psd("d50"), "{:.1f}", None),
+    ("d50 of volume (nm)", psd("d50_volume"), "{:.1f}", None),
+    ("bridges broken in tension (%)", fragments("broken_fraction_normal", 100), "{:.2f}", "single"),
+    ("bridges broken in shear (%)", fragments("broken_fraction_tangential", 100), "{:.2f}", "single"),
+    ("median aggregate (primaries)", fragments("median_size"), "{:.1f}", "single"),
+    ("single primaries (%)", fragments("single_fraction", 100), "{:.2f}", "single"),
+]
+
+
+def values(get, speed, model, p):
+    v = []
+    for s in SEEDS:
+        try:
+            v.append(float(get(base(speed, s, model, p))))
+        except (OSError, KeyError):
+            pass
+    v = np.array(v)
+    return v[np.isfinite(v)]
+
+
+def chain_minutes(speed, seed, model):
+    """Wall-clock minutes of one chain (deposit, equilibrate, descent, releases), from the stages'
+    recorded times; None until the chain has ended with every stage's time recorded."""
+    tag = f"{FILM}_{seed}"
+    if not os.path.exists(base(speed, seed, model, PRESSURES[-1]) + "_all.json"):
+        return None
+    total = 0.0
+    for path in [os.path.join(OUT, speed, f"film_{tag}.h5.time")] + \
+            glob.glob(os.path.join(OUT, speed, f"*_{tag}_{model}*.time")):
+        pairs = segments(path)
+        if pairs is None:
+            return None
+        total += sum(end - start for start, end in pairs)
+    return total / 60
+
+
+def cell(v, fmt):
+    if not len(v):
+        return "not run yet"
+    return fmt.format(v.mean()) + (" ± " + fmt.format(v.std(ddof=1)) if len(v) > 1 else "") + \
+        f" ({len(v)})"
+
+
+print("# Wall speed on films with a bulk\n")
+print(f"Films: {FILM.replace('_', ' primaries per um^2, box ')} nm, seeds {', '.join(SEEDS)}; the "
+      "film-size protocol (release 30 nm, steady 10 ns). Each cell: mean ± sample standard "
+      "deviation over the seeds (their number). Δ: the mean's difference to the slowest speed, "
+      "with its standard error sqrt(s1^2/n1 + s2^2/n2); **beyond** marks |Δ| > 2 standard "
+      "errors.\n")
+ref = SPEEDS[0]
+for model in MODELS:
+    for p in PRESSURES:
+        rows = [(n, g, f) for n, g, f, skip in QUANTITIES if skip != model]
+        print(f"\n**{LABEL.get(model, model)}, released from {p} MPa**\n")
+        print("| wall (m/s) | " + " | ".join(n for n, _, _ in rows) + " |")
+        print("|---" * (len(rows) + 1) + "|")
+        for speed in SPEEDS:
+            cells = []
+            for name, get, fmt in rows:
+                v = values(get, speed, model, p)
+                text = cell(v, fmt)
+                r = values(get, ref, model, p)
+                if speed != ref and len(v) > 1 and len(r) > 1:
+                    d = v.mean() - r.mean()
+                    se = math.sqrt(v.var(ddof=1) / len(v) + r.var(ddof=1) / len(r))
+                    text += f"; Δ {fmt.format(d)} ± {fmt.format(se)}"
+                    if abs(d) > 2 * se:
+                        text += " **beyond**"
+                cells.append(text)
+            print(f"| {speed} | " + " | ".join(cells) + " |")
+print("\n**Time of one chain (deposit, equilibrate, one descent through both pressures, both "
+      "releases; one thread, beside one other chain), median over the finished seeds (minutes)**\n")
+print("| wall (m/s) | " + " | ".join(LABEL.get(m, m) for m in MODELS) + " |")
+print("|---" * (len(MODELS) + 1) + "|")
+for speed in SPEEDS:
+    cells = []
+    for model in MODELS:
+        t = [x for x in (chain_minutes(speed, s, model) for s in SEEDS) if x is not None]
+        cells.append(f"{np.median(t):.1f} ({len(t)})" if t else "not run yet")
+    print(f"| {speed} | " + " | ".join(cells) + " |")
