@@ -1,6 +1,9 @@
 // ParticleStore: the one list of per-particle arrays that migration, reorder and gather walk.
 #include <cstring>
+#include <set>
 #include <stdexcept>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 #include "check.hpp"
@@ -54,8 +57,8 @@ std::vector<char> packed(ParticleStore& s, std::size_t i, unsigned roles) {
 bool same_arrays(ParticleStore& a, ParticleStore& b, unsigned roles) {
   std::vector<std::vector<char>> arrays_a, arrays_b;
   auto collect = [roles](std::vector<std::vector<char>>& out) {
-    return [&out, roles](auto& arr, ParticleRole r) {
-      if (!(roles & ParticleStore::bit(r))) return;
+    return [&out, roles](auto& arr, const ParticleField& f) {
+      if (!(roles & ParticleStore::bit(f.role))) return;
       const char* p = reinterpret_cast<const char*>(arr.data());
       out.emplace_back(p, p + arr.size() * sizeof(arr[0]));
     };
@@ -118,4 +121,30 @@ TEST(an_array_of_the_wrong_size_is_refused_not_skipped) {
   CHECK_THROWS(s.permute({0, 1, 2, 3, 4}), std::logic_error);
   // An array outside the roles packed is not looked at.
   CHECK(packed(s, 0, ParticleStore::bit(ParticleRole::state)).size() == 3 * sizeof(Vec3));
+}
+
+TEST(size_for_sizes_and_zeroes_every_listed_array_and_the_wall_arrays_only_with_walls) {
+  for (bool walls : {false, true}) {
+    ParticleStore s = numbered(3, true);  // other sizes and values before
+    s.size_for(5, walls);
+    std::set<std::string> names;
+    long arrays = 0, zeroed = 0, checkpointed = 0;
+    s.for_each([&](auto& a, const ParticleField& f) {
+      ++arrays;
+      names.insert(f.name);
+      CHECK(f.unit != nullptr && *f.unit != 0);
+      CHECK_EQ(a.size(), f.walls_only && !walls ? std::size_t{0} : std::size_t{5});
+      const char* p = reinterpret_cast<const char*>(a.data());
+      bool zero = true;
+      for (std::size_t b = 0; b < a.size() * sizeof(a[0]); ++b) zero = zero && p[b] == 0;
+      zeroed += zero;
+      checkpointed += f.checkpointed;
+      // A checkpoint carries 3-vectors (Engine::checkpoint_state writes them as [n][3]).
+      if (f.checkpointed) CHECK((std::is_same_v<std::decay_t<decltype(a)>, std::vector<Vec3>>));
+    });
+    CHECK_EQ(arrays, 18L);
+    CHECK_EQ(zeroed, arrays);
+    CHECK_EQ(static_cast<long>(names.size()), arrays);  // each named once: a dataset name each
+    CHECK_EQ(checkpointed, 3L);                         // force, torque, position_at_build
+  }
 }

@@ -16,9 +16,8 @@ inline constexpr const char* contact_history = "contact_history";
 
 // The engine's exact-continuation state (Engine::checkpoint_state).
 inline constexpr const char* engine_state = "engine_state";
-inline constexpr const char* engine_force = "engine_force";
-inline constexpr const char* engine_torque = "engine_torque";
-inline constexpr const char* engine_position_at_build = "engine_position_at_build";
+// (The particle store's checkpointed arrays are engine_NAME, NAME from ParticleStore::for_each:
+// engine_force, engine_torque, engine_position_at_build.)
 inline constexpr const char* engine_wall_history = "engine_wall_history";
 inline constexpr const char* engine_body = "engine_body";
 inline constexpr const char* engine_body_offset = "engine_body_offset";

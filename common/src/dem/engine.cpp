@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <type_traits>
 #include <utility>
 
 #include "filmdem/dem/engine_checkpoint_rows.hpp"
@@ -25,17 +26,12 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   if (n_ == 0) throw DataError("the film has no particles");
   const Box& box = film_.box;
   if (box.periodic[2]) throw DataError("z must not be periodic: films are open in z");
+  // Every array of the store, zeroed; then what the film and the scene give.
+  particles_.size_for(n_, scene_.effects & effect::walls);
   particles_.position = film.position;
-  particles_.velocity = film.velocity.empty() ? std::vector<Vec3>(n_, Vec3::Zero()) : film.velocity;
-  particles_.angular_velocity =
-      film.angular_velocity.empty() ? std::vector<Vec3>(n_, Vec3::Zero()) : film.angular_velocity;
-  particles_.force.assign(n_, Vec3::Zero());
-  particles_.torque.assign(n_, Vec3::Zero());
-  particles_.frozen.assign(n_, 0);
+  if (!film.velocity.empty()) particles_.velocity = film.velocity;
+  if (!film.angular_velocity.empty()) particles_.angular_velocity = film.angular_velocity;
   particles_.radius = film.radius;
-  particles_.contact_radius.resize(n_);
-  particles_.mass.resize(n_);
-  particles_.inertia.resize(n_);
   std::vector<double> diameters(n_);
   for (std::size_t i = 0; i < n_; ++i) {
     const double d = 2 * particles_.radius[i];
@@ -54,7 +50,6 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   table_ = std::make_unique<AdhesionTable>(
       scene_.sizes, scene_.capillary, scene_.solvation, scene_.table, diameters,
       scene_.effects & effect::capillary, scene_.effects & effect::solvation);
-  particles_.size_class.resize(n_);
   for (std::size_t i = 0; i < n_; ++i)
     particles_.size_class[i] = table_->classify(2 * particles_.radius[i]);
   const int pairs = table_->classes() * (table_->classes() + 1) / 2;
@@ -88,10 +83,6 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
       wall_lo_ = lo->second.value.back();
       wall_hi_ = hi->second.value.back();
     }
-    particles_.wall_history_lower.assign(n_, {});
-    particles_.wall_history_upper.assign(n_, {});
-    particles_.wall_force_lower.assign(n_, 0.0);
-    particles_.wall_force_upper.assign(n_, 0.0);
   }
   step_ = film.step;
   steps_at_start_ = step_;
@@ -111,8 +102,8 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     bridges_ = film.bridges;  // kept in the output unchanged
   }
   motion_ = make_motion(*this, scene_.aggregate_model == AggregateModel::rigid);
-  particles_.owned.assign(n_, 1);
-  particles_.local.assign(n_, 1);
+  std::fill(particles_.owned.begin(), particles_.owned.end(), 1);
+  std::fill(particles_.local.begin(), particles_.local.end(), 1);
   local_count_ = n_;
   domain_ = make_domain(*this, std::move(comm));
   if (!restore(film)) {
@@ -173,21 +164,28 @@ bool Engine::restore(const Film& film) {
   if (st == film.extras.end() || !EngineContinuation::read(st->second.values, cont)) return false;
   // A film edited after it was written (other step, other size) is started afresh.
   if (static_cast<std::int64_t>(cont.step) != film.step) return false;
-  const auto *fx = get(key::engine_force, n, 3), *tx = get(key::engine_torque, n, 3),
-             *bx = get(key::engine_position_at_build, n, 3);
+  // Every checkpointed array of the store must be there, with a row per primary.
+  bool complete = true;
+  particles_.for_each([&](const auto&, const ParticleField& field) {
+    if (field.checkpointed && !get((std::string("engine_") + field.name).c_str(), n, 3))
+      complete = false;
+  });
   const auto* wx =
       get(key::engine_wall_history, -1, static_cast<std::int64_t>(WallHistoryRow::columns));
-  if (!fx || !tx || !bx) return false;
+  if (!complete) return false;
   if ((scene_.effects & effect::walls) && !wx) return false;
   if (!motion_->restore(film)) return false;
-  // The neighbour list exactly as it was last built (positions then were already wrapped).
   std::vector<Vec3> now = std::move(particles_.position);
   particles_.position.resize(n_);
-  for (std::size_t i = 0; i < n_; ++i) {
-    particles_.position[i] = Vec3(bx->values[3 * i], bx->values[3 * i + 1], bx->values[3 * i + 2]);
-    particles_.force[i] = Vec3(fx->values[3 * i], fx->values[3 * i + 1], fx->values[3 * i + 2]);
-    particles_.torque[i] = Vec3(tx->values[3 * i], tx->values[3 * i + 1], tx->values[3 * i + 2]);
-  }
+  particles_.for_each([&](auto& a, const ParticleField& field) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(a)>, std::vector<Vec3>>) {
+      if (!field.checkpointed) return;
+      const auto& v = get((std::string("engine_") + field.name).c_str(), n, 3)->values;
+      for (std::size_t i = 0; i < n_; ++i) a[i] = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+    }
+  });
+  // The neighbour list exactly as it was last built (positions then were already wrapped).
+  particles_.position = particles_.position_at_build;
   build_neighbours();
   for (std::size_t k = 0; k < n_; ++k) particles_.position[k] = now[film_index(k)];
   load_contact_history(film);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <type_traits>
 #include <utility>
 
 #include "filmdem/dem/engine.hpp"
@@ -117,19 +118,20 @@ Film Engine::state() const {
 
 Film Engine::checkpoint_state() const {
   Film f = state();
-  auto vec3s = [&](const std::vector<Vec3>& a) {
-    Film::Extra x;
-    x.dims = {static_cast<std::int64_t>(a.size()), 3};
-    x.values.reserve(3 * a.size());
-    for (const Vec3& p : a) x.values.insert(x.values.end(), {p.x(), p.y(), p.z()});
-    return x;
-  };
-  f.extras[key::engine_force] = vec3s(film_order(particles_.force));
-  f.extras[key::engine_force].unit = "N";
-  f.extras[key::engine_torque] = vec3s(film_order(particles_.torque));
-  f.extras[key::engine_torque].unit = "N m";
-  f.extras[key::engine_position_at_build] = vec3s(film_order(particles_.position_at_build));
-  f.extras[key::engine_position_at_build].unit = "m";
+  // The store's checkpointed arrays, in film order.
+  particles_.for_each([&](const auto& a, const ParticleField& field) {
+    if (!field.checkpointed) return;
+    if constexpr (std::is_same_v<std::decay_t<decltype(a)>, std::vector<Vec3>>) {
+      Film::Extra x;
+      x.dims = {static_cast<std::int64_t>(a.size()), 3};
+      x.values.reserve(3 * a.size());
+      for (const Vec3& p : film_order(a)) x.values.insert(x.values.end(), {p.x(), p.y(), p.z()});
+      x.unit = field.unit;
+      f.extras[std::string("engine_") + field.name] = std::move(x);
+    } else {
+      throw std::logic_error(std::string("checkpoint: array ") + field.name + " is not 3-vectors");
+    }
+  });
   motion_->write_checkpoint(f);
   Film::Extra st;
   st.values = EngineContinuation{step_, drag_, wall_lo_, wall_hi_}.values();

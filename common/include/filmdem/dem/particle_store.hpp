@@ -1,13 +1,16 @@
 #pragma once
 // Every per-particle array of the DEM engine, in the engine's order (in a distributed run the
 // primaries held on the rank come first, see engine.hpp). Each array is named once, in
-// for_each(), with its role; resizing, the reorder of distributed runs, migration to another rank
-// and the gather to rank 0 all go through that list, so that a new array is one member and one
-// line there (a hand-kept list per operation is a bug that shows only on several ranks).
+// for_each(), with its field (name, unit, role, whether only scenes with walls hold it, whether
+// checkpoints carry it); sizing, checkpoints and their restore, the reorder of distributed runs,
+// migration to another rank and the gather to rank 0 all go through that list, so that a new
+// array is one member and one line there (a hand-kept list per operation is a bug that shows only
+// on several ranks, or only after a resume).
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "filmdem/dem/wall_contact.hpp"
@@ -21,6 +24,15 @@ enum class ParticleRole {
   state,     // integrated state and history, current on the owner: migrated and gathered
   output,    // per-step results (and the list build's reference positions): gathered for files
   rank,      // this rank's bookkeeping (ownership): permuted only
+};
+
+// One array's entry in the list.
+struct ParticleField {
+  const char* name;
+  const char* unit;
+  ParticleRole role;
+  bool walls_only = false;    // held only in a scene with walls (empty otherwise)
+  bool checkpointed = false;  // not in the film: a checkpoint carries it as /filmdem/engine_NAME
 };
 
 struct ParticleStore {
@@ -39,28 +51,24 @@ struct ParticleStore {
   // rank
   std::vector<std::uint8_t> owned, local;  // owned: integrated here; local: owned or ghost
 
-  // visit(array, role) for every array, in a fixed order (the order of migration and gather
+  // visit(array, field) for every array, in a fixed order (the order of migration and gather
   // messages: both sides walk the same list).
   template <class Visit>
   void for_each(Visit&& visit) {
-    visit(position, ParticleRole::state);
-    visit(velocity, ParticleRole::state);
-    visit(angular_velocity, ParticleRole::state);
-    visit(wall_history_lower, ParticleRole::state);
-    visit(wall_history_upper, ParticleRole::state);
-    visit(wall_force_lower, ParticleRole::state);
-    visit(wall_force_upper, ParticleRole::state);
-    visit(force, ParticleRole::output);
-    visit(torque, ParticleRole::output);
-    visit(position_at_build, ParticleRole::output);
-    visit(radius, ParticleRole::property);
-    visit(contact_radius, ParticleRole::property);
-    visit(mass, ParticleRole::property);
-    visit(inertia, ParticleRole::property);
-    visit(size_class, ParticleRole::property);
-    visit(frozen, ParticleRole::property);
-    visit(owned, ParticleRole::rank);
-    visit(local, ParticleRole::rank);
+    each(*this, visit);
+  }
+  template <class Visit>
+  void for_each(Visit&& visit) const {
+    each(*this, visit);
+  }
+
+  // Every array sized for n particles and zeroed (the wall arrays only with walls, else empty);
+  // the engine then fills what the film and the scene give.
+  void size_for(std::size_t n, bool walls) {
+    for_each([&](auto& a, const ParticleField& f) {
+      using T = typename std::decay_t<decltype(a)>::value_type;
+      a.assign(f.walls_only && !walls ? 0 : n, zero<T>());
+    });
   }
 
   static constexpr unsigned bit(ParticleRole r) { return 1u << static_cast<unsigned>(r); }
@@ -82,15 +90,15 @@ struct ParticleStore {
   template <class Put>
   void pack(std::size_t i, unsigned roles, Put&& put) {
     const std::size_t n = position.size();
-    for_each([&](auto& a, ParticleRole r) {
-      if ((roles & bit(r)) && holds_every(a, n)) put(a[i]);
+    for_each([&](auto& a, const ParticleField& f) {
+      if ((roles & bit(f.role)) && holds_every(a, n)) put(a[i]);
     });
   }
   template <class Get>
   void unpack(std::size_t i, unsigned roles, Get&& get) {
     const std::size_t n = position.size();
-    for_each([&](auto& a, ParticleRole r) {
-      if ((roles & bit(r)) && holds_every(a, n)) get(a[i]);
+    for_each([&](auto& a, const ParticleField& f) {
+      if ((roles & bit(f.role)) && holds_every(a, n)) get(a[i]);
     });
   }
 
@@ -99,7 +107,7 @@ struct ParticleStore {
   // nor page-faults.
   void permute(const std::vector<std::uint32_t>& from) {
     const std::size_t n = from.size();
-    for_each([&](auto& a, ParticleRole) {
+    for_each([&](auto& a, const ParticleField&) {
       if (!holds_every(a, n)) return;
       auto& out = std::get<std::decay_t<decltype(a)>>(scratch_);
       out.resize(n);
@@ -109,6 +117,35 @@ struct ParticleStore {
   }
 
  private:
+  template <class Self, class Visit>
+  static void each(Self& s, Visit& visit) {
+    using R = ParticleRole;
+    visit(s.position, ParticleField{"position", "m", R::state});
+    visit(s.velocity, ParticleField{"velocity", "m s-1", R::state});
+    visit(s.angular_velocity, ParticleField{"angular_velocity", "s-1", R::state});
+    visit(s.wall_history_lower, ParticleField{"wall_history_lower", "m, N m", R::state, true});
+    visit(s.wall_history_upper, ParticleField{"wall_history_upper", "m, N m", R::state, true});
+    visit(s.wall_force_lower, ParticleField{"wall_force_lower", "N", R::state, true});
+    visit(s.wall_force_upper, ParticleField{"wall_force_upper", "N", R::state, true});
+    visit(s.force, ParticleField{"force", "N", R::output, false, true});
+    visit(s.torque, ParticleField{"torque", "N m", R::output, false, true});
+    visit(s.position_at_build, ParticleField{"position_at_build", "m", R::output, false, true});
+    visit(s.radius, ParticleField{"radius", "m", R::property});
+    visit(s.contact_radius, ParticleField{"contact_radius", "m", R::property});
+    visit(s.mass, ParticleField{"mass", "kg", R::property});
+    visit(s.inertia, ParticleField{"inertia", "kg m2", R::property});
+    visit(s.size_class, ParticleField{"size_class", "1", R::property});
+    visit(s.frozen, ParticleField{"frozen", "1", R::property});
+    visit(s.owned, ParticleField{"owned", "1", R::rank});
+    visit(s.local, ParticleField{"local", "1", R::rank});
+  }
+  template <class T>
+  static T zero() {
+    if constexpr (std::is_same_v<T, Vec3>)
+      return Vec3::Zero();
+    else
+      return T{};
+  }
   std::tuple<std::vector<Vec3>, std::vector<double>, std::vector<int>, std::vector<std::uint8_t>,
              std::vector<WallHistory>>
       scratch_;
