@@ -48,4 +48,27 @@ for n in $FILMS; do
     done
   done
 done
+# The protocol's stages: a descent through two targets (a branch written on the way), then a
+# release from the second, both binaries, 1 and 2 threads.
+echo
+echo "| stages | threads | same bits |"
+echo "|---|---|---|"
+for th in 1 2; do
+  for side in old new; do
+    bin=$OLD; [ $side = new ] && bin=$NEW
+    OMP_NUM_THREADS=$th "$bin/dem-run" compact "$T/film_${FILMS%% *}.h5" --target-pressure 0.02e6,0.05e6 \
+      --wall-speed 20 --threads "$th" -q --table "$T/${side}_t_{p}.tsv" -o "$T/${side}_c_{p}.h5"
+    OMP_NUM_THREADS=$th "$bin/dem-run" release "$T/${side}_c_0.05.h5" --wall-speed 20 \
+      --release-height 10e-9 --steady-time 2e-9 --threads "$th" -q -o "$T/${side}_r.h5"
+  done
+  same=yes
+  for f in c_0.02.h5 c_0.05.h5 r.h5; do
+    for g in particles connectivity observables filmdem; do
+      h5diff -q "$T/old_$f" "$T/new_$f" "/$g" "/$g" > /dev/null 2>&1 || same="no ($f /$g differs)"
+    done
+  done
+  cmp -s "$T/old_t_0.02.tsv" "$T/new_t_0.02.tsv" || same="no (the 0.02 MPa branch's table differs)"
+  [ "$same" = yes ] || failed=1
+  echo "| compact to 0.02 and 0.05 MPa, release | $th | $same |"
+done
 exit $failed

@@ -287,6 +287,7 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
   if (!opt.resumed) {
     const Observables o = e.observe();
     record_observables(o, film);
+    if (opt.observed) opt.observed(o);
     if (stop && stop(o)) done = opt.steps;
   }
   try {
@@ -298,6 +299,7 @@ long run_stage(Engine& e, const StageOptions& opt, Film& film,
         const Observables o = e.observe();
         record_observables(o, film);
         progress.observed(done, o);
+        if (opt.observed) opt.observed(o);
         if (stop && stop(o)) break;
       }
       checkpoint.after_step(done);

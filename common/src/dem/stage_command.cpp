@@ -183,28 +183,31 @@ void run_branch(const StageCommand& c, BranchStart start) {
     out.extras.erase(key::stage_input);  // what ties a checkpoint to its input; an output is free
     write_film(expand_target(c.output, target), out);
   };
+  // A descent's branch: the table first, as at the end of a stage (a branch whose table does not
+  // fit, a full disk, leaves no output that make would take for done), then the film.
+  auto write_branch = [&](double target, long step) {
+    if (root && !c.stage.table_path.empty() && c.stage.table_path != "-")
+      write_text_atomic(expand_target(c.stage.table_path, target),
+                        observables_table(film, st.start_step));
+    write_output(target);
+    if (!so.quiet)
+      std::fprintf(stderr, "dem-run compact: %s reached at step %ld (%s)\n",
+                   pressure_text(target).c_str(), step, expand_target(c.output, target).c_str());
+  };
+  // The protocol's observer: each observation advances the stage's state (its convergence, the
+  // walls of a release), and a descent writes the branch of every target the wall has passed but
+  // the last (written at the end) and pursues the next. The stop rule only reads the state.
   std::function<bool(const Observables&)> stop;
-  if (c.kind == StageKind::compact) {
-    stop = [&](const Observables& o) {
-      for (;;) {
-        if (!stage_done(e, st, c.protocol, film, o)) return false;
-        if (next + 1 == targets.size()) return true;  // the last one is written at the end
-        // The table first, as at the end of a stage: a branch whose table does not fit (a full
-        // disk) leaves no output that make would take for done.
-        if (root && !c.stage.table_path.empty() && c.stage.table_path != "-")
-          write_text_atomic(expand_target(c.stage.table_path, targets[next]),
-                            observables_table(film, st.start_step));
-        write_output(targets[next]);
-        if (!so.quiet)
-          std::fprintf(stderr, "dem-run compact: %s reached at step %ld (%s)\n",
-                       pressure_text(targets[next]).c_str(), o.step,
-                       expand_target(c.output, targets[next]).c_str());
+  if (c.kind != StageKind::run) {
+    so.observed = [&](const Observables& o) {
+      while (stage_done(e, st, c.protocol, film, o) && c.kind == StageKind::compact &&
+             next + 1 < targets.size()) {
+        write_branch(targets[next], o.step);
         st.target_pressure = targets[++next];
         st.converged = 0;
       }
     };
-  } else if (c.kind != StageKind::run) {
-    stop = [&](const Observables& o) { return stage_done(e, st, c.protocol, film, o); };
+    stop = [&](const Observables&) { return st.converged != 0; };
   }
   const long step0 = e.step_count();
   const auto t0 = std::chrono::steady_clock::now();

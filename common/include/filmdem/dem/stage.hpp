@@ -27,6 +27,9 @@ struct StageOptions {
   std::string checkpoint_path;  // "" no checkpoints
   // Adds the caller's state (the protocol's stage_state) to a checkpoint film.
   std::function<void(Film&)> add_to_checkpoint;
+  // Told of every observation, before the stop rule is asked (the protocol advances its state
+  // here, and a descent writes the branches it passes); the stop rule only reads that state.
+  std::function<void(const Observables&)> observed;
   bool quiet = false;
 };
 
@@ -37,11 +40,11 @@ void record_observables(const Observables& o, Film& film);
 Film checkpoint_film(const Engine& e, const Film& film, const std::vector<ProvenanceEntry>& chain,
                      const StageOptions& opt);
 
-// Runs the stage up to opt.steps; `stop(o)` is asked at every observation and ends the stage
-// when it returns true. Returns the number of steps of the stage run so far. Observables are
-// appended to `film`. On SIGINT/SIGTERM it writes a checkpoint and throws Interrupted.
-// Catches SIGINT and SIGTERM for its lifetime (the stage loop then checkpoints and stops); the
-// previous handlers come back after. Nested guards share the outermost one's.
+// Runs the stage up to opt.steps; at every observation opt.observed(o) is told, then `stop(o)`
+// is asked, and the stage ends when it returns true. Returns the number of steps of the stage run
+// so far. Observables are appended to `film`. On SIGINT/SIGTERM it writes a checkpoint and throws
+// Interrupted. Catches SIGINT and SIGTERM for its lifetime (the stage loop then checkpoints and
+// stops); the previous handlers come back after. Nested guards share the outermost one's.
 class SignalGuard {
  public:
   SignalGuard();
