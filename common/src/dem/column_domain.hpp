@@ -28,7 +28,8 @@ namespace filmdem::dem {
 class ColumnDomain final : public Domain {
  public:
   // Assigns each primary to the column its centre lies in.
-  ColumnDomain(Engine& engine, std::shared_ptr<Communicator> comm);
+  // The domain of the engine's data; it tells the motion when the held primaries change.
+  ColumnDomain(EngineData& data, Motion& motion, std::shared_ptr<Communicator> comm);
 
   bool is_root() const override { return comm_->root(); }
   bool distributed() const override { return true; }
@@ -66,7 +67,8 @@ class ColumnDomain final : public Domain {
   // exchanged every step between the force evaluation and the sums (column_exchange.cpp).
   void setup_cross_forces();
 
-  Engine& e_;
+  EngineData& d_;
+  Motion& motion_;
   std::shared_ptr<Communicator> comm_;
   ColumnDecomposition decomp_;
   ThreadBlocks held_chunks_;  // runs of held primaries: the neighbour search

@@ -19,15 +19,15 @@ std::vector<double> ColumnDomain::sums_in_film_order(const std::vector<double>& 
   std::vector<char> mine;
   Packer pk{mine};
   std::size_t t = 0;
-  for (std::size_t i = 0; i < e_.n_; ++i) {
-    if (!e_.particles_.owned[i]) continue;
-    pk.put(static_cast<std::uint32_t>(e_.film_index(i)));
+  for (std::size_t i = 0; i < d_.n; ++i) {
+    if (!d_.particles.owned[i]) continue;
+    pk.put(static_cast<std::uint32_t>(d_.film_index(i)));
     for (std::size_t c = 0; c < w; ++c) pk.put(terms[t++]);
   }
   const auto all = comm_->gather(mine);
   std::vector<char> result(w * sizeof(double));
   if (comm_->root()) {
-    std::vector<double> by_film(w * e_.n_, 0.0);
+    std::vector<double> by_film(w * d_.n, 0.0);
     for (const auto& part : all) {
       Unpacker up{part};
       while (!up.done()) {
@@ -36,7 +36,7 @@ std::vector<double> ColumnDomain::sums_in_film_order(const std::vector<double>& 
       }
     }
     std::vector<double> s(w, 0.0);
-    for (std::size_t g = 0; g < e_.n_; ++g)
+    for (std::size_t g = 0; g < d_.n; ++g)
       for (std::size_t c = 0; c < w; ++c) s[c] += by_film[w * g + c];
     std::memcpy(result.data(), s.data(), result.size());
   }
@@ -48,7 +48,7 @@ std::vector<double> ColumnDomain::sums_in_film_order(const std::vector<double>& 
 
 void ColumnDomain::setup_cross_forces() {
   const int P = comm_->size(), me = comm_->rank();
-  std::vector<int> owner(e_.local_count_, me);  // of each held primary (held ones come first)
+  std::vector<int> owner(d_.local_count, me);  // of each held primary (held ones come first)
   for (int r = 0; r < P; ++r)
     for (std::uint32_t i : ghost_recv_[r]) owner[i] = r;
   cross_pair_send_.assign(P, {});
@@ -59,46 +59,46 @@ void ColumnDomain::setup_cross_forces() {
   // ghost receives its whole row (ghost-ghost pairs are not listed). Both walk the rows in film
   // order and each row in film order of j, so the two sequences match entry by entry.
   std::vector<std::uint32_t> slots_sent(P, 0), slots_expected(P, 0);
-  const bool bridges = (e_.scene_.effects & effect::bridges) != 0 && !e_.bridges_.empty();
+  const bool bridges = (d_.scene.effects & effect::bridges) != 0 && !d_.bridges.state.empty();
   // The ghosts this rank's pairs and bridges read until the next build: only these need their
   // state every step (the others are refreshed at the build, before the neighbour search).
-  std::vector<std::uint8_t> read(e_.local_count_, 0);
-  for (std::size_t i = 0; i < e_.local_count_; ++i) {
-    if (e_.particles_.owned[i]) {
-      for (std::uint32_t k = e_.list_.start[i]; k < e_.list_.start[i + 1]; ++k)
-        if (!e_.particles_.owned[e_.list_.partner[k]]) {
-          cross_pair_send_[owner[e_.list_.partner[k]]].push_back(k);
-          slots_sent[owner[e_.list_.partner[k]]] += e_.list_.slot[k] != NeighbourList::no_slot;
-          read[e_.list_.partner[k]] = 1;
+  std::vector<std::uint8_t> read(d_.local_count, 0);
+  for (std::size_t i = 0; i < d_.local_count; ++i) {
+    if (d_.particles.owned[i]) {
+      for (std::uint32_t k = d_.list.start[i]; k < d_.list.start[i + 1]; ++k)
+        if (!d_.particles.owned[d_.list.partner[k]]) {
+          cross_pair_send_[owner[d_.list.partner[k]]].push_back(k);
+          slots_sent[owner[d_.list.partner[k]]] += d_.list.slot[k] != NeighbourList::no_slot;
+          read[d_.list.partner[k]] = 1;
         }
       if (!bridges) continue;
-      for (std::uint32_t q = e_.bridges_of_i_start_[i]; q < e_.bridges_of_i_start_[i + 1]; ++q) {
-        const SinterBridge& b = e_.bridges_[e_.bridges_of_i_[q]];
+      for (std::uint32_t q = d_.bridges.of_i_start[i]; q < d_.bridges.of_i_start[i + 1]; ++q) {
+        const SinterBridge& b = d_.bridges.state[d_.bridges.of_i[q]];
         const auto j = static_cast<std::size_t>(b.j);
-        if (b.status != BridgeStatus::intact || e_.particles_.owned[j]) continue;
+        if (b.status != BridgeStatus::intact || d_.particles.owned[j]) continue;
         // Its partner must be held here: it is, unless the bridge outgrew the ghost layer.
-        if (!e_.particles_.local[j])
-          throw DataError("step " + std::to_string(e_.step_) + ": the bridge between particles " +
-                          std::to_string(e_.film_index(i)) + " and " +
-                          std::to_string(e_.film_index(j)) + " is longer than the ghost layer (" +
+        if (!d_.particles.local[j])
+          throw DataError("step " + std::to_string(d_.step) + ": the bridge between particles " +
+                          std::to_string(d_.film_index(i)) + " and " +
+                          std::to_string(d_.film_index(j)) + " is longer than the ghost layer (" +
                           std::to_string(decomp_.ghost_width() * 1e9) +
                           " nm; on several ranks a bridge may reach 1.25 times the longest rest "
                           "length plus the skin)");
-        cross_bridge_send_[owner[j]].push_back(e_.bridges_of_i_[q]);
+        cross_bridge_send_[owner[j]].push_back(d_.bridges.of_i[q]);
         read[j] = 1;
       }
       // A bridge whose first primary is owned elsewhere adds only what that owner sends (a
       // bridge it no longer sends broke there: zero, not a value left from earlier).
-      for (std::uint32_t q = e_.bridges_of_j_start_[i]; q < e_.bridges_of_j_start_[i + 1]; ++q)
-        if (!e_.particles_.owned[static_cast<std::size_t>(e_.bridges_[e_.bridges_of_j_[q]].i)]) {
-          e_.bridge_force_[e_.bridges_of_j_[q]].setZero();
-          e_.bridge_torque_j_[e_.bridges_of_j_[q]].setZero();
+      for (std::uint32_t q = d_.bridges.of_j_start[i]; q < d_.bridges.of_j_start[i + 1]; ++q)
+        if (!d_.particles.owned[static_cast<std::size_t>(d_.bridges.state[d_.bridges.of_j[q]].i)]) {
+          d_.bridges.force[d_.bridges.of_j[q]].setZero();
+          d_.bridges.torque_j[d_.bridges.of_j[q]].setZero();
         }
     } else {
       auto& in = cross_pair_recv_[owner[i]];
-      for (std::uint32_t k = e_.list_.start[i]; k < e_.list_.start[i + 1]; ++k) {
+      for (std::uint32_t k = d_.list.start[i]; k < d_.list.start[i + 1]; ++k) {
         in.push_back(k);
-        slots_expected[owner[i]] += e_.list_.slot[k] != NeighbourList::no_slot;
+        slots_expected[owner[i]] += d_.list.slot[k] != NeighbourList::no_slot;
       }
     }
   }
@@ -115,7 +115,7 @@ void ColumnDomain::setup_cross_forces() {
     pk.put(slots_sent[r]);
     pk.put(static_cast<std::uint32_t>(cross_bridge_send_[r].size()));
     for (std::uint32_t b : cross_bridge_send_[r])
-      pk.put(static_cast<std::uint32_t>(e_.bridge_film_index(b)));
+      pk.put(static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)));
     for (std::size_t e = 0; e < ghost_recv_[r].size(); ++e)
       if (read[ghost_recv_[r][e]]) {
         pk.put(static_cast<std::uint32_t>(e));
@@ -128,14 +128,14 @@ void ColumnDomain::setup_cross_forces() {
     Unpacker up{in[r]};
     const auto pairs = up.get<std::uint32_t>(), slots = up.get<std::uint32_t>();
     if (pairs != cross_pair_recv_[r].size() || slots != slots_expected[r])
-      throw DataError("step " + std::to_string(e_.step_) + ": internal error: rank " +
+      throw DataError("step " + std::to_string(d_.step) + ": internal error: rank " +
                       std::to_string(r) + " lists " + std::to_string(pairs) +
                       " pairs with primaries of rank " + std::to_string(me) + ", which lists " +
                       std::to_string(cross_pair_recv_[r].size()));
     const auto nb = up.get<std::uint32_t>();
     for (std::uint32_t q = 0; q < nb; ++q)
       cross_bridge_recv_[r].push_back(
-          static_cast<std::uint32_t>(e_.bridge_engine_index(up.get<std::uint32_t>())));
+          static_cast<std::uint32_t>(d_.maps.bridge_engine_index(up.get<std::uint32_t>())));
     while (!up.done()) ghost_step_send_[r].push_back(ghost_send_[r].at(up.get<std::uint32_t>()));
   }
   auto bytes = [&](const std::vector<std::uint32_t>& pairs, std::uint32_t slots,
@@ -157,24 +157,24 @@ void ColumnDomain::exchange_forces() {
   for (int r = 0; r < P; ++r) {
     Vec3* p = reinterpret_cast<Vec3*>(cross_out_[r].data());
     for (std::uint32_t k : cross_pair_send_[r]) {
-      *p++ = e_.list_.pair_force[k];
-      if (e_.list_.slot[k] != NeighbourList::no_slot) *p++ = e_.list_.torque_on_j[e_.list_.slot[k]];
+      *p++ = d_.list.pair_force[k];
+      if (d_.list.slot[k] != NeighbourList::no_slot) *p++ = d_.list.torque_on_j[d_.list.slot[k]];
     }
     for (std::uint32_t b : cross_bridge_send_[r]) {
-      *p++ = e_.bridge_force_[b];
-      *p++ = e_.bridge_torque_j_[b];
+      *p++ = d_.bridges.force[b];
+      *p++ = d_.bridges.torque_j[b];
     }
   }
   comm_->exchange_known(cross_out_, cross_in_);
   for (int r = 0; r < P; ++r) {
     const Vec3* p = reinterpret_cast<const Vec3*>(cross_in_[r].data());
     for (std::uint32_t k : cross_pair_recv_[r]) {
-      e_.list_.pair_force[k] = *p++;
-      if (e_.list_.slot[k] != NeighbourList::no_slot) e_.list_.torque_on_j[e_.list_.slot[k]] = *p++;
+      d_.list.pair_force[k] = *p++;
+      if (d_.list.slot[k] != NeighbourList::no_slot) d_.list.torque_on_j[d_.list.slot[k]] = *p++;
     }
     for (std::uint32_t b : cross_bridge_recv_[r]) {
-      e_.bridge_force_[b] = *p++;
-      e_.bridge_torque_j_[b] = *p++;
+      d_.bridges.force[b] = *p++;
+      d_.bridges.torque_j[b] = *p++;
     }
   }
 }
@@ -187,26 +187,26 @@ void ColumnDomain::gather_to_root(bool full) {
   const unsigned gathered =
       ParticleStore::bit(ParticleRole::state) | ParticleStore::bit(ParticleRole::output);
   if (full) {
-    const std::vector<double> rows = e_.contact_rows();
+    const std::vector<double> rows = d_.contact_rows();
     pk.put(static_cast<std::uint64_t>(rows.size()));
     for (double v : rows) pk.put(v);
     std::uint32_t nb = 0;
-    for (const auto& b : e_.bridges_) nb += e_.particles_.owned[static_cast<std::size_t>(b.i)];
+    for (const auto& b : d_.bridges.state) nb += d_.particles.owned[static_cast<std::size_t>(b.i)];
     pk.put(nb);
-    for (std::size_t b = 0; b < e_.bridges_.size(); ++b)
-      if (e_.particles_.owned[static_cast<std::size_t>(e_.bridges_[b].i)]) {
-        pk.put(static_cast<std::uint32_t>(e_.bridge_film_index(b)));
-        pk.put(e_.bridge_in_film_indices(b));
+    for (std::size_t b = 0; b < d_.bridges.state.size(); ++b)
+      if (d_.particles.owned[static_cast<std::size_t>(d_.bridges.state[b].i)]) {
+        pk.put(static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)));
+        pk.put(d_.bridge_in_film_indices(b));
       }
   }
-  for (std::size_t i = 0; i < e_.n_; ++i) {
-    if (!e_.particles_.owned[i]) continue;
-    pk.put(static_cast<std::uint32_t>(e_.film_index(i)));
+  for (std::size_t i = 0; i < d_.n; ++i) {
+    if (!d_.particles.owned[i]) continue;
+    pk.put(static_cast<std::uint32_t>(d_.film_index(i)));
     if (full) {
-      e_.particles_.pack(i, gathered, [&](const auto& v) { pk.put(v); });
+      d_.particles.pack(i, gathered, [&](const auto& v) { pk.put(v); });
     } else {
-      pk.put(e_.particles_.position[i]);
-      pk.put(e_.particles_.velocity[i]);
+      pk.put(d_.particles.position[i]);
+      pk.put(d_.particles.velocity[i]);
     }
   }
   const auto all = comm_->gather(mine);
@@ -221,25 +221,24 @@ void ColumnDomain::gather_to_root(bool full) {
       const auto nb = up.get<std::uint32_t>();
       for (std::uint32_t k = 0; k < nb; ++k) {
         const auto g = up.get<std::uint32_t>();
-        e_.set_bridge_from_film_indices(g, up.get<SinterBridge>());
+        d_.set_bridge_from_film_indices(g, up.get<SinterBridge>());
       }
     } else if (r == 0) {
       continue;
     }
     while (!up.done()) {
-      const std::size_t i = e_.engine_index(up.get<std::uint32_t>());
+      const std::size_t i = d_.engine_index(up.get<std::uint32_t>());
       if (full) {
-        e_.particles_.unpack(i, gathered,
-                             [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+        d_.particles.unpack(i, gathered, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
       } else {
-        e_.particles_.position[i] = up.get<Vec3>();
-        e_.particles_.velocity[i] = up.get<Vec3>();
+        d_.particles.position[i] = up.get<Vec3>();
+        d_.particles.velocity[i] = up.get<Vec3>();
       }
     }
   }
   if (!full) return;
   // Contact rows sorted by (i, j), as one process writes them.
-  const std::size_t cols = e_.list_.row_columns();
+  const std::size_t cols = d_.list.row_columns();
   const std::size_t nrows = rows.size() / cols;
   std::vector<std::size_t> order(nrows);
   for (std::size_t k = 0; k < nrows; ++k) order[k] = k;
@@ -255,25 +254,25 @@ void ColumnDomain::gather_to_root(bool full) {
 
 std::string ColumnDomain::report() const {
   double ghosts = 0, owned = 0, cross_bridges = 0, cross_pairs = 0;
-  for (std::size_t i = 0; i < e_.n_; ++i) {
-    owned += e_.particles_.owned[i];
-    ghosts += e_.particles_.local[i] && !e_.particles_.owned[i];
+  for (std::size_t i = 0; i < d_.n; ++i) {
+    owned += d_.particles.owned[i];
+    ghosts += d_.particles.local[i] && !d_.particles.owned[i];
   }
-  for (const auto& b : e_.bridges_)
-    if (b.status == BridgeStatus::intact && e_.particles_.owned[static_cast<std::size_t>(b.i)] &&
-        !e_.particles_.owned[static_cast<std::size_t>(b.j)])
+  for (const auto& b : d_.bridges.state)
+    if (b.status == BridgeStatus::intact && d_.particles.owned[static_cast<std::size_t>(b.i)] &&
+        !d_.particles.owned[static_cast<std::size_t>(b.j)])
       cross_bridges += 1;
   double pairs = 0, bridges = 0;  // computed here
-  for (std::size_t i = 0; i < e_.n_; ++i)
-    if (e_.particles_.owned[i]) {
-      pairs += e_.list_.start[i + 1] - e_.list_.start[i];
-      for (std::uint32_t k = e_.list_.start[i]; k < e_.list_.start[i + 1]; ++k)
-        cross_pairs += !e_.particles_.owned[e_.list_.partner[k]];
+  for (std::size_t i = 0; i < d_.n; ++i)
+    if (d_.particles.owned[i]) {
+      pairs += d_.list.start[i + 1] - d_.list.start[i];
+      for (std::uint32_t k = d_.list.start[i]; k < d_.list.start[i + 1]; ++k)
+        cross_pairs += !d_.particles.owned[d_.list.partner[k]];
     }
-  for (const auto& b : e_.bridges_)
+  for (const auto& b : d_.bridges.state)
     bridges +=
-        b.status == BridgeStatus::intact && e_.particles_.owned[static_cast<std::size_t>(b.i)];
-  const double steps = static_cast<double>(std::max(1L, e_.step_ - e_.steps_at_start_));
+        b.status == BridgeStatus::intact && d_.particles.owned[static_cast<std::size_t>(b.i)];
+  const double steps = static_cast<double>(std::max(1L, d_.step - d_.steps_at_start));
   std::vector<double> v = {ghosts,
                            owned,
                            cross_bridges,

@@ -2,14 +2,14 @@
 #include "filmdem/dem/domain.hpp"
 
 #include "column_domain.hpp"
-#include "filmdem/dem/engine.hpp"
+#include "filmdem/dem/engine_data.hpp"
 
 namespace filmdem::dem {
 
-// Declared here only; a friend of the engine, like ColumnDomain.
+// Declared here only (ColumnDomain: column_domain.hpp).
 class SerialDomain final : public Domain {
  public:
-  explicit SerialDomain(const Engine& engine) : e_(engine) {}
+  explicit SerialDomain(const EngineData& data) : d_(data) {}
   bool is_root() const override { return true; }
   bool distributed() const override { return false; }
   double max(double x) const override { return x; }
@@ -25,23 +25,25 @@ class SerialDomain final : public Domain {
   }
   void before_build() override {}
   const std::uint8_t* searched() const override { return nullptr; }
-  const ThreadBlocks& search_blocks() const override { return e_.chunks_; }
+  const ThreadBlocks& search_blocks() const override { return d_.chunks; }
   void balance_search_blocks(int) override {}
   void after_build() override {}
   void refresh_ghosts() override {}
   void exchange_forces() override {}
   void gather_to_root(bool) override {}
-  std::vector<double> contact_history_rows() const override { return e_.contact_rows(); }
+  std::vector<double> contact_history_rows() const override { return d_.contact_rows(); }
   void set_rebalance_threshold(double, bool) override {}
   std::string report() const override { return {}; }
 
  private:
-  const Engine& e_;
+  const EngineData& d_;
 };
 
-std::unique_ptr<Domain> make_domain(Engine& engine, std::shared_ptr<Communicator> comm) {
-  if (comm && comm->size() > 1) return std::make_unique<ColumnDomain>(engine, std::move(comm));
-  return std::make_unique<SerialDomain>(engine);
+std::unique_ptr<Domain> make_domain(EngineData& data, Motion& motion,
+                                    std::shared_ptr<Communicator> comm) {
+  if (comm && comm->size() > 1)
+    return std::make_unique<ColumnDomain>(data, motion, std::move(comm));
+  return std::make_unique<SerialDomain>(data);
 }
 
 }  // namespace filmdem::dem

@@ -15,52 +15,29 @@
 
 namespace filmdem::dem {
 
-void Engine::build_bridge_incidence() {
-  // Incidence lists: bridges where a particle is first (own) or second (transposed), each in
-  // bridge order.
-  bridges_of_i_start_.assign(n_ + 1, 0);
-  bridges_of_j_start_.assign(n_ + 1, 0);
-  for (const auto& b : bridges_) {
-    ++bridges_of_i_start_[b.i + 1];
-    ++bridges_of_j_start_[b.j + 1];
-  }
-  for (std::size_t i = 0; i < n_; ++i) {
-    bridges_of_i_start_[i + 1] += bridges_of_i_start_[i];
-    bridges_of_j_start_[i + 1] += bridges_of_j_start_[i];
-  }
-  bridges_of_i_.resize(bridges_.size());
-  bridges_of_j_.resize(bridges_.size());
-  std::vector<std::uint32_t> fa(bridges_of_i_start_.begin(), bridges_of_i_start_.end() - 1),
-      fb(bridges_of_j_start_.begin(), bridges_of_j_start_.end() - 1);
-  for (std::size_t b = 0; b < bridges_.size(); ++b) {
-    bridges_of_i_[fa[bridges_[b].i]++] = static_cast<std::uint32_t>(b);
-    bridges_of_j_[fb[bridges_[b].j]++] = static_cast<std::uint32_t>(b);
-  }
-}
-
 void Engine::create_bridges() {
   double rmax = 0;
-  for (double r : particles_.radius) rmax = std::max(rmax, r);
-  const double f = scene_.bridge.create_factor;
-  std::vector<std::vector<SinterBridge>> found(n_);
+  for (double r : d_.particles.radius) rmax = std::max(rmax, r);
+  const double f = d_.scene.bridge.create_factor;
+  std::vector<std::vector<SinterBridge>> found(d_.n);
   long long coincident = -1;
-  for_pairs_within(particles_.position, film_.box, 2 * f * rmax,
+  for_pairs_within(d_.particles.position, d_.film.box, 2 * f * rmax,
                    [&](std::size_t i, std::size_t j, const Vec3& d) {
                      const double r = d.norm();
-                     if (r < 1e-3 * (particles_.radius[i] + particles_.radius[j])) {
+                     if (r < 1e-3 * (d_.particles.radius[i] + d_.particles.radius[j])) {
 #pragma omp critical
                        coincident = (static_cast<long long>(i) << 32) | j;
                      }
-                     if (film_.aggregate[i] != film_.aggregate[j]) return;
-                     if (r >= f * (particles_.radius[i] + particles_.radius[j]) ||
-                         r < 1e-3 * (particles_.radius[i] + particles_.radius[j]))
+                     if (d_.film.aggregate[i] != d_.film.aggregate[j]) return;
+                     if (r >= f * (d_.particles.radius[i] + d_.particles.radius[j]) ||
+                         r < 1e-3 * (d_.particles.radius[i] + d_.particles.radius[j]))
                        return;
                      SinterBridge b;
                      b.i = static_cast<std::int64_t>(i);
                      b.j = static_cast<std::int64_t>(j);
                      b.rest_length = r;
-                     b.bridge_radius = scene_.bridge.radius_factor *
-                                       std::min(particles_.radius[i], particles_.radius[j]);
+                     b.bridge_radius = d_.scene.bridge.radius_factor *
+                                       std::min(d_.particles.radius[i], d_.particles.radius[j]);
                      found[i].push_back(b);
                    });
   if (coincident >= 0)
@@ -68,35 +45,35 @@ void Engine::create_bridges() {
                     std::to_string(coincident & 0xffffffff) + " sit at nearly the same centre");
   std::size_t total = 0;
   for (const auto& list : found) total += list.size();
-  bridges_.reserve(total);  // exactly: growth by doubling would leave up to half unused
+  d_.bridges.state.reserve(total);  // exactly: growth by doubling would leave up to half unused
   for (auto& list : found) {
     std::sort(list.begin(), list.end(),
               [](const SinterBridge& a, const SinterBridge& b) { return a.j < b.j; });
-    bridges_.insert(bridges_.end(), list.begin(), list.end());
+    d_.bridges.state.insert(d_.bridges.state.end(), list.begin(), list.end());
   }
 }
 
 template <bool Conventions>
 void Engine::bridge_forces() {
-  const Box& box = film_.box;
-  const double dt = scene_.dt;
-  const SinterBridgeParams& bp = scene_.bridge;
+  const Box& box = d_.film.box;
+  const double dt = d_.scene.dt;
+  const SinterBridgeParams& bp = d_.scene.bridge;
   // Each bridge is computed by the thread that owns its first particle (see for_blocks), on the
   // rank that owns it.
-  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+  d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     // Locals, as in the pair loop: a bridge's status is a byte, whose store may alias any member.
-    const Vec3 *const position = particles_.position.data(),
-                      *const velocity = particles_.velocity.data(),
-                      *const spin = particles_.angular_velocity.data();
-    const double *const radius = particles_.radius.data(), *const contact_radius =
-                                                               particles_.contact_radius.data();
-    SinterBridge* const bridges = bridges_.data();
-    const BridgeStiffness* const stiffness = bridge_k_.data();
-    Vec3 *const force = bridge_force_.data(), *const torque_i = bridge_torque_i_.data(),
-                *const torque_j = bridge_torque_j_.data();
-    const std::uint32_t* const of_i = bridges_of_i_.data();
+    const Vec3 *const position = d_.particles.position.data(),
+                      *const velocity = d_.particles.velocity.data(),
+                      *const spin = d_.particles.angular_velocity.data();
+    const double *const radius = d_.particles.radius.data(), *const contact_radius =
+                                                                 d_.particles.contact_radius.data();
+    SinterBridge* const bridges = d_.bridges.state.data();
+    const BridgeStiffness* const stiffness = d_.bridges.stiffness.data();
+    Vec3 *const force = d_.bridges.force.data(), *const torque_i = d_.bridges.torque_i.data(),
+                *const torque_j = d_.bridges.torque_j.data();
+    const std::uint32_t* const of_i = d_.bridges.of_i.data();
     const double now = time_;
-    for (std::uint32_t q = bridges_of_i_start_[lo]; q < bridges_of_i_start_[hi]; ++q) {
+    for (std::uint32_t q = d_.bridges.of_i_start[lo]; q < d_.bridges.of_i_start[hi]; ++q) {
       const std::uint32_t b = of_i[q];
       SinterBridge& br = bridges[b];
       force[b].setZero();
@@ -154,16 +131,7 @@ void Engine::bridge_forces() {
 }
 
 double Engine::bridge_energy() const {
-  double e = 0;
-  for (std::size_t b = 0; b < bridges_.size() && b < bridge_k_.size(); ++b) {
-    const auto& br = bridges_[b];
-    if (br.status != BridgeStatus::intact || !particles_.owned[static_cast<std::size_t>(br.i)])
-      continue;
-    const auto& k = bridge_k_[b];
-    e += 0.5 * (br.normal_force.squaredNorm() / k.normal + br.shear_force.squaredNorm() / k.shear +
-                br.twist_moment.squaredNorm() / k.twist + br.bend_moment.squaredNorm() / k.bend);
-  }
-  std::vector<double> v = {e};
+  std::vector<double> v = {d_.bridges.energy(d_.particles.owned)};
   domain_->sum(v);
   return v[0];
 }

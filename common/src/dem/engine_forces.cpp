@@ -18,28 +18,31 @@ namespace filmdem::dem {
 template <unsigned E>
 void Engine::pair_forces() {
   const AdhesionTable& table = *table_;
-  const PairTerms::Params& terms = scene_.pair_terms;
-  const PairSetup setup{table_.get(), hertz_coef_.data(), scene_.dt,
-                        scene_.params<SlidingFriction>().lever_arm_shift};
-  for_blocks([&, setup](std::size_t lo, std::size_t hi, std::size_t, int) {
+  const PairTerms::Params& terms = d_.scene.pair_terms;
+  const PairSetup setup{table_.get(), hertz_coef_.data(), d_.scene.dt,
+                        d_.scene.params<SlidingFriction>().lever_arm_shift};
+  d_.for_blocks([&, setup](std::size_t lo, std::size_t hi, std::size_t, int) {
     // The arrays and constants the loop reads, as locals: a store through the byte array in_contact
     // may alias any object, so what the loop read through `this` or the closure would be loaded
     // again after each one.
-    const Box box = film_.box;
-    const double cut_extra = list_cut_extra_;
-    const Vec3 *const position = particles_.position.data(),
-                      *const velocity = particles_.velocity.data(),
-                      *const spin = particles_.angular_velocity.data();
-    const double *const radius = particles_.radius.data(), *const contact_radius =
-                                                               particles_.contact_radius.data();
-    const int* const size_class = particles_.size_class.data();
-    const std::uint32_t *const start = list_.start.data(), *const partner = list_.partner.data(),
-                               *const slot = list_.slot.data();
-    double* const history = list_.history.data();
+    const Box box = d_.film.box;
+    const double cut_extra = d_.list_cut_extra;
+    const Vec3 *const position = d_.particles.position.data(),
+                      *const velocity = d_.particles.velocity.data(),
+                      *const spin = d_.particles.angular_velocity.data();
+    const double *const radius = d_.particles.radius.data(), *const contact_radius =
+                                                                 d_.particles.contact_radius.data();
+    const int* const size_class = d_.particles.size_class.data();
+    const std::uint32_t *const start = d_.list.start.data(),
+                               *const partner = d_.list.partner.data(),
+                               *const slot = d_.list.slot.data();
+    double* const history = d_.list.history.data();
     constexpr std::size_t width = PairTerms::history_size;
-    Vec3 *const pair_force = list_.pair_force.data(), *const torque_on_j = list_.torque_on_j.data(),
-                *const force = particles_.force.data(), *const torque = particles_.torque.data();
-    std::uint8_t* const in_contact = list_.in_contact.data();
+    Vec3 *const pair_force = d_.list.pair_force.data(),
+                *const torque_on_j = d_.list.torque_on_j.data(),
+                *const force = d_.particles.force.data(),
+                *const torque = d_.particles.torque.data();
+    std::uint8_t* const in_contact = d_.list.in_contact.data();
     for (std::size_t i = lo; i < hi; ++i) {
       const Vec3 xi = position[i];
       const double ri = radius[i], rci = contact_radius[i];
@@ -62,7 +65,7 @@ void Engine::pair_forces() {
           g.r = std::sqrt(r2);
           if (g.r < 1e-3 * contact) {  // reported after the loop: no exceptions inside OpenMP
 #pragma omp critical
-            bad_pair_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
+            bad_pair_ = (static_cast<long long>(d_.film_index(i)) << 32) | d_.film_index(j);
             continue;
           }
           g.n = d / g.r;
@@ -73,7 +76,7 @@ void Engine::pair_forces() {
           g.rcj = rcj;
           if (g.overlap > 0 && s == no_slot) {  // cannot happen while the list is rebuilt in time
 #pragma omp critical
-            bad_slot_ = (static_cast<long long>(film_index(i)) << 32) | film_index(j);
+            bad_slot_ = (static_cast<long long>(d_.film_index(i)) << 32) | d_.film_index(j);
             continue;
           }
           const PairBodies bodies{velocity[i], velocity[j], spin[i], spin[j]};
@@ -107,20 +110,20 @@ void Engine::dispatch_pair_forces() {
   // One instantiation of the pair loop per subset of the pair effects (the registry's bits).
   static const auto table = pair_table(std::make_index_sequence<effect::pair_effects + 1>{});
   bad_pair_ = bad_slot_ = -1;
-  (this->*table[scene_.effects & effect::pair_effects])();
+  (this->*table[d_.scene.effects & effect::pair_effects])();
   if (bad_slot_ >= 0)
-    throw DataError("step " + std::to_string(step_) + ": internal error: particles " +
+    throw DataError("step " + std::to_string(d_.step) + ": internal error: particles " +
                     std::to_string(bad_slot_ >> 32) + " and " +
                     std::to_string(bad_slot_ & 0xffffffff) +
                     " touch without a contact slot (the neighbour list was not rebuilt in time)");
   if (bad_pair_ >= 0)
-    throw DataError("step " + std::to_string(step_) + ": particles " +
+    throw DataError("step " + std::to_string(d_.step) + ": particles " +
                     std::to_string(bad_pair_ >> 32) + " and " +
                     std::to_string(bad_pair_ & 0xffffffff) + " sit at nearly the same centre");
 }
 
 void Engine::wall_forces() {
-  const double dt = scene_.dt;
+  const double dt = d_.scene.dt;
   // One wall on particle i: `depth` its overlap, `nrm` the wall's normal into the film, `speed`
   // the wall's velocity along z. (Subtracting a zero velocity for the fixed wall is exact.)
   auto one_wall = [&](std::size_t i, double depth, const Vec3& nrm, double speed, WallHistory& h,
@@ -131,48 +134,49 @@ void Engine::wall_forces() {
       return;
     }
     Vec3 force, torque;
-    fn = wall_contact(scene_.wall, particles_.contact_radius[i], particles_.mass[i], depth, nrm,
-                      particles_.velocity[i] - Vec3(0, 0, speed), particles_.angular_velocity[i],
-                      dt, h, force, torque);
-    particles_.force[i] += force;
-    particles_.torque[i] += torque;
+    fn = wall_contact(d_.scene.wall, d_.particles.contact_radius[i], d_.particles.mass[i], depth,
+                      nrm, d_.particles.velocity[i] - Vec3(0, 0, speed),
+                      d_.particles.angular_velocity[i], dt, h, force, torque);
+    d_.particles.force[i] += force;
+    d_.particles.torque[i] += torque;
   };
-  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+  d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
     for (std::size_t i = lo; i < hi; ++i) {
-      const double R = particles_.contact_radius[i];
-      one_wall(i, R - (particles_.position[i].z() - wall_lo_), Vec3::UnitZ(), 0.0,
-               particles_.wall_history_lower[i], particles_.wall_force_lower[i]);
-      one_wall(i, R - (wall_hi_ - particles_.position[i].z()), -Vec3::UnitZ(), wall_velocity_,
-               particles_.wall_history_upper[i], particles_.wall_force_upper[i]);
+      const double R = d_.particles.contact_radius[i];
+      one_wall(i, R - (d_.particles.position[i].z() - d_.walls.lower), Vec3::UnitZ(), 0.0,
+               d_.particles.wall_history_lower[i], d_.particles.wall_force_lower[i]);
+      one_wall(i, R - (d_.walls.upper - d_.particles.position[i].z()), -Vec3::UnitZ(),
+               d_.walls.velocity, d_.particles.wall_history_upper[i],
+               d_.particles.wall_force_upper[i]);
     }
   });
 }
 
 void Engine::compute_forces() {
   dispatch_pair_forces();
-  if (scene_.effects & effect::bridges) {
-    if (scene_.bridge.any_convention())
+  if (d_.scene.effects & effect::bridges) {
+    if (d_.scene.bridge.any_convention())
       bridge_forces<true>();
     else
       bridge_forces<false>();
   }
   domain_->exchange_forces();
-  const bool bridge_sums = !bridges_.empty() && (scene_.effects & effect::bridges);
-  for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
-    const std::uint32_t *const by_j_start = list_.transposed_start.data(),
-                               *const by_j = list_.transposed.data(),
-                               *const slot = list_.slot.data();
-    const Vec3 *const pair_force = list_.pair_force.data(), *const torque_on_j =
-                                                                list_.torque_on_j.data();
-    const std::uint32_t *const of_i_start = bridges_of_i_start_.data(),
-                               *const of_i = bridges_of_i_.data(),
-                               *const of_j_start = bridges_of_j_start_.data(),
-                               *const of_j = bridges_of_j_.data();
-    const Vec3 *const bridge_force = bridge_force_.data(),
-                      *const bridge_torque_i = bridge_torque_i_.data(),
-                      *const bridge_torque_j = bridge_torque_j_.data();
+  const bool bridge_sums = !d_.bridges.state.empty() && (d_.scene.effects & effect::bridges);
+  d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    const std::uint32_t *const by_j_start = d_.list.transposed_start.data(),
+                               *const by_j = d_.list.transposed.data(),
+                               *const slot = d_.list.slot.data();
+    const Vec3 *const pair_force = d_.list.pair_force.data(), *const torque_on_j =
+                                                                  d_.list.torque_on_j.data();
+    const std::uint32_t *const of_i_start = d_.bridges.of_i_start.data(),
+                               *const of_i = d_.bridges.of_i.data(),
+                               *const of_j_start = d_.bridges.of_j_start.data(),
+                               *const of_j = d_.bridges.of_j.data();
+    const Vec3 *const bridge_force = d_.bridges.force.data(),
+                      *const bridge_torque_i = d_.bridges.torque_i.data(),
+                      *const bridge_torque_j = d_.bridges.torque_j.data();
     for (std::size_t i = lo; i < hi; ++i) {
-      Vec3 f = particles_.force[i], t = particles_.torque[i];  // row i's pairs (pair_forces)
+      Vec3 f = d_.particles.force[i], t = d_.particles.torque[i];  // row i's pairs (pair_forces)
       for (std::uint32_t q = by_j_start[i]; q < by_j_start[i + 1]; ++q) {
         const std::uint32_t k = by_j[q];
         f -= pair_force[k];
@@ -189,17 +193,17 @@ void Engine::compute_forces() {
         }
       }
       if (drag_ > 0) {
-        f -= drag_ * particles_.velocity[i];
-        t -= drag_ * particles_.contact_radius[i] * particles_.contact_radius[i] *
-             particles_.angular_velocity[i];
+        f -= drag_ * d_.particles.velocity[i];
+        t -= drag_ * d_.particles.contact_radius[i] * d_.particles.contact_radius[i] *
+             d_.particles.angular_velocity[i];
       }
-      particles_.force[i] = f;
-      particles_.torque[i] = t;
+      d_.particles.force[i] = f;
+      d_.particles.torque[i] = t;
     }
   });
-  if (scene_.effects & effect::walls) wall_forces();
+  if (d_.scene.effects & effect::walls) wall_forces();
   for (const auto& [g, fe] : external_)
-    if (particles_.owned[engine_index(g)]) particles_.force[engine_index(g)] += fe;
+    if (d_.particles.owned[d_.engine_index(g)]) d_.particles.force[d_.engine_index(g)] += fe;
 }
 
 void Engine::set_external_force(std::size_t i, const Vec3& f) {

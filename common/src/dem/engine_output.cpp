@@ -19,30 +19,30 @@ namespace filmdem::dem {
 
 Observables Engine::observe() const {
   Observables o;
-  o.step = step_;
+  o.step = d_.step;
   o.time = time_;
   // Counts and extremes are exact in any order; the sums are taken over the particles in film
   // order (domain.hpp), so that the stop criteria see the same bits on any number of ranks.
-  const bool walls = (scene_.effects & effect::walls) != 0;
+  const bool walls = (d_.scene.effects & effect::walls) != 0;
   double top = -1e300, bottom = 1e300;
   long contacts = 0;  // each pair once: on the owner of its first primary
   std::vector<double> terms;
-  terms.reserve(4 * n_);
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (!particles_.owned[i]) continue;
-    top = std::max(top, particles_.position[i].z() + particles_.radius[i]);
-    bottom = std::min(bottom, particles_.position[i].z() - particles_.radius[i]);
-    for (std::uint32_t k = list_.start[i]; k < list_.start[i + 1]; ++k)
-      if (list_.slot[k] != no_slot) contacts += list_.in_contact[list_.slot[k]];
-    terms.insert(terms.end(),
-                 {0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm() +
-                      0.5 * particles_.inertia[i] * particles_.angular_velocity[i].squaredNorm(),
-                  4.0 / 3.0 * M_PI * std::pow(particles_.radius[i], 3),
-                  walls ? particles_.wall_force_lower[i] : 0.0,
-                  walls ? particles_.wall_force_upper[i] : 0.0});
+  terms.reserve(4 * d_.n);
+  for (std::size_t i = 0; i < d_.n; ++i) {
+    if (!d_.particles.owned[i]) continue;
+    top = std::max(top, d_.particles.position[i].z() + d_.particles.radius[i]);
+    bottom = std::min(bottom, d_.particles.position[i].z() - d_.particles.radius[i]);
+    for (std::uint32_t k = d_.list.start[i]; k < d_.list.start[i + 1]; ++k)
+      if (d_.list.slot[k] != no_slot) contacts += d_.list.in_contact[d_.list.slot[k]];
+    terms.insert(terms.end(), {0.5 * d_.particles.mass[i] * d_.particles.velocity[i].squaredNorm() +
+                                   0.5 * d_.particles.inertia[i] *
+                                       d_.particles.angular_velocity[i].squaredNorm(),
+                               4.0 / 3.0 * M_PI * std::pow(d_.particles.radius[i], 3),
+                               walls ? d_.particles.wall_force_lower[i] : 0.0,
+                               walls ? d_.particles.wall_force_upper[i] : 0.0});
   }
-  for (const auto& b : bridges_) {
-    if (!particles_.owned[static_cast<std::size_t>(b.i)]) continue;
+  for (const auto& b : d_.bridges.state) {
+    if (!d_.particles.owned[static_cast<std::size_t>(b.i)]) continue;
     if (b.status == BridgeStatus::intact) ++o.bridges_intact;
     if (b.status == BridgeStatus::broken_normal) ++o.bridges_broken_normal;
     if (b.status == BridgeStatus::broken_tangential) ++o.bridges_broken_tangential;
@@ -64,37 +64,37 @@ Observables Engine::observe() const {
   o.force_upper = s[3];
   o.kinetic_energy = ke;
   o.film_height = top;
-  o.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(n_);
-  const double area = film_.box.edges.x() * film_.box.edges.y();
+  o.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(d_.n);
+  const double area = d_.film.box.edges.x() * d_.film.box.edges.y();
   if (area > 0 && top > bottom) o.porosity_film = 1 - vp / (area * (top - bottom));
-  if (scene_.effects & effect::walls) {
-    o.wall_lower = wall_lo_;
-    o.wall_upper = wall_hi_;
+  if (d_.scene.effects & effect::walls) {
+    o.wall_lower = d_.walls.lower;
+    o.wall_upper = d_.walls.upper;
     if (area > 0) {
       o.pressure_lower = o.force_lower / area;
       o.pressure_upper = o.force_upper / area;
-      o.porosity_walls = 1 - vp / (area * (wall_hi_ - wall_lo_));
+      o.porosity_walls = 1 - vp / (area * (d_.walls.upper - d_.walls.lower));
     }
   }
   return o;
 }
 
 Film Engine::state() const {
-  Film f = film_;
-  f.position = film_order(particles_.position);
-  f.velocity = film_order(particles_.velocity);
-  f.angular_velocity = film_order(particles_.angular_velocity);
-  f.bridges.resize(bridges_.size());
-  for (std::size_t k = 0; k < bridges_.size(); ++k)
-    f.bridges[bridge_film_index(k)] = bridge_in_film_indices(k);
-  f.step = step_;
+  Film f = d_.film;
+  f.position = film_order(d_.particles.position);
+  f.velocity = film_order(d_.particles.velocity);
+  f.angular_velocity = film_order(d_.particles.angular_velocity);
+  f.bridges.resize(d_.bridges.state.size());
+  for (std::size_t k = 0; k < d_.bridges.state.size(); ++k)
+    f.bridges[d_.maps.bridge_film_index(k)] = d_.bridge_in_film_indices(k);
+  f.step = d_.step;
   f.time = time_;
   motion_->write_state(f);
   // Along open axes the box is only an extent: widen it to hold the particles where they went.
   for (int k = 0; k < 3; ++k) {
     if (f.box.periodic[k]) continue;
     double lo = f.box.offset[k], hi = f.box.offset[k] + f.box.edges[k];
-    for (const Vec3& p : particles_.position) {
+    for (const Vec3& p : d_.particles.position) {
       lo = std::min(lo, p[k]);
       hi = std::max(hi, p[k]);
     }
@@ -109,7 +109,7 @@ Film Engine::state() const {
   Film::Extra h;
   h.unit = "1";
   h.values = domain_->contact_history_rows();
-  const auto cols = static_cast<std::int64_t>(list_.row_columns());
+  const auto cols = static_cast<std::int64_t>(d_.list.row_columns());
   const auto rows = static_cast<std::int64_t>(h.values.size()) / cols;
   h.dims = {rows, cols};
   if (rows > 0) f.extras[key::contact_history] = h;
@@ -119,7 +119,7 @@ Film Engine::state() const {
 Film Engine::checkpoint_state() const {
   Film f = state();
   // The store's checkpointed arrays, in film order.
-  particles_.for_each([&](const auto& a, const ParticleField& field) {
+  d_.particles.for_each([&](const auto& a, const ParticleField& field) {
     if (!field.checkpointed) return;
     if constexpr (std::is_same_v<std::decay_t<decltype(a)>, std::vector<Vec3>>) {
       Film::Extra x;
@@ -134,23 +134,12 @@ Film Engine::checkpoint_state() const {
   });
   motion_->write_checkpoint(f);
   Film::Extra st;
-  st.values = EngineContinuation{step_, drag_, wall_lo_, wall_hi_}.values();
+  st.values = EngineContinuation{d_.step, drag_, d_.walls.lower, d_.walls.upper}.values();
   st.dims = {static_cast<std::int64_t>(st.values.size())};
   f.extras[key::engine_state] = st;
-  if (scene_.effects & effect::walls) {
-    // The primaries touching a wall, or with history left from touching it.
+  if (d_.scene.effects & effect::walls) {
     Film::Extra w;
-    for (std::size_t g = 0; g < n_; ++g)
-      for (int side = 0; side < 2; ++side) {
-        const std::size_t i = engine_index(g);
-        WallHistoryRow row{
-            g, side, side == 0 ? particles_.wall_force_lower[i] : particles_.wall_force_upper[i],
-            side == 0 ? particles_.wall_history_lower[i] : particles_.wall_history_upper[i]};
-        if (row.normal_force == 0 && row.history.slip.squaredNorm() == 0 &&
-            row.history.rolling_torque.squaredNorm() == 0)
-          continue;
-        row.append_to(w.values);
-      }
+    w.values = Walls::rows(d_.particles, d_.n, [&](std::size_t g) { return d_.engine_index(g); });
     constexpr auto cols = static_cast<std::int64_t>(WallHistoryRow::columns);
     w.dims = {static_cast<std::int64_t>(w.values.size()) / cols, cols};
     f.extras[key::engine_wall_history] = w;

@@ -7,37 +7,37 @@
 
 namespace filmdem::dem {
 
-// Declared here only; a friend of the engine, like RigidMotion.
+// Declared here only (RigidMotion: rigid_motion.hpp).
 class FreeMotion final : public Motion {
  public:
-  explicit FreeMotion(Engine& engine) : e_(engine) {}
+  explicit FreeMotion(EngineData& data) : d_(data) {}
 
   double kick_drift(double dt) override {
-    ParticleStore& p = e_.particles_;
-    std::fill(e_.thread_moved_.begin(), e_.thread_moved_.end(), 0.0);
+    ParticleStore& p = d_.particles;
+    std::fill(d_.thread_moved.begin(), d_.thread_moved.end(), 0.0);
     // The displacement since the last build is measured in the drift pass, which reads the
     // position anyway. Owned primaries only: ghosts get their new state from their owners.
-    e_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
+    d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
       const Arrays a(p);
       const Vec3* const at_build = p.position_at_build.data();
-      const Box box = e_.film_.box;
-      double m = e_.thread_moved_[t];
+      const Box box = d_.film.box;
+      double m = d_.thread_moved[t];
       for (std::size_t i = lo; i < hi; ++i) {
         if (!a.frozen[i]) {
           a.velocity[i] += 0.5 * dt / a.mass[i] * a.force[i];
           a.spin[i] += 0.5 * dt / a.inertia[i] * a.torque[i];
         }
         a.position[i] += dt * a.velocity[i];
-        m = std::max(m, Engine::squared_displacement(a.position[i], at_build[i], box));
+        m = std::max(m, EngineData::squared_displacement(a.position[i], at_build[i], box));
       }
-      e_.thread_moved_[t] = m;
+      d_.thread_moved[t] = m;
     });
-    return *std::max_element(e_.thread_moved_.begin(), e_.thread_moved_.end());
+    return *std::max_element(d_.thread_moved.begin(), d_.thread_moved.end());
   }
 
   void kick(double dt) override {
-    ParticleStore& p = e_.particles_;
-    e_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    ParticleStore& p = d_.particles;
+    d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
       const Arrays a(p);
       for (std::size_t i = lo; i < hi; ++i) {
         if (a.frozen[i]) continue;
@@ -49,6 +49,7 @@ class FreeMotion final : public Motion {
 
   void start() override {}
   void forces_ready() override {}
+  void attach(const Domain&) override {}
   const std::uint32_t* body_of() const override { return nullptr; }
   bool places_held_primaries() const override { return false; }
   void held_changed() override {}
@@ -76,13 +77,13 @@ class FreeMotion final : public Motion {
     const double *mass, *inertia;
     const std::uint8_t* frozen;
   };
-  Engine& e_;
+  EngineData& d_;
   RigidBodies none_;
 };
 
-std::unique_ptr<Motion> make_motion(Engine& engine, bool rigid) {
-  if (rigid) return std::make_unique<RigidMotion>(engine);
-  return std::make_unique<FreeMotion>(engine);
+std::unique_ptr<Motion> make_motion(EngineData& data, bool rigid) {
+  if (rigid) return std::make_unique<RigidMotion>(data);
+  return std::make_unique<FreeMotion>(data);
 }
 
 }  // namespace filmdem::dem

@@ -12,14 +12,14 @@
 
 namespace filmdem::dem {
 
-RigidMotion::RigidMotion(Engine& engine) : e_(engine) {
-  const Box& box = e_.film_.box;
+RigidMotion::RigidMotion(EngineData& data) : d_(data) {
+  const Box& box = d_.film.box;
   std::map<std::int64_t, std::uint32_t> index;
   std::vector<std::uint32_t> count;
-  bodies_.body_of.resize(e_.n_);
-  for (std::size_t i = 0; i < e_.n_; ++i) {
+  bodies_.body_of.resize(d_.n);
+  for (std::size_t i = 0; i < d_.n; ++i) {
     auto [it, fresh] =
-        index.emplace(e_.film_.aggregate[i], static_cast<std::uint32_t>(count.size()));
+        index.emplace(d_.film.aggregate[i], static_cast<std::uint32_t>(count.size()));
     if (fresh) count.push_back(0);
     bodies_.body_of[i] = it->second;
     ++count[it->second];
@@ -28,30 +28,30 @@ RigidMotion::RigidMotion(Engine& engine) : e_(engine) {
   bodies_.member_start.assign(nb + 1, 0);
   for (std::size_t b = 0; b < nb; ++b)
     bodies_.member_start[b + 1] = bodies_.member_start[b] + count[b];
-  bodies_.member.resize(e_.n_);
+  bodies_.member.resize(d_.n);
   std::vector<std::uint32_t> fill(bodies_.member_start.begin(), bodies_.member_start.end() - 1);
-  for (std::size_t i = 0; i < e_.n_; ++i)
+  for (std::size_t i = 0; i < d_.n; ++i)
     bodies_.member[fill[bodies_.body_of[i]]++] = static_cast<std::uint32_t>(i);
   bodies_.state.assign(nb, {});
   bodies_.mass.assign(nb, 0);
   bodies_.inertia.assign(nb, Vec3::Zero());
-  bodies_.offset.assign(e_.n_, Vec3::Zero());
+  bodies_.offset.assign(d_.n, Vec3::Zero());
   for (std::size_t b = 0; b < nb; ++b) {
     const std::uint32_t m0 = bodies_.member_start[b], m1 = bodies_.member_start[b + 1];
     // Members unwrapped next to the first one (aggregates are smaller than half the box).
-    const Vec3 ref = e_.particles_.position[bodies_.member[m0]];
+    const Vec3 ref = d_.particles.position[bodies_.member[m0]];
     std::vector<Vec3> r(m1 - m0);
     double M = 0;
     Vec3 com = Vec3::Zero(), p = Vec3::Zero();
     for (std::uint32_t q = m0; q < m1; ++q) {
       const std::uint32_t i = bodies_.member[q];
-      Vec3 d = e_.particles_.position[i] - ref;
+      Vec3 d = d_.particles.position[i] - ref;
       for (int k = 0; k < 2; ++k)
         if (box.periodic[k]) d[k] -= box.edges[k] * std::round(d[k] / box.edges[k]);
       r[q - m0] = ref + d;
-      M += e_.particles_.mass[i];
-      com += e_.particles_.mass[i] * r[q - m0];
-      p += e_.particles_.mass[i] * e_.particles_.velocity[i];
+      M += d_.particles.mass[i];
+      com += d_.particles.mass[i] * r[q - m0];
+      p += d_.particles.mass[i] * d_.particles.velocity[i];
     }
     com /= M;
     Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
@@ -59,11 +59,11 @@ RigidMotion::RigidMotion(Engine& engine) : e_(engine) {
     for (std::uint32_t q = m0; q < m1; ++q) {
       const std::uint32_t i = bodies_.member[q];
       const Vec3 d = r[q - m0] - com;
-      I += e_.particles_.mass[i] *
+      I += d_.particles.mass[i] *
                (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()) +
-           e_.particles_.inertia[i] * Eigen::Matrix3d::Identity();
-      L += e_.particles_.mass[i] * d.cross(e_.particles_.velocity[i]) +
-           e_.particles_.inertia[i] * e_.particles_.angular_velocity[i];
+           d_.particles.inertia[i] * Eigen::Matrix3d::Identity();
+      L += d_.particles.mass[i] * d.cross(d_.particles.velocity[i]) +
+           d_.particles.inertia[i] * d_.particles.angular_velocity[i];
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
     Eigen::Matrix3d axes = eig.eigenvectors();
@@ -71,7 +71,7 @@ RigidMotion::RigidMotion(Engine& engine) : e_(engine) {
     RigidBodyState& s = bodies_.state[b];
     s.orientation = Eigen::Quaterniond(axes).normalized();
     s.centre = com;
-    e_.wrap(s.centre);
+    d_.wrap(s.centre);
     s.velocity = p / M;
     // Angular momentum about the centre of mass of the primaries' motion, in the body frame
     // (the primaries' motion relative to the body is dropped: the body is rigid from now on).
@@ -98,11 +98,11 @@ void RigidMotion::place_members(bool positions) {
       const std::uint32_t i = bodies_.member[q];
       const Vec3 r = Q * bodies_.offset[q];
       if (positions) {
-        e_.particles_.position[i] = s.centre + r;
-        e_.wrap(e_.particles_.position[i]);
+        d_.particles.position[i] = s.centre + r;
+        d_.wrap(d_.particles.position[i]);
       }
-      e_.particles_.velocity[i] = s.velocity + w.cross(r);
-      e_.particles_.angular_velocity[i] = w;
+      d_.particles.velocity[i] = s.velocity + w.cross(r);
+      d_.particles.angular_velocity[i] = w;
     }
   }
 }
@@ -119,9 +119,9 @@ void RigidMotion::body_loads() {
     Vec3 F = Vec3::Zero(), T = Vec3::Zero();
     for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q) {
       const std::uint32_t i = bodies_.member[q];
-      if (!e_.particles_.owned[i]) continue;
-      F += e_.particles_.force[i];
-      T += (Q * bodies_.offset[q]).cross(e_.particles_.force[i]) + e_.particles_.torque[i];
+      if (!d_.particles.owned[i]) continue;
+      F += d_.particles.force[i];
+      T += (Q * bodies_.offset[q]).cross(d_.particles.force[i]) + d_.particles.torque[i];
     }
     body_force_[b] = F;
     body_torque_[b] = T;
@@ -133,7 +133,7 @@ void RigidMotion::body_loads() {
       v[6 * b + k] = body_force_[b][k];
       v[6 * b + 3 + k] = body_torque_[b][k];
     }
-  e_.domain_->sum(v);
+  domain_->sum(v);
   for (std::size_t b = 0; b < nb; ++b)
     for (int k = 0; k < 3; ++k) {
       body_force_[b][k] = v[6 * b + k];
@@ -156,19 +156,19 @@ double RigidMotion::kick_drift(double dt) {
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     RigidBodyState& s = bodies_.state[b];
     s.centre += dt * s.velocity;
-    e_.wrap(s.centre);
+    d_.wrap(s.centre);
     free_rotation(dt, bodies_.inertia[b], s);
   }
   place_members(true);
   // The displacement since the last build, as the minimum image (a body's primaries are wrapped
   // into the box as they go).
-  std::fill(e_.thread_moved_.begin(), e_.thread_moved_.end(), 0.0);
-  e_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
-    double m = e_.thread_moved_[t];
-    for (std::size_t i = lo; i < hi; ++i) m = std::max(m, e_.moved_since_build(i));
-    e_.thread_moved_[t] = m;
+  std::fill(d_.thread_moved.begin(), d_.thread_moved.end(), 0.0);
+  d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
+    double m = d_.thread_moved[t];
+    for (std::size_t i = lo; i < hi; ++i) m = std::max(m, d_.moved_since_build(i));
+    d_.thread_moved[t] = m;
   });
-  return *std::max_element(e_.thread_moved_.begin(), e_.thread_moved_.end());
+  return *std::max_element(d_.thread_moved.begin(), d_.thread_moved.end());
 }
 
 void RigidMotion::kick(double dt) {
@@ -181,7 +181,7 @@ void RigidMotion::held_changed() {
   local_bodies_.clear();
   for (std::size_t b = 0; b < bodies_.size(); ++b)
     for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q)
-      if (e_.particles_.local[bodies_.member[q]]) {
+      if (d_.particles.local[bodies_.member[q]]) {
         local_bodies_.push_back(static_cast<std::uint32_t>(b));
         break;
       }
@@ -206,7 +206,7 @@ bool RigidMotion::restore(const Film& film) {
     return &x;
   };
   const auto* body = get(key::engine_body, bodies_.size(), 17);
-  const auto* offset = get(key::engine_body_offset, e_.n_, 3);
+  const auto* offset = get(key::engine_body_offset, d_.n, 3);
   if (!body || !offset) return false;
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     const double* r = body->values.data() + 17 * b;
@@ -218,7 +218,7 @@ bool RigidMotion::restore(const Film& film) {
     bodies_.inertia[b] = Vec3(r[13], r[14], r[15]);
     bodies_.mass[b] = r[16];
   }
-  for (std::size_t q = 0; q < e_.n_; ++q)
+  for (std::size_t q = 0; q < d_.n; ++q)
     bodies_.offset[q] =
         Vec3(offset->values[3 * q], offset->values[3 * q + 1], offset->values[3 * q + 2]);
   return true;
@@ -226,9 +226,9 @@ bool RigidMotion::restore(const Film& film) {
 
 void RigidMotion::write_state(Film& f) const {
   // Each primary turns with its body: the body's principal frame -> world.
-  f.orientation.resize(e_.n_);
-  for (std::size_t i = 0; i < e_.n_; ++i) {
-    const auto& q = bodies_.state[bodies_.body_of[e_.engine_index(i)]].orientation;
+  f.orientation.resize(d_.n);
+  for (std::size_t i = 0; i < d_.n; ++i) {
+    const auto& q = bodies_.state[bodies_.body_of[d_.engine_index(i)]].orientation;
     f.orientation[i] = {q.w(), q.x(), q.y(), q.z()};
   }
 }

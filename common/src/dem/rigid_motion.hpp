@@ -15,12 +15,13 @@ namespace filmdem::dem {
 
 class RigidMotion final : public Motion {
  public:
-  explicit RigidMotion(Engine& engine);  // the bodies from the engine's primaries
+  explicit RigidMotion(EngineData& data);  // the bodies from the engine's primaries
 
   double kick_drift(double dt) override;
   void kick(double dt) override;
   void start() override { place_members(false); }
   void forces_ready() override { body_loads(); }
+  void attach(const Domain& domain) override { domain_ = &domain; }
   const std::uint32_t* body_of() const override { return bodies_.body_of.data(); }
   bool places_held_primaries() const override { return true; }
   void held_changed() override;
@@ -36,7 +37,8 @@ class RigidMotion final : public Motion {
   void body_loads();                   // body forces and torques from the primaries'
   void place_members(bool positions);  // primaries' positions (optionally) and velocities
 
-  Engine& e_;
+  EngineData& d_;
+  const Domain* domain_ = nullptr;  // the sums of the body loads over the ranks
   RigidBodies bodies_;
   std::vector<Vec3> body_force_, body_torque_;
   std::vector<std::uint32_t> local_bodies_;     // bodies with a primary held on this rank

@@ -16,7 +16,8 @@
 namespace filmdem::dem {
 
 class Communicator;
-class Engine;
+struct EngineData;
+class Motion;
 class ThreadBlocks;
 
 class Domain {
@@ -61,6 +62,8 @@ class Domain {
 
 // ColumnDomain for a communicator of several ranks, SerialDomain otherwise. Called by the engine
 // once its particles, bridges and bodies are set up.
-std::unique_ptr<Domain> make_domain(Engine& engine, std::shared_ptr<Communicator> comm);
+// One process's domain, or with a communicator of several ranks the columns (column_domain.hpp).
+std::unique_ptr<Domain> make_domain(EngineData& data, Motion& motion,
+                                    std::shared_ptr<Communicator> comm);
 
 }  // namespace filmdem::dem

@@ -15,6 +15,7 @@
 #include "filmdem/dem/communicator.hpp"
 #include "filmdem/dem/contact_history.hpp"
 #include "filmdem/dem/domain.hpp"
+#include "filmdem/dem/engine_data.hpp"
 #include "filmdem/dem/motion.hpp"
 #include "filmdem/dem/neighbour_list.hpp"
 #include "filmdem/dem/particle_store.hpp"
@@ -83,42 +84,42 @@ class Engine {
   Film checkpoint_state() const;
   bool restored() const { return restored_; }
   long neighbour_builds() const { return builds_; }  // for benchmarks
-  long step_count() const { return step_; }
+  long step_count() const { return d_.step; }
   double time() const { return time_; }
   // The time-step limit from the stiffest bridge and contact (2 sqrt(m/k)) and the Rayleigh step.
   double stability_limit() const;
   double rayleigh_step() const;
   // For the protocol and tests.
-  void set_wall_velocity(double v) { wall_velocity_ = v; }
-  double wall_velocity() const { return wall_velocity_; }
+  void set_wall_velocity(double v) { d_.walls.velocity = v; }
+  double wall_velocity() const { return d_.walls.velocity; }
   void set_drag(double c) { drag_ = c; }
-  double upper_wall() const { return wall_hi_; }
-  double lower_wall() const { return wall_lo_; }
+  double upper_wall() const { return d_.walls.upper; }
+  double lower_wall() const { return d_.walls.lower; }
   void set_walls(double lo, double hi) {
-    wall_lo_ = lo;
-    wall_hi_ = hi;
+    d_.walls.lower = lo;
+    d_.walls.upper = hi;
   }
   // The arrays below are in the engine's order, which in a distributed run puts the primaries
   // held on this rank first (see film_order()); in one process it is the film's order.
-  std::vector<Vec3>& positions() { return particles_.position; }
-  std::vector<Vec3>& velocities() { return particles_.velocity; }
-  std::vector<Vec3>& angular_velocities() { return particles_.angular_velocity; }
-  const std::vector<Vec3>& positions() const { return particles_.position; }
-  const std::vector<Vec3>& velocities() const { return particles_.velocity; }
-  const std::vector<Vec3>& angular_velocities() const { return particles_.angular_velocity; }
-  const std::vector<Vec3>& forces() const { return particles_.force; }
-  const std::vector<Vec3>& torques() const { return particles_.torque; }
-  const std::vector<SinterBridge>& bridge_state() const { return bridges_; }
+  std::vector<Vec3>& positions() { return d_.particles.position; }
+  std::vector<Vec3>& velocities() { return d_.particles.velocity; }
+  std::vector<Vec3>& angular_velocities() { return d_.particles.angular_velocity; }
+  const std::vector<Vec3>& positions() const { return d_.particles.position; }
+  const std::vector<Vec3>& velocities() const { return d_.particles.velocity; }
+  const std::vector<Vec3>& angular_velocities() const { return d_.particles.angular_velocity; }
+  const std::vector<Vec3>& forces() const { return d_.particles.force; }
+  const std::vector<Vec3>& torques() const { return d_.particles.torque; }
+  const std::vector<SinterBridge>& bridge_state() const { return d_.bridges.state; }
   // The neighbour list with the loads and contact history of the last force evaluation (tests
   // compare the pair loop with the pair terms' composition through it).
-  const NeighbourList& neighbour_list() const { return list_; }
+  const NeighbourList& neighbour_list() const { return d_.list; }
   // A per-particle array of the engine in the film's order (a copy).
   std::vector<Vec3> film_order(const std::vector<Vec3>& a) const;
   // Particle i of the film from here on.
-  double mass(std::size_t i) const { return particles_.mass[engine_index(i)]; }
-  double inertia(std::size_t i) const { return particles_.inertia[engine_index(i)]; }
+  double mass(std::size_t i) const { return d_.particles.mass[d_.engine_index(i)]; }
+  double inertia(std::size_t i) const { return d_.particles.inertia[d_.engine_index(i)]; }
   // A frozen particle keeps its velocity and angular velocity (clamped supports, driven parts).
-  void freeze(std::size_t i) { particles_.frozen[engine_index(i)] = 1; }
+  void freeze(std::size_t i) { d_.particles.frozen[d_.engine_index(i)] = 1; }
   // A constant external force on particle i (loads in tests and user scenes), N.
   void set_external_force(std::size_t i, const Vec3& f);
   // Elastic energy stored in the intact bridges, J (for energy-conservation checks).
@@ -127,12 +128,6 @@ class Engine {
   const RigidBodies& bodies() const { return motion_->bodies(); }
 
  private:
-  // The two kinds of domain read and write the arrays below (domain.hpp).
-  friend class SerialDomain;
-  friend class ColumnDomain;
-  // And the two kinds of motion (motion.hpp).
-  friend class FreeMotion;
-  friend class RigidMotion;
   template <unsigned E>
   void pair_forces();
   template <std::size_t... I>
@@ -145,76 +140,25 @@ class Engine {
   void build_neighbours();
   void create_bridges();
   void check_state() const;
-  void wrap(Vec3& x) const;  // into the box along the periodic axes
-  // Squared, minimum image; once per primary and step, so inline.
-  double moved_since_build(std::size_t i) const {
-    return squared_displacement(particles_.position[i], particles_.position_at_build[i], film_.box);
-  }
-  static double squared_displacement(const Vec3& x, const Vec3& at_build, const Box& box) {
-    Vec3 d = x - at_build;
-    minimum_image(d, box);
-    return d.squaredNorm();
-  }
   // Every per-particle loop gives thread t first the chunks of its own contiguous block of
   // particles (the blocks balanced by list pairs at each build): what a thread writes in one pass
   // it reads in the next from its own core's cache (docs/performance.md measures the
   // alternative, dynamic scheduling). A thread done with its block takes the chunks left in the
   // others, so that a core shared with another process (make -j) does not stall the pass. Which
-  // thread computes a chunk never changes a result.
+  // thread computes a chunk never changes a result. The domain's search blocks follow.
   void balance_blocks();
-  // Every chunk of the owned primaries: body(lo, hi, chunk, thread), once each.
-  template <class Body>
-  void for_blocks(Body&& body) {
-    chunks_.for_each(body);
-  }
   bool restore(const Film& film);
   void load_contact_history(const Film& film);
-  // ContactHistoryRow rows of `cols` columns (with or without the flag) into the slots of the
-  // current list.
-  void apply_contact_rows(const std::vector<double>& v, std::size_t cols);
-  // Work of particle i's rows per step (the weights of the thread blocks and of the columns).
-  double particle_work(std::size_t i) const;
-  int block_count() const;
-  // Distributed runs keep the primaries held here (owned and ghosts) in the first places of every
-  // per-particle array (column_domain.hpp).
-  // perm_[k] is the film index at engine index k; inv_ the reverse (both empty in one process).
-  std::size_t film_index(std::size_t i) const { return perm_.empty() ? i : perm_[i]; }
-  std::size_t engine_index(std::size_t g) const { return inv_.empty() ? g : inv_[g]; }
-  // The same for bridges: those of held primaries first, in film order (bperm_, binv_).
-  std::size_t bridge_film_index(std::size_t b) const { return bperm_.empty() ? b : bperm_[b]; }
-  std::size_t bridge_engine_index(std::size_t g) const { return binv_.empty() ? g : binv_[g]; }
-  // What a contact, a bridge and a wall contact carry to a file or another rank, in film indices.
-  void add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
-                       std::uint32_t slot) const;
-  std::vector<double> contact_rows() const;  // rows of the owned primaries' lists, list order
-  SinterBridge bridge_in_film_indices(std::size_t b) const;
-  void set_bridge_from_film_indices(std::size_t film_bridge, SinterBridge b);
-  void build_bridge_incidence();
 
-  Film film_;  // static data and provenance; positions are taken from the arrays below
-  Scene scene_;
+  // What the parts share (engine_data.hpp): film, scene, particle store, neighbour list,
+  // bridges, walls, index maps, blocks.
+  EngineData d_;
   std::unique_ptr<AdhesionTable> table_;
-  std::size_t n_ = 0;
-  ParticleStore particles_;         // every per-particle array
   std::vector<double> hertz_coef_;  // per class pair: -F_nb(d_m) / delta0^1.5
-  // The half neighbour list with its contact slots and their history (neighbour_list.hpp).
   static constexpr std::uint32_t no_slot = NeighbourList::no_slot;
-  NeighbourList list_{PairTerms::history_size};
-  double list_cut_extra_ = 0;  // pair range beyond contact: table reach or contact offset
-  // Bridges.
-  std::vector<SinterBridge> bridges_;
-  std::vector<BridgeStiffness> bridge_k_;
-  // The bridges whose first primary is i (bridges_of_i_, from bridges_of_i_start_[i]) and whose
-  // second is j (bridges_of_j_), each in increasing bridge index: the per-particle sums' order.
-  std::vector<std::uint32_t> bridges_of_i_start_, bridges_of_i_, bridges_of_j_start_, bridges_of_j_;
-  std::vector<Vec3> bridge_force_, bridge_torque_i_, bridge_torque_j_;
-  // Walls.
-  double wall_lo_ = 0, wall_hi_ = 0, wall_velocity_ = 0, drag_ = 0;
-  long step_ = 0;
+  double drag_ = 0;
   double time_ = 0;
   long builds_ = 0;
-  ThreadBlocks chunks_;               // runs of owned primaries: every per-step pass
-  std::vector<double> thread_moved_;  // per thread, scratch of step()
   long long bad_pair_ = -1, bad_slot_ = -1;
   bool restored_ = false;
   std::vector<std::pair<std::size_t, Vec3>> external_;
@@ -222,9 +166,6 @@ class Engine {
   std::unique_ptr<Motion> motion_;
   // Which primaries are held and owned here, and what the other ranks send (domain.hpp).
   std::unique_ptr<Domain> domain_;
-  std::vector<std::uint32_t> perm_, inv_, bperm_, binv_;  // index maps, written by the domain
-  std::size_t local_count_ = 0;                           // primaries held (owned or ghost)
-  long steps_at_start_ = 0;
 };
 
 }  // namespace filmdem::dem

@@ -16,7 +16,8 @@
 
 namespace filmdem::dem {
 
-class Engine;
+struct EngineData;
+class Domain;
 
 class Motion {
  public:
@@ -30,6 +31,8 @@ class Motion {
   // body's). After the first forces: whatever the first kick needs from them (rigid: body loads).
   virtual void start() = 0;
   virtual void forces_ready() = 0;
+  // The domain whose reductions the motion's sums over ranks use (given once it exists).
+  virtual void attach(const Domain& domain) = 0;
   // Per primary the label of the body it belongs to, for the list build to leave out contacts
   // inside a body (they would cancel); null where every primary moves on its own.
   virtual const std::uint32_t* body_of() const = 0;
@@ -50,6 +53,6 @@ class Motion {
 };
 
 // RigidMotion with `rigid` (bodies from the film's aggregate labels), FreeMotion otherwise.
-std::unique_ptr<Motion> make_motion(Engine& engine, bool rigid);
+std::unique_ptr<Motion> make_motion(EngineData& data, bool rigid);
 
 }  // namespace filmdem::dem

@@ -1,0 +1,159 @@
+#pragma once
+// What the engine's parts share: the film's fixed data and the scene, every per-particle array,
+// the neighbour list, the bridge set, the walls, the index maps of a distributed run and the
+// blocks the passes run in. The engine, its domain (one process, or columns of ranks: domain.hpp)
+// and its motion (free or rigid: motion.hpp) read and write these through this struct, by its
+// public members and the few operations below; none reaches into another's private state.
+#include <cstdint>
+#include <vector>
+
+#include "filmdem/bridge_history.hpp"
+#include "filmdem/dem/contact_history.hpp"
+#include "filmdem/dem/engine_checkpoint_rows.hpp"
+#include "filmdem/dem/neighbour_list.hpp"
+#include "filmdem/dem/pair_terms.hpp"
+#include "filmdem/dem/particle_store.hpp"
+#include "filmdem/dem/scene.hpp"
+#include "filmdem/dem/sinter_bridge.hpp"
+#include "filmdem/dem/thread_blocks.hpp"
+#include "filmdem/film.hpp"
+
+namespace filmdem::dem {
+
+// The sinter bridges with what their loop needs: each bridge's state (in a file
+// /connectivity/sinter_bridge_state), its stiffness, the incidence lists the per-particle sums
+// walk, and each bridge's force and torques of the last evaluation.
+struct BridgeSet {
+  std::vector<SinterBridge> state;
+  std::vector<BridgeStiffness> stiffness;
+  // The bridges whose first primary is i (of_i, from of_i_start[i]) and whose second is j (of_j),
+  // each in increasing bridge index: the per-particle sums' order.
+  std::vector<std::uint32_t> of_i_start, of_i, of_j_start, of_j;
+  std::vector<Vec3> force, torque_i, torque_j;
+
+  // Stiffness, incidence and load arrays for the bridges in `state`, among n primaries.
+  void prepare(const SinterBridgeParams& params, std::size_t n);
+  void build_incidence(std::size_t n);
+  // Elastic energy stored in the intact bridges whose first primary is owned here, J.
+  double energy(const std::vector<std::uint8_t>& owned) const;
+};
+
+// The two walls below and above the film (wall_contact.hpp): their heights and the upper one's
+// velocity. The per-primary wall history lives in the particle store (it migrates with the
+// primary); its checkpoint rows are written and read here.
+struct Walls {
+  double lower = 0, upper = 0;  // m
+  double velocity = 0;          // of the upper wall, m/s
+
+  // The scene's heights, else a margin below and above the primaries; heights an earlier stage
+  // recorded in the film's observables win over the margins.
+  void place(const ParticleStore& p, const Scene& scene, const Film& film);
+
+  // The primaries touching a wall, or with history left from touching it, as WallHistoryRow rows
+  // in film order (engine_index: a film index's place in the store).
+  template <class EngineIndex>
+  static std::vector<double> rows(const ParticleStore& p, std::size_t n,
+                                  EngineIndex&& engine_index);
+  // Rows of `v` into the store (engine indices from engine_index).
+  template <class EngineIndex>
+  static void apply_rows(const std::vector<double>& v, ParticleStore& p, std::size_t n,
+                         EngineIndex&& engine_index);
+};
+
+// Where each primary and bridge sits in the engine's arrays. One process keeps the film's order
+// (the maps empty); a distributed run keeps the primaries held on the rank (owned and ghosts)
+// first, and their bridges first, both in film order.
+struct IndexMaps {
+  // perm[k]: the film index at engine index k; inv the reverse; bperm, binv the same for bridges.
+  std::vector<std::uint32_t> perm, inv, bperm, binv;
+
+  std::size_t film_index(std::size_t i) const { return perm.empty() ? i : perm[i]; }
+  std::size_t engine_index(std::size_t g) const { return inv.empty() ? g : inv[g]; }
+  std::size_t bridge_film_index(std::size_t b) const { return bperm.empty() ? b : bperm[b]; }
+  std::size_t bridge_engine_index(std::size_t g) const { return binv.empty() ? g : binv[g]; }
+};
+
+struct EngineData {
+  Film film;  // static data and provenance; positions are taken from the particle store
+  Scene scene;
+  std::size_t n = 0;            // primaries in the film
+  std::size_t local_count = 0;  // primaries held here (owned or ghost)
+  ParticleStore particles;      // every per-particle array
+  NeighbourList list{PairTerms::history_size};
+  double list_cut_extra = 0;  // pair range beyond contact: table reach or contact offset
+  BridgeSet bridges;
+  Walls walls;
+  IndexMaps maps;
+  long step = 0, steps_at_start = 0;
+  // Runs of owned primaries: every per-step pass. Thread t takes the chunks of its own block
+  // first (balanced by list pairs at each build), then those left in the others.
+  ThreadBlocks chunks;
+  std::vector<double> thread_moved;  // per thread, scratch of the drift pass
+
+  std::size_t film_index(std::size_t i) const { return maps.film_index(i); }
+  std::size_t engine_index(std::size_t g) const { return maps.engine_index(g); }
+  // Every chunk of the owned primaries: body(lo, hi, chunk, thread), once each.
+  template <class Body>
+  void for_blocks(Body&& body) const {
+    chunks.for_each(body);
+  }
+  // Into the box along the periodic axes.
+  void wrap(Vec3& x) const;
+  // Squared minimum-image displacement of primary i since the last list build.
+  double moved_since_build(std::size_t i) const {
+    return squared_displacement(particles.position[i], particles.position_at_build[i], film.box);
+  }
+  static double squared_displacement(const Vec3& x, const Vec3& at_build, const Box& box) {
+    Vec3 d = x - at_build;
+    minimum_image(d, box);
+    return d.squaredNorm();
+  }
+  // Work of primary i's rows per step (the weights of the thread blocks and of the columns).
+  double particle_work(std::size_t i) const;
+  int block_count() const;  // one block per thread from 512 held primaries on
+  // The per-step chunks balanced anew (after a build, or when the held set changed); returns
+  // the block count, which the domain's search blocks follow.
+  int balance_chunks();
+
+  // Contact history (contact_history.hpp) in film indices: one pair's row if its slot keeps
+  // any, every owned primary's rows in list order, and rows of `cols` columns (with or without
+  // the flag) put into the slots of the current list.
+  void add_contact_row(std::vector<double>& rows, std::size_t i, std::size_t j,
+                       std::uint32_t slot) const;
+  std::vector<double> contact_rows() const;
+  void apply_contact_rows(const std::vector<double>& v, std::size_t cols);
+  // A bridge in film indices, and back.
+  SinterBridge bridge_in_film_indices(std::size_t b) const;
+  void set_bridge_from_film_indices(std::size_t film_bridge, SinterBridge b);
+};
+
+template <class EngineIndex>
+std::vector<double> Walls::rows(const ParticleStore& p, std::size_t n, EngineIndex&& engine_index) {
+  std::vector<double> v;
+  for (std::size_t g = 0; g < n; ++g)
+    for (int side = 0; side < 2; ++side) {
+      const std::size_t i = engine_index(g);
+      WallHistoryRow row{g, side, side == 0 ? p.wall_force_lower[i] : p.wall_force_upper[i],
+                         side == 0 ? p.wall_history_lower[i] : p.wall_history_upper[i]};
+      if (row.normal_force == 0 && row.history.slip.squaredNorm() == 0 &&
+          row.history.rolling_torque.squaredNorm() == 0)
+        continue;
+      row.append_to(v);
+    }
+  return v;
+}
+
+template <class EngineIndex>
+void Walls::apply_rows(const std::vector<double>& v, ParticleStore& p, std::size_t n,
+                       EngineIndex&& engine_index) {
+  constexpr std::size_t cols = WallHistoryRow::columns;
+  for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
+    const WallHistoryRow row = WallHistoryRow::read(&v[r]);
+    if (row.i >= n) continue;
+    const std::size_t i = engine_index(row.i);
+    (row.side == 0 ? p.wall_history_lower[i] : p.wall_history_upper[i]) = row.history;
+    (row.side == 0 ? p.wall_force_lower[i] : p.wall_force_upper[i]) = row.normal_force;
+  }
+}
+
+}  // namespace filmdem::dem
