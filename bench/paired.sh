@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Before/after of an engine change: two dem-run binaries on the same film, run alternately ROUNDS
-# times per effect set and thread count; prints each one's median particle-steps/s (the stage's
+# times per effect set and thread count (which goes first alternates too); prints each one's median particle-steps/s (the stage's
 # own rate, setup excluded), the median of the per-round ratios NEW / OLD with their range, and the
 # ratio of the two binaries' best rounds (other load on the machine only ever slows a run down, so
 # the best round is the one nearest the binary's own speed).
@@ -27,7 +27,13 @@ for set in $SETS; do
   for th in $THREADS; do
     : > "$T/old"; : > "$T/new"; : > "$T/ratio"
     for r in $(seq "$ROUNDS"); do
-      a=$(rate "$OLD" "$th" "$set"); b=$(rate "$NEW" "$th" "$set")
+      # The order alternates between rounds: the second of two runs in a row was measured up to
+      # 2% slower or faster than the first on this machine (the same binary twice).
+      if [ $((r % 2)) = 1 ]; then
+        a=$(rate "$OLD" "$th" "$set"); b=$(rate "$NEW" "$th" "$set")
+      else
+        b=$(rate "$NEW" "$th" "$set"); a=$(rate "$OLD" "$th" "$set")
+      fi
       echo "$a" >> "$T/old"; echo "$b" >> "$T/new"
       awk -v a="$a" -v b="$b" 'BEGIN{printf "%.4f\n", b / a}' >> "$T/ratio"
     done

@@ -81,6 +81,19 @@ def values(get, speed, model, p):
     return v[np.isfinite(v)]
 
 
+def pauses():
+    """Intervals (start, end in s since the epoch) in OUT/pauses during which the runs were
+    stopped (SIGSTOP, e.g. to measure something else on a quiet machine): not chain time."""
+    path = os.path.join(OUT, "pauses")
+    if not os.path.exists(path):
+        return []
+    return [tuple(map(float, line.split()[:2])) for line in open(path) if line.strip()]
+
+
+def paused_within(start, end):
+    return sum(max(0.0, min(end, b) - max(start, a)) for a, b in pauses())
+
+
 def chain_minutes(speed, seed, model):
     """Wall-clock minutes of one chain (deposit, equilibrate, descent, releases), from the stages'
     recorded times; None until the chain has ended with every stage's time recorded."""
@@ -93,7 +106,7 @@ def chain_minutes(speed, seed, model):
         pairs = segments(path)
         if pairs is None:
             return None
-        total += sum(end - start for start, end in pairs)
+        total += sum(end - start - paused_within(start, end) for start, end in pairs)
     return total / 60
 
 
