@@ -16,9 +16,6 @@
 
 using namespace filmdem;
 using namespace filmdem::dem;
-using fixtures::make_film;
-using fixtures::scene_with;
-using fixtures::Sphere;
 
 namespace {
 
@@ -44,7 +41,7 @@ Scenario scenario() {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
   const double a = 9.5e-9, diameters[] = {8e-9, 10e-9, 12e-9};
-  std::vector<Sphere> sp;
+  std::vector<fixtures::Sphere> sp;
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j)
       for (int k = 0; k < 4; ++k)
@@ -54,7 +51,7 @@ Scenario scenario() {
                       Vec3(0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng)),
                       Vec3(1e8 * u(rng), 1e8 * u(rng), 1e8 * u(rng))});
   Scenario s;
-  s.film = make_film(sp, 6 * a, true);
+  s.film = fixtures::make_film(sp, 6 * a, true);
   // History rows for every pair within 2 nm of contact (the engine keeps those with a slot).
   const Scene scene;
   Film::Extra rows;
@@ -83,7 +80,7 @@ struct Tally {
 
 template <unsigned E>
 void check_effect_set(const Scenario& sc, Tally& tally) {
-  const Scene scene = scene_with(E);
+  const Scene scene = fixtures::scene_with(E);
   const Engine e(sc.film, scene);
   const NeighbourList& list = e.neighbour_list();
   const Film& f = sc.film;
