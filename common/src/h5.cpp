@@ -155,8 +155,9 @@ void quiet_hdf5_errors() {
   static bool done = false;
   // No library shutdown at exit: after a write that failed (a full disk) HDF5 1.10 keeps the
   // file half closed, and closing it again at exit crashes. Our Writers remove their temporaries.
-  if (!done) H5dont_atexit();
-  if (!done) H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (done) return;
+  H5dont_atexit();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   done = true;
 }
 

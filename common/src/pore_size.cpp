@@ -544,15 +544,14 @@ PsdResult pore_size_distribution(const SphereGrid& grid, const Region& region, c
 
 Results psd_results(const PsdResult& r, const PsdParams& p) {
   Results res;
-  const std::pair<PoreWeight, std::string> reported[] = {{PoreWeight::area, ""},
-                                                         {PoreWeight::volume, "_volume"}};
-  for (const auto& [weight, suffix] : reported) {
+  auto quantiles = [&](PoreWeight weight, const std::string& suffix) {
     for (int k = 0; k < 5; ++k)
       res.add(psd_quantile_names[k] + suffix,
               weighted_quantile(r.diameters, weight, p.d_min, psd_quantiles[k]), "m");
-    if (suffix.empty())
-      res.add("d_max", *std::max_element(r.diameters.begin(), r.diameters.end()), "m");
-  }
+  };
+  quantiles(PoreWeight::area, "");
+  res.add("d_max", *std::max_element(r.diameters.begin(), r.diameters.end()), "m");
+  quantiles(PoreWeight::volume, "_volume");
   res.add("d50_number", weighted_quantile(r.diameters, PoreWeight::number, p.d_min, 0.5), "m");
   res.add("d_min", p.d_min, "m");
   res.add("samples", static_cast<double>(r.points));
