@@ -2,7 +2,8 @@
 
 Every owned primary's force is summed in the same order as in one process, and the observables are
 summed in film order on rank 0, so the elastic and the single-primary variants give the same bits
-on 2 ranks, in every dataset. The rigid variant sums body loads over ranks: its trajectory agrees
+on 2, 3, 4 and 8 ranks, in every dataset, and a state written on some ranks (a checkpoint too)
+continues on others. The rigid variant sums body loads over ranks: its trajectory agrees
 to 1e-9 relative over 3000 steps (measured: 3e-16 in positions, 1e-13 in angular velocities)."""
 import os
 import re
@@ -184,7 +185,18 @@ def four_ranks_in_two_by_two_columns_match_one_process():
 
 
 @test
-def state_written_on_two_ranks_continues_on_one_and_back():
+def three_and_eight_ranks_match_one_process():
+    # Column counts that are not powers of two (1 x 3) and eight ranks (2 x 4, oversubscribed):
+    # the weak bridges case, re-cut at every build, against one process.
+    for ranks, layout in ((3, "(1 x 3 columns"), (8, "(2 x 4 columns")):
+        out = D + f"/b{ranks}.h5"
+        err = dem(WEAK + ["-o", out, "--rebalance-threshold", "1.0"], ranks=ranks)
+        assert layout in err, (ranks, err)
+        compare(weak_bridges_in_one_process(), out)
+
+
+@test
+def state_written_on_some_ranks_continues_on_others():
     whole, half2, half1 = D + "/w.h5", D + "/h2.h5", D + "/h1.h5"
     args = ["run", "--steps", "3000", FILM, "-o", whole]
     dem(args)
@@ -193,22 +205,28 @@ def state_written_on_two_ranks_continues_on_one_and_back():
     on1, on2 = D + "/on1.h5", D + "/on2.h5"
     dem(["run", "--steps", "1500", half2, "-o", on1])
     dem(["run", "--steps", "1500", half1, "-o", on2], ranks=2)
-    for out in (on1, on2):
+    # And from 3 ranks to 8 (columns 1 x 3, then 2 x 4: every primary changes rank).
+    half3, on8 = D + "/h3.h5", D + "/on8.h5"
+    dem(["run", "--steps", "1500", FILM, "-o", half3], ranks=3)
+    dem(["run", "--steps", "1500", half3, "-o", on8], ranks=8)
+    for out in (on1, on2, on8):
         # (the observables rows follow each stage's own schedule; stage_state records where the
         # second stage began)
         diffs = same_h5(whole, out, skip=("/parameters", "/observables", "/filmdem/stage_state"))
         assert not diffs, (out, diffs[:5])
 
 
-@test
-def interrupted_on_two_ranks_resumes_on_one():
+def interrupted_then_continued(ranks, continued_on):
+    """SIGTERM to a run on `ranks` ranks: it checkpoints; the checkpoint continued on
+    `continued_on` ranks (None: one process) equals one process run straight to the same step."""
     import signal
     import subprocess
     import time
-    out, ck = D + "/int.h5", D + "/int.ck.h5"
+    tag = f"{ranks}_{continued_on}"
+    out, ck = D + f"/int{tag}.h5", D + f"/int{tag}.ck.h5"
     args = ["run", "--steps", "400000", FILM, "-o", out, "--checkpoint", ck,
             "--checkpoint-every", "2000"]
-    p = subprocess.Popen([MPIEXEC, "--oversubscribe", "-np", "2", tool("dem-run")] + args,
+    p = subprocess.Popen([MPIEXEC, "--oversubscribe", "-np", str(ranks), tool("dem-run")] + args,
                          stderr=subprocess.PIPE)
     # The first scheduled checkpoint shows the stage is running (a slow build takes a while to set
     # up); then the signal.
@@ -225,12 +243,21 @@ def interrupted_on_two_ranks_resumes_on_one():
     with h5py.File(ck) as f:
         at = int(f["particles/all/position/step"][-1])
     assert 0 < at < 400000
-    # The checkpoint continued on one rank, against one process run straight to the same step.
-    resumed, straight = D + "/res.h5", D + "/straight.h5"
-    dem(["run", "--steps", "500", ck, "-o", resumed])
+    resumed, straight = D + f"/res{tag}.h5", D + f"/straight{tag}.h5"
+    dem(["run", "--steps", "500", ck, "-o", resumed], ranks=continued_on)
     dem(["run", "--steps", str(at + 500), FILM, "-o", straight])
     diffs = same_h5(straight, resumed, skip=("/parameters", "/observables", "/filmdem/stage_state"))
     assert not diffs, diffs[:5]
+
+
+@test
+def interrupted_on_two_ranks_resumes_on_one():
+    interrupted_then_continued(2, None)
+
+
+@test
+def interrupted_on_three_ranks_resumes_on_eight():
+    interrupted_then_continued(3, 8)
 
 
 @test
