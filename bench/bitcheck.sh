@@ -16,6 +16,9 @@ export OMP_WAIT_POLICY=passive
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 failed=0
+# Blocks of 256 primaries where the binary lets one choose: two threads then split the 1,500
+# primaries into two blocks (its default minimum, 2,048, would keep one).
+blocks() { "$1/dem-run" --help 2>&1 | grep -q min-primaries-per-block && echo --min-primaries-per-block 256; true; }
 echo "bitcheck: $OLD against $NEW, $STEPS steps per run; $(date -u +%F)"
 echo
 echo "| film | effects | threads | conventions | same bits |"
@@ -31,7 +34,7 @@ for n in $FILMS; do
         for side in old new; do
           bin=$OLD; [ $side = new ] && bin=$NEW
           OMP_NUM_THREADS=$th "$bin/dem-run" "${args[@]}" --effects "$set" --authors.conventions "$conv" \
-            --observe-every 100 --threads "$th" -q -o "$T/$side.h5" 2> "$T/$side.err" || true
+            --observe-every 100 --threads "$th" $(blocks "$bin") -q -o "$T/$side.h5" 2> "$T/$side.err" || true
         done
         same=yes
         if [ ! -f "$T/old.h5" ] || [ ! -f "$T/new.h5" ]; then
@@ -57,9 +60,9 @@ for th in 1 2; do
   for side in old new; do
     bin=$OLD; [ $side = new ] && bin=$NEW
     OMP_NUM_THREADS=$th "$bin/dem-run" compact "$T/film_${FILMS%% *}.h5" --target-pressure 0.02e6,0.05e6 \
-      --wall-speed 20 --threads "$th" -q --table "$T/${side}_t_{p}.tsv" -o "$T/${side}_c_{p}.h5"
+      --wall-speed 20 --threads "$th" $(blocks "$bin") -q --table "$T/${side}_t_{p}.tsv" -o "$T/${side}_c_{p}.h5"
     OMP_NUM_THREADS=$th "$bin/dem-run" release "$T/${side}_c_0.05.h5" --wall-speed 20 \
-      --release-height 10e-9 --steady-time 2e-9 --threads "$th" -q -o "$T/${side}_r.h5"
+      --release-height 10e-9 --steady-time 2e-9 --threads "$th" $(blocks "$bin") -q -o "$T/${side}_r.h5"
   done
   same=yes
   for f in c_0.02.h5 c_0.05.h5 r.h5; do

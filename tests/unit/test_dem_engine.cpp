@@ -205,7 +205,7 @@ TEST(bridged_pair_across_the_periodic_seam_matches_the_pair_inside) {
 }
 
 TEST(forces_do_not_depend_on_the_thread_count) {
-  // 1,152 primaries: above the 512 at which the pair loop, the per-particle sums and the list
+  // 1,152 primaries in blocks of at least 256: the pair loop, the per-particle sums and the list
   // build split into one block per thread, so 1 and 2 threads take different paths and only the
   // fixed sum order makes them agree. Aggregates of three lattice columns give bridges too.
   std::vector<Sphere> sp;
@@ -222,6 +222,7 @@ TEST(forces_do_not_depend_on_the_thread_count) {
     omp_set_num_threads(threads);
     Engine e(make_film(sp, 12 * 10.4e-9, true),
              scene_with(effect::all_effects & ~effect::walls & ~effect::drag));
+    e.set_min_primaries_per_block(256);
     for (int step = 0; step < 300; ++step) e.step();
     return State{e.positions(), e.forces(), e.torques()};
   };

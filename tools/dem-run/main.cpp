@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
         "resume", po::value(&c.resume), "continue the interrupted stage from this checkpoint")(
         "rebalance-threshold", po::value(&c.rebalance_threshold)->default_value(1.1),
         "distributed runs: re-cut the columns when the busiest rank has this times the mean")(
+        "min-primaries-per-block", po::value(&c.min_primaries_per_block)->default_value(2048),
+        "threads split the passes into blocks of at least this many primaries (a smaller film "
+        "runs on fewer threads: measured faster)")(
         "rebalance-by", po::value(&balance)->default_value("work"),
         "distributed runs: count every rank as equally fast (work) or weigh its list work by "
         "feedback on its measured compute time (time)");
@@ -67,6 +70,7 @@ int main(int argc, char** argv) {
     if (cli.common().output.empty()) throw UsageError("missing -o/--output");
     if (c.run_steps < 0) throw UsageError("--steps must be >= 0");
     if (!(c.rebalance_threshold >= 1)) throw UsageError("--rebalance-threshold must be >= 1");
+    if (c.min_primaries_per_block < 1) throw UsageError("--min-primaries-per-block must be >= 1");
     if (balance != "work" && balance != "time") throw UsageError("--rebalance-by: work or time");
     c.rebalance_by_time = balance == "time";
     if (so.observe_every < 1 || so.trajectory_every < 0 || so.checkpoint_every < 0)

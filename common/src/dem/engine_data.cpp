@@ -33,7 +33,9 @@ double EngineData::particle_work(std::size_t i) const {
 }
 
 int EngineData::block_count() const {
-  return local_count >= 512 ? std::max(1, omp_get_max_threads()) : 1;
+  const std::size_t most = local_count / std::max<std::size_t>(1, min_primaries_per_block);
+  return static_cast<int>(
+      std::max<std::size_t>(1, std::min(most, static_cast<std::size_t>(omp_get_max_threads()))));
 }
 
 int EngineData::balance_chunks() {

@@ -30,11 +30,20 @@ std::string expand_target(const std::string& path, double pressure) {
 namespace {
 
 // Settings that may differ between an interrupted run and its continuation.
-const std::set<std::string> free_settings = {
-    "resume",   "threads",         "checkpoint",          "checkpoint-every",
-    "config",   "table",           "trajectory",          "trajectory-every",
-    "seed",     "stage_converged", "rebalance-threshold", "rebalance-by",
-    "mpi_ranks"};
+const std::set<std::string> free_settings = {"resume",
+                                             "threads",
+                                             "checkpoint",
+                                             "checkpoint-every",
+                                             "config",
+                                             "table",
+                                             "trajectory",
+                                             "trajectory-every",
+                                             "seed",
+                                             "stage_converged",
+                                             "rebalance-threshold",
+                                             "rebalance-by",
+                                             "mpi_ranks",
+                                             "min-primaries-per-block"};
 
 // A film read on rank 0 (a file or stdin) and broadcast as its bytes: every rank parses the same
 // film, and a pipe works as in one process.
@@ -143,6 +152,7 @@ void run_branch(const StageCommand& c, BranchStart start) {
   const Scene scene = stage_scene(c.scene, c.kind);
   Engine e(film, scene, c.comm);
   e.set_rebalance_threshold(c.rebalance_threshold, c.rebalance_by_time);
+  e.set_min_primaries_per_block(static_cast<std::size_t>(c.min_primaries_per_block));
   const bool root = e.is_root();
   if (resumed && !e.restored())
     throw DataError(c.resume +

@@ -70,6 +70,12 @@ class Engine {
   // list work, with `by_time` weighted by feedback on each rank's measured compute time
   // (correct_rank_weights: a slower node or core gets less). Where the columns lie never changes
   // a result.
+  // Thread blocks of at least this many held primaries (engine_data.hpp); results do not
+  // depend on it, the speed does.
+  void set_min_primaries_per_block(std::size_t n) {
+    d_.min_primaries_per_block = n;
+    balance_blocks();
+  }
   void set_rebalance_threshold(double t, bool by_time = false) {
     domain_->set_rebalance_threshold(t, by_time);
   }

@@ -110,7 +110,11 @@ struct EngineData {
   }
   // Work of primary i's rows per step (the weights of the thread blocks and of the columns).
   double particle_work(std::size_t i) const;
-  int block_count() const;  // one block per thread from 512 held primaries on
+  // Blocks of the per-step passes: one per thread, but at least min_primaries_per_block held
+  // primaries in each (fewer blocks on a small film: there the passes' start and join cost more
+  // than a second thread saves, docs/performance.md "Small films and threads").
+  int block_count() const;
+  std::size_t min_primaries_per_block = 2048;
   // The per-step chunks balanced anew (after a build, or when the held set changed); returns
   // the block count, which the domain's search blocks follow.
   int balance_chunks();

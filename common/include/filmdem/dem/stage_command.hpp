@@ -20,9 +20,10 @@ struct StageCommand {
   ReadOptions read;
   Scene scene;
   ProtocolParams protocol;
-  StageOptions stage;                  // observe/trajectory/table/checkpoint intervals
-  std::shared_ptr<Communicator> comm;  // distributed run (null: one process)
-  double rebalance_threshold = 1.1;    // see Engine::set_rebalance_threshold
+  StageOptions stage;                   // observe/trajectory/table/checkpoint intervals
+  std::shared_ptr<Communicator> comm;   // distributed run (null: one process)
+  double rebalance_threshold = 1.1;     // see Engine::set_rebalance_threshold
+  long min_primaries_per_block = 2048;  // see Engine::set_min_primaries_per_block
   bool rebalance_by_time = false;
 };
 
