@@ -71,6 +71,8 @@ QUANTITIES = [
 
 
 def values(get, speed, model, p):
+    """The seeds' values that exist and are finite, and how many exist (a film without a bulk
+    region has its porosity file, marked refused: it exists without a value)."""
     v = []
     for s in SEEDS:
         try:
@@ -78,7 +80,7 @@ def values(get, speed, model, p):
         except (OSError, KeyError):
             pass
     v = np.array(v)
-    return v[np.isfinite(v)]
+    return v[np.isfinite(v)], len(v)
 
 
 def pauses():
@@ -110,9 +112,9 @@ def chain_minutes(speed, seed, model):
     return total / 60
 
 
-def cell(v, fmt):
+def cell(v, present, fmt):
     if not len(v):
-        return "not run yet"
+        return f"no bulk ({present})" if present else "not run yet"
     return fmt.format(v.mean()) + (" ± " + fmt.format(v.std(ddof=1)) if len(v) > 1 else "") + \
         f" ({len(v)})"
 
@@ -133,9 +135,9 @@ for model in MODELS:
         for speed in SPEEDS:
             cells = []
             for name, get, fmt in rows:
-                v = values(get, speed, model, p)
-                text = cell(v, fmt)
-                r = values(get, ref, model, p)
+                v, present = values(get, speed, model, p)
+                text = cell(v, present, fmt)
+                r, _ = values(get, ref, model, p)
                 if speed != ref and len(v) > 1 and len(r) > 1:
                     d = v.mean() - r.mean()
                     se = math.sqrt(v.var(ddof=1) / len(v) + r.var(ddof=1) / len(r))
