@@ -83,7 +83,7 @@ def values(get, speed, model, p):
     return v[np.isfinite(v)], len(v)
 
 
-def pauses():
+def read_pauses():
     """Intervals (start, end in s since the epoch) in OUT/pauses during which the runs were
     stopped (SIGSTOP, e.g. to measure something else on a quiet machine): not chain time."""
     path = os.path.join(OUT, "pauses")
@@ -92,8 +92,11 @@ def pauses():
     return [tuple(map(float, line.split()[:2])) for line in open(path) if line.strip()]
 
 
+PAUSES = read_pauses()
+
+
 def paused_within(start, end):
-    return sum(max(0.0, min(end, b) - max(start, a)) for a, b in pauses())
+    return sum(max(0.0, min(end, b) - max(start, a)) for a, b in PAUSES)
 
 
 def chain_minutes(speed, seed, model):

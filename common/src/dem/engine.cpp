@@ -150,8 +150,7 @@ bool Engine::restore(const Film& film) {
   for (std::size_t k = 0; k < d_.n; ++k) d_.particles.position[k] = now[d_.film_index(k)];
   load_contact_history(film);
   if ((d_.scene.effects & effect::walls) && wx)
-    Walls::apply_rows(wx->values, d_.particles, d_.n,
-                      [&](std::size_t g) { return d_.engine_index(g); });
+    Walls::apply_rows(wx->values, d_.particles, d_.n, d_.maps);
   // A stage that switches drag on or off: the stored forces carry the old drag term.
   const double old_drag = cont.drag;
   if (old_drag != drag_)

@@ -108,6 +108,33 @@ void Walls::place(const ParticleStore& p, const Scene& scene, const Film& film) 
   }
 }
 
+std::vector<double> Walls::rows(const ParticleStore& p, std::size_t n, const IndexMaps& maps) {
+  std::vector<double> v;
+  for (std::size_t g = 0; g < n; ++g)
+    for (int side = 0; side < 2; ++side) {
+      const std::size_t i = maps.engine_index(g);
+      WallHistoryRow row{g, side, side == 0 ? p.wall_force_lower[i] : p.wall_force_upper[i],
+                         side == 0 ? p.wall_history_lower[i] : p.wall_history_upper[i]};
+      if (row.normal_force == 0 && row.history.slip.squaredNorm() == 0 &&
+          row.history.rolling_torque.squaredNorm() == 0)
+        continue;
+      row.append_to(v);
+    }
+  return v;
+}
+
+void Walls::apply_rows(const std::vector<double>& v, ParticleStore& p, std::size_t n,
+                       const IndexMaps& maps) {
+  constexpr std::size_t cols = WallHistoryRow::columns;
+  for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
+    const WallHistoryRow row = WallHistoryRow::read(&v[r]);
+    if (row.i >= n) continue;
+    const std::size_t i = maps.engine_index(row.i);
+    (row.side == 0 ? p.wall_history_lower[i] : p.wall_history_upper[i]) = row.history;
+    (row.side == 0 ? p.wall_force_lower[i] : p.wall_force_upper[i]) = row.normal_force;
+  }
+}
+
 void BridgeSet::prepare(const SinterBridgeParams& params, std::size_t n) {
   stiffness.resize(state.size());
   for (std::size_t b = 0; b < state.size(); ++b)

@@ -139,7 +139,7 @@ Film Engine::checkpoint_state() const {
   f.extras[key::engine_state] = st;
   if (d_.scene.effects & effect::walls) {
     Film::Extra w;
-    w.values = Walls::rows(d_.particles, d_.n, [&](std::size_t g) { return d_.engine_index(g); });
+    w.values = Walls::rows(d_.particles, d_.n, d_.maps);
     constexpr auto cols = static_cast<std::int64_t>(WallHistoryRow::columns);
     w.dims = {static_cast<std::int64_t>(w.values.size()) / cols, cols};
     f.extras[key::engine_wall_history] = w;

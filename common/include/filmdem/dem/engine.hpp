@@ -73,8 +73,7 @@ class Engine {
   // Thread blocks of at least this many held primaries (engine_data.hpp); results do not
   // depend on it, the speed does.
   void set_min_primaries_per_block(std::size_t n) {
-    d_.min_primaries_per_block = n;
-    balance_blocks();
+    d_.min_primaries_per_block = n;  // the next step re-cuts the blocks
   }
   void set_rebalance_threshold(double t, bool by_time = false) {
     domain_->set_rebalance_threshold(t, by_time);

@@ -38,6 +38,19 @@ struct BridgeSet {
   double energy(const std::vector<std::uint8_t>& owned) const;
 };
 
+// Where each primary and bridge sits in the engine's arrays. One process keeps the film's order
+// (the maps empty); a distributed run keeps the primaries held on the rank (owned and ghosts)
+// first, and their bridges first, both in film order.
+struct IndexMaps {
+  // perm[k]: the film index at engine index k; inv the reverse; bperm, binv the same for bridges.
+  std::vector<std::uint32_t> perm, inv, bperm, binv;
+
+  std::size_t film_index(std::size_t i) const { return perm.empty() ? i : perm[i]; }
+  std::size_t engine_index(std::size_t g) const { return inv.empty() ? g : inv[g]; }
+  std::size_t bridge_film_index(std::size_t b) const { return bperm.empty() ? b : bperm[b]; }
+  std::size_t bridge_engine_index(std::size_t g) const { return binv.empty() ? g : binv[g]; }
+};
+
 // The two walls below and above the film (wall_contact.hpp): their heights and the upper one's
 // velocity. The per-primary wall history lives in the particle store (it migrates with the
 // primary); its checkpoint rows are written and read here.
@@ -50,27 +63,11 @@ struct Walls {
   void place(const ParticleStore& p, const Scene& scene, const Film& film);
 
   // The primaries touching a wall, or with history left from touching it, as WallHistoryRow rows
-  // in film order (engine_index: a film index's place in the store).
-  template <class EngineIndex>
-  static std::vector<double> rows(const ParticleStore& p, std::size_t n,
-                                  EngineIndex&& engine_index);
-  // Rows of `v` into the store (engine indices from engine_index).
-  template <class EngineIndex>
+  // in film order.
+  static std::vector<double> rows(const ParticleStore& p, std::size_t n, const IndexMaps& maps);
+  // Rows of `v` into the store.
   static void apply_rows(const std::vector<double>& v, ParticleStore& p, std::size_t n,
-                         EngineIndex&& engine_index);
-};
-
-// Where each primary and bridge sits in the engine's arrays. One process keeps the film's order
-// (the maps empty); a distributed run keeps the primaries held on the rank (owned and ghosts)
-// first, and their bridges first, both in film order.
-struct IndexMaps {
-  // perm[k]: the film index at engine index k; inv the reverse; bperm, binv the same for bridges.
-  std::vector<std::uint32_t> perm, inv, bperm, binv;
-
-  std::size_t film_index(std::size_t i) const { return perm.empty() ? i : perm[i]; }
-  std::size_t engine_index(std::size_t g) const { return inv.empty() ? g : inv[g]; }
-  std::size_t bridge_film_index(std::size_t b) const { return bperm.empty() ? b : bperm[b]; }
-  std::size_t bridge_engine_index(std::size_t g) const { return binv.empty() ? g : binv[g]; }
+                         const IndexMaps& maps);
 };
 
 struct EngineData {
@@ -130,34 +127,5 @@ struct EngineData {
   SinterBridge bridge_in_film_indices(std::size_t b) const;
   void set_bridge_from_film_indices(std::size_t film_bridge, SinterBridge b);
 };
-
-template <class EngineIndex>
-std::vector<double> Walls::rows(const ParticleStore& p, std::size_t n, EngineIndex&& engine_index) {
-  std::vector<double> v;
-  for (std::size_t g = 0; g < n; ++g)
-    for (int side = 0; side < 2; ++side) {
-      const std::size_t i = engine_index(g);
-      WallHistoryRow row{g, side, side == 0 ? p.wall_force_lower[i] : p.wall_force_upper[i],
-                         side == 0 ? p.wall_history_lower[i] : p.wall_history_upper[i]};
-      if (row.normal_force == 0 && row.history.slip.squaredNorm() == 0 &&
-          row.history.rolling_torque.squaredNorm() == 0)
-        continue;
-      row.append_to(v);
-    }
-  return v;
-}
-
-template <class EngineIndex>
-void Walls::apply_rows(const std::vector<double>& v, ParticleStore& p, std::size_t n,
-                       EngineIndex&& engine_index) {
-  constexpr std::size_t cols = WallHistoryRow::columns;
-  for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
-    const WallHistoryRow row = WallHistoryRow::read(&v[r]);
-    if (row.i >= n) continue;
-    const std::size_t i = engine_index(row.i);
-    (row.side == 0 ? p.wall_history_lower[i] : p.wall_history_upper[i]) = row.history;
-    (row.side == 0 ? p.wall_force_lower[i] : p.wall_force_upper[i]) = row.normal_force;
-  }
-}
 
 }  // namespace filmdem::dem
