@@ -11,6 +11,7 @@
 #include "dem_fixtures.hpp"
 #include "filmdem/dem/adhesion_table.hpp"
 #include "filmdem/error.hpp"
+#include "filmdem/film_keys.hpp"
 #include "filmdem/rng.hpp"
 
 using namespace filmdem;
@@ -282,6 +283,39 @@ TEST(sphere_bounces_off_a_wall_as_the_hertz_mindlin_law_predicts) {
   CHECK(vz > 0 && vz < v0);
   CHECK_REL(vz, -rate, 0.01);
   CHECK(e.observe().pressure_lower == 0);  // it has left the wall
+}
+
+TEST(a_sphere_that_leaves_a_wall_forgets_its_wall_history) {
+  // An oblique, spinning sphere slips and rolls on the lower wall while it touches it: its wall
+  // history (slip, rolling torque) is in the checkpoint; once it has left, no trace of it is.
+  // Unclamped, the normal force stays non-zero up to the last step of contact, and so does the
+  // history (clamped, the damping takes the force and with it the history to zero first).
+  Scene s = scene_with(effect::walls, 1e-14);
+  s.wall.clamp_normal_force = false;
+  const double R = 0.5 * s.sizes.contact_diameter(d);
+  Film f = make_film({{Vec3(50e-9, 50e-9, R + 0.01e-9), d, 0, Vec3(0.3, -0.2, -1.0)}});
+  f.angular_velocity = {Vec3(2e8, 1e8, -3e8)};
+  f.box.periodic = {true, true, false};
+  f.box.edges = Vec3(100e-9, 100e-9, 100e-9);
+  s.wall_lower = 1e-30;
+  s.wall_upper = 100e-9;
+  Engine e(f, s);
+  auto wall_rows = [&] {
+    const Film c = e.checkpoint_state();
+    return c.extras.at(key::engine_wall_history).dims[0];
+  };
+  long touching_steps = 0, rows_while_touching = 0;
+  for (int step = 0; step < 20000; ++step) {
+    e.step();
+    if (e.observe().pressure_lower > 0 && step % 50 == 0) {
+      ++touching_steps;
+      rows_while_touching += wall_rows();
+    }
+  }
+  CHECK(touching_steps > 0);
+  CHECK_EQ(rows_while_touching, touching_steps);  // one row (the lower wall) at each
+  CHECK(e.observe().pressure_lower == 0);
+  CHECK_EQ(wall_rows(), std::int64_t{0});
 }
 
 TEST(state_of_an_open_box_always_holds_its_particles) {

@@ -129,8 +129,10 @@ TEST(size_for_sizes_and_zeroes_every_listed_array_and_the_wall_arrays_only_with_
     s.size_for(5, walls);
     std::set<std::string> names;
     long arrays = 0, zeroed = 0, checkpointed = 0;
+    std::size_t listed_bytes = 0;
     s.for_each([&](auto& a, const ParticleField& f) {
       ++arrays;
+      listed_bytes += sizeof(a);
       names.insert(f.name);
       CHECK(f.unit != nullptr && *f.unit != 0);
       CHECK_EQ(a.size(), f.walls_only && !walls ? std::size_t{0} : std::size_t{5});
@@ -142,7 +144,8 @@ TEST(size_for_sizes_and_zeroes_every_listed_array_and_the_wall_arrays_only_with_
       // A checkpoint carries 3-vectors (Engine::checkpoint_state writes them as [n][3]).
       if (f.checkpointed) CHECK((std::is_same_v<std::decay_t<decltype(a)>, std::vector<Vec3>>));
     });
-    CHECK_EQ(arrays, 18L);
+    // Every member is listed: the listed arrays and permute's scratch fill the store.
+    CHECK_EQ(listed_bytes + sizeof(ParticleStore::Scratch), sizeof(ParticleStore));
     CHECK_EQ(zeroed, arrays);
     CHECK_EQ(static_cast<long>(names.size()), arrays);  // each named once: a dataset name each
     CHECK_EQ(checkpointed, 3L);                         // force, torque, position_at_build

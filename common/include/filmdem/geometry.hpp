@@ -52,6 +52,27 @@ inline void minimum_image(Vec3& d, const Box& box) {
     }
 }
 
+// The same, for the hot loops: the box's periodic x and y reduced to the two numbers each test
+// needs (an open axis gets an infinite half edge, which no difference exceeds), taken once per
+// pass instead of loading the flag, the edge and halving it for every pair. Same bits.
+struct PeriodicImage {
+  double edge[2], half[2];
+  explicit PeriodicImage(const Box& box) {
+    for (int k = 0; k < 2; ++k) {
+      edge[k] = box.edges[k];
+      half[k] = box.periodic[k] ? 0.5 * box.edges[k] : HUGE_VAL;
+    }
+  }
+};
+inline void minimum_image(Vec3& d, const PeriodicImage& image) {
+  for (int k = 0; k < 2; ++k) {
+    if (d[k] > image.half[k])
+      d[k] -= image.edge[k];
+    else if (d[k] < -image.half[k])
+      d[k] += image.edge[k];
+  }
+}
+
 // Minimum-image difference a - b in a box with the given periodic axes, for any a and b.
 inline Vec3 minimum_image(const Vec3& a, const Vec3& b, const Box& box) {
   Vec3 d = a - b;

@@ -45,6 +45,8 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
         d_.scene.sizes.density * 4.0 / 3.0 * M_PI * std::pow(d_.particles.contact_radius[i], 3);
     d_.particles.inertia[i] = 0.4 * d_.particles.mass[i] * d_.particles.contact_radius[i] *
                               d_.particles.contact_radius[i];
+    d_.particles.kick_per_force[i] = 0.5 * d_.scene.dt / d_.particles.mass[i];
+    d_.particles.kick_per_torque[i] = 0.5 * d_.scene.dt / d_.particles.inertia[i];
     diameters[i] = d;
   }
   const bool adhesion = d_.scene.effects & (effect::capillary | effect::solvation);

@@ -55,7 +55,7 @@ void Engine::create_bridges() {
 
 template <bool Conventions>
 void Engine::bridge_forces() {
-  const Box& box = d_.film.box;
+  const PeriodicImage box(d_.film.box);
   const double dt = d_.scene.dt;
   const SinterBridgeParams& bp = d_.scene.bridge;
   // Each bridge is computed by the thread that owns its first particle (see for_blocks), on the

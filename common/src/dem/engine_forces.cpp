@@ -25,7 +25,7 @@ void Engine::pair_forces() {
     // The arrays and constants the loop reads, as locals: a store through the byte array in_contact
     // may alias any object, so what the loop read through `this` or the closure would be loaded
     // again after each one.
-    const Box box = d_.film.box;
+    const PeriodicImage box(d_.film.box);
     const double cut_extra = d_.list_cut_extra;
     const Vec3 *const position = d_.particles.position.data(),
                       *const velocity = d_.particles.velocity.data(),
@@ -134,30 +134,43 @@ void Engine::dispatch_pair_forces() {
 
 void Engine::wall_forces() {
   const double dt = d_.scene.dt;
-  // One wall on particle i: `depth` its overlap, `nrm` the wall's normal into the film, `speed`
-  // the wall's velocity along z. (Subtracting a zero velocity for the fixed wall is exact.)
-  auto one_wall = [&](std::size_t i, double depth, const Vec3& nrm, double speed, WallHistory& h,
-                      double& fn) {
-    if (depth <= 0) {
-      h = {};
-      fn = 0;
-      return;
-    }
-    Vec3 force, torque;
-    fn = wall_contact(d_.scene.wall, d_.particles.contact_radius[i], d_.particles.mass[i], depth,
-                      nrm, d_.particles.velocity[i] - Vec3(0, 0, speed),
-                      d_.particles.angular_velocity[i], dt, h, force, torque);
-    d_.particles.force[i] += force;
-    d_.particles.torque[i] += torque;
-  };
+  const WallParams& wall = d_.scene.wall;
   d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    // Locals, as in the pair loop: the stores below could alias the members for the compiler.
+    const Vec3 *const position = d_.particles.position.data(),
+                      *const velocity = d_.particles.velocity.data(),
+                      *const spin = d_.particles.angular_velocity.data();
+    const double *const contact_radius = d_.particles.contact_radius.data(), *const mass =
+                                                                                 d_.particles.mass
+                                                                                     .data();
+    Vec3 *const force = d_.particles.force.data(), *const torque = d_.particles.torque.data();
+    WallHistory *const history_lower = d_.particles.wall_history_lower.data(),
+                       *const history_upper = d_.particles.wall_history_upper.data();
+    double *const force_lower = d_.particles.wall_force_lower.data(),
+                  *const force_upper = d_.particles.wall_force_upper.data();
+    const double lower = d_.walls.lower, upper = d_.walls.upper, upper_speed = d_.walls.velocity;
+    // One wall on particle i: `depth` its overlap, `nrm` the wall's normal into the film, `speed`
+    // the wall's velocity along z. (Subtracting a zero velocity for the fixed wall is exact.)
+    auto one_wall = [&](std::size_t i, double depth, const Vec3& nrm, double speed, WallHistory& h,
+                        double& fn) {
+      if (depth <= 0) {
+        // Off the wall: history and force zero. Written only where they are not zero already:
+        // most primaries never touch a wall, and clearing every one at every step was most of
+        // this pass's memory traffic (112 bytes a primary).
+        if (!all_bits_zero(h)) h = {};
+        if (!all_bits_zero(fn)) fn = 0;
+        return;
+      }
+      Vec3 f, t;
+      fn = wall_contact(wall, contact_radius[i], mass[i], depth, nrm,
+                        velocity[i] - Vec3(0, 0, speed), spin[i], dt, h, f, t);
+      force[i] += f;
+      torque[i] += t;
+    };
     for (std::size_t i = lo; i < hi; ++i) {
-      const double R = d_.particles.contact_radius[i];
-      one_wall(i, R - (d_.particles.position[i].z() - d_.walls.lower), Vec3::UnitZ(), 0.0,
-               d_.particles.wall_history_lower[i], d_.particles.wall_force_lower[i]);
-      one_wall(i, R - (d_.walls.upper - d_.particles.position[i].z()), -Vec3::UnitZ(),
-               d_.walls.velocity, d_.particles.wall_history_upper[i],
-               d_.particles.wall_force_upper[i]);
+      const double R = contact_radius[i], z = position[i].z();
+      one_wall(i, R - (z - lower), Vec3::UnitZ(), 0.0, history_lower[i], force_lower[i]);
+      one_wall(i, R - (upper - z), -Vec3::UnitZ(), upper_speed, history_upper[i], force_upper[i]);
     }
   });
 }

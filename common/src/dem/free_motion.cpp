@@ -20,12 +20,12 @@ class FreeMotion final : public Motion {
     d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
       const Arrays a(p);
       const Vec3* const at_build = p.position_at_build.data();
-      const Box box = d_.film.box;
+      const PeriodicImage box(d_.film.box);
       double m = d_.thread_moved[t];
       for (std::size_t i = lo; i < hi; ++i) {
         if (!a.frozen[i]) {
-          a.velocity[i] += 0.5 * dt / a.mass[i] * a.force[i];
-          a.spin[i] += 0.5 * dt / a.inertia[i] * a.torque[i];
+          a.velocity[i] += a.kick_per_force[i] * a.force[i];
+          a.spin[i] += a.kick_per_torque[i] * a.torque[i];
         }
         a.position[i] += dt * a.velocity[i];
         m = std::max(m, EngineData::squared_displacement(a.position[i], at_build[i], box));
@@ -35,14 +35,14 @@ class FreeMotion final : public Motion {
     return *std::max_element(d_.thread_moved.begin(), d_.thread_moved.end());
   }
 
-  void kick(double dt) override {
+  void kick(double) override {
     ParticleStore& p = d_.particles;
     d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
       const Arrays a(p);
       for (std::size_t i = lo; i < hi; ++i) {
         if (a.frozen[i]) continue;
-        a.velocity[i] += 0.5 * dt / a.mass[i] * a.force[i];
-        a.spin[i] += 0.5 * dt / a.inertia[i] * a.torque[i];
+        a.velocity[i] += a.kick_per_force[i] * a.force[i];
+        a.spin[i] += a.kick_per_torque[i] * a.torque[i];
       }
     });
   }
@@ -69,12 +69,12 @@ class FreeMotion final : public Motion {
           spin(p.angular_velocity.data()),
           force(p.force.data()),
           torque(p.torque.data()),
-          mass(p.mass.data()),
-          inertia(p.inertia.data()),
+          kick_per_force(p.kick_per_force.data()),
+          kick_per_torque(p.kick_per_torque.data()),
           frozen(p.frozen.data()) {}
     Vec3 *position, *velocity, *spin;
     const Vec3 *force, *torque;
-    const double *mass, *inertia;
+    const double *kick_per_force, *kick_per_torque;
     const std::uint8_t* frozen;
   };
   EngineData& d_;

@@ -98,9 +98,11 @@ struct EngineData {
   void wrap(Vec3& x) const;
   // Squared minimum-image displacement of primary i since the last list build.
   double moved_since_build(std::size_t i) const {
-    return squared_displacement(particles.position[i], particles.position_at_build[i], film.box);
+    return squared_displacement(particles.position[i], particles.position_at_build[i],
+                                PeriodicImage(film.box));
   }
-  static double squared_displacement(const Vec3& x, const Vec3& at_build, const Box& box) {
+  static double squared_displacement(const Vec3& x, const Vec3& at_build,
+                                     const PeriodicImage& box) {
     Vec3 d = x - at_build;
     minimum_image(d, box);
     return d.squaredNorm();

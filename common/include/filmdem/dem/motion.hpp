@@ -23,7 +23,8 @@ class Motion {
  public:
   virtual ~Motion() = default;
   // The first half of a step (half kick and drift); returns the largest squared displacement of
-  // an owned primary since the last list build (this rank).
+  // an owned primary since the last list build (this rank). dt is the scene's: a primary's half
+  // kick is its store's kick_per_force and kick_per_torque, computed with it.
   virtual double kick_drift(double dt) = 0;
   // The second half, after the forces.
   virtual void kick(double dt) = 0;

@@ -45,7 +45,7 @@ class CellList {
     // Locals for what the loop reads: a visit that stores (a push_back) could otherwise change
     // the members as far as the compiler knows, and they would be loaded again per candidate.
     const Vec3 xi = x_[i];
-    const Box box = box_;
+    const PeriodicImage box(box_);
     const double cut2 = cut2_;
     const int nc[3] = {nc_[0], nc_[1], nc_[2]};
     const std::uint32_t *const cell_start = start_.data(), *const items = items_.data();

@@ -46,8 +46,12 @@ struct ParticleStore {
   // property
   std::vector<double> radius, contact_radius;  // nominal and contact (DEM) radius, m
   std::vector<double> mass, inertia;           // kg, kg m^2
-  std::vector<int> size_class;                 // adhesion-table class
-  std::vector<std::uint8_t> frozen;            // keeps its velocities (supports, driven parts)
+  // A half kick's factors, dt / (2 m) and dt / (2 I): the velocity and spin change per unit of
+  // force and torque, computed once (they are what the kicks divided out at every step, the same
+  // bits) rather than four divisions per primary and step.
+  std::vector<double> kick_per_force, kick_per_torque;  // s kg-1, s kg-1 m-2
+  std::vector<int> size_class;                          // adhesion-table class
+  std::vector<std::uint8_t> frozen;  // keeps its velocities (supports, driven parts)
   // rank
   std::vector<std::uint8_t> owned, local;  // owned: integrated here; local: owned or ghost
 
@@ -116,6 +120,12 @@ struct ParticleStore {
     });
   }
 
+ public:
+  // permute()'s targets: with the listed arrays, the store's only member (a test checks that the
+  // arrays for_each visits and this fill the store, so that no array is left out of the list).
+  using Scratch = std::tuple<std::vector<Vec3>, std::vector<double>, std::vector<int>,
+                             std::vector<std::uint8_t>, std::vector<WallHistory>>;
+
  private:
   template <class Self, class Visit>
   static void each(Self& s, Visit& visit) {
@@ -134,6 +144,8 @@ struct ParticleStore {
     visit(s.contact_radius, ParticleField{"contact_radius", "m", R::property});
     visit(s.mass, ParticleField{"mass", "kg", R::property});
     visit(s.inertia, ParticleField{"inertia", "kg m2", R::property});
+    visit(s.kick_per_force, ParticleField{"kick_per_force", "s kg-1", R::property});
+    visit(s.kick_per_torque, ParticleField{"kick_per_torque", "s kg-1 m-2", R::property});
     visit(s.size_class, ParticleField{"size_class", "1", R::property});
     visit(s.frozen, ParticleField{"frozen", "1", R::property});
     visit(s.owned, ParticleField{"owned", "1", R::rank});
@@ -146,9 +158,7 @@ struct ParticleStore {
     else
       return T{};
   }
-  std::tuple<std::vector<Vec3>, std::vector<double>, std::vector<int>, std::vector<std::uint8_t>,
-             std::vector<WallHistory>>
-      scratch_;
+  Scratch scratch_;
 };
 
 }  // namespace filmdem::dem

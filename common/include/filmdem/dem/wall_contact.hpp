@@ -14,6 +14,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 
 #include "filmdem/dem/parameter_keys.hpp"
@@ -65,6 +67,24 @@ struct WallHistory {
   Eigen::Vector3d slip = Eigen::Vector3d::Zero();            // xi, m
   Eigen::Vector3d rolling_torque = Eigen::Vector3d::Zero();  // stored epsd2 torque M, N m
 };
+
+// Whether every bit of the values is zero (+0.0, what a cleared history or force holds; -0.0 is
+// not), without branching on each.
+inline bool all_bits_zero(const double* values, std::size_t n) {
+  std::uint64_t any = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint64_t w;
+    std::memcpy(&w, values + k, sizeof w);
+    any |= w;
+  }
+  return any == 0;
+}
+inline bool all_bits_zero(const double& value) {
+  return all_bits_zero(&value, 1);
+}
+inline bool all_bits_zero(const WallHistory& h) {
+  return all_bits_zero(h.slip.data(), 3) && all_bits_zero(h.rolling_torque.data(), 3);
+}
 
 // Force and torque on a sphere (radius R, mass m, velocity v, angular velocity w, both relative
 // to the wall) touching a wall with unit normal n (from the wall into the space) at overlap
