@@ -76,10 +76,17 @@ void Engine::bridge_forces() {
     for (std::uint32_t q = d_.bridges.of_i_start[lo]; q < d_.bridges.of_i_start[hi]; ++q) {
       const std::uint32_t b = of_i[q];
       SinterBridge& br = bridges[b];
-      force[b].setZero();
-      torque_i[b].setZero();
-      torque_j[b].setZero();
-      if (br.status != BridgeStatus::intact) continue;
+      // A bridge without loads this step (broken, or breaking now): zero force and torques, each
+      // written once (the intact ones get theirs at the end).
+      auto unloaded = [&] {
+        force[b].setZero();
+        torque_i[b].setZero();
+        torque_j[b].setZero();
+      };
+      if (br.status != BridgeStatus::intact) {
+        unloaded();
+        continue;
+      }
       const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
       Vec3 d = position[i] - position[j];
       minimum_image(d, box);
@@ -119,7 +126,10 @@ void Engine::bridge_forces() {
           br.break_position = mid;
           br.break_sigma = sigma;
           br.break_tau = tau;
-          if (!Conventions || !bp.force_on_break_step) continue;
+          if (!Conventions || !bp.force_on_break_step) {
+            unloaded();
+            continue;
+          }
         }
       }
       force[b] = br.normal_force + br.shear_force;
