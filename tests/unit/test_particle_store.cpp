@@ -28,7 +28,8 @@ ParticleStore numbered(std::size_t n, bool walls) {
     s.radius.push_back(1 + x);
     s.contact_radius.push_back(2 + x);
     s.mass.push_back(3 + x);
-    s.inertia.push_back(4 + x);
+    s.kick_per_force.push_back(4 + x);
+    s.kick_per_torque.push_back(5 + x);
     s.size_class.push_back(static_cast<int>(i % 3));
     s.frozen.push_back(static_cast<std::uint8_t>(i % 2));
     s.owned.push_back(1);
@@ -87,9 +88,10 @@ TEST(pack_then_unpack_moves_every_array_of_the_roles_and_nothing_else) {
       at += sizeof v;
     });
     CHECK_EQ(at, msg.size());
-    // The message holds 3 Vec3 of state, 4 doubles, an int and a byte of properties, and the
-    // wall state (2 histories, 2 forces) only where the scene has walls.
-    const std::size_t expect = 3 * sizeof(Vec3) + 4 * sizeof(double) + sizeof(int) + 1 +
+    // The message holds 3 Vec3 of state, 5 doubles (radius, contact radius, mass, the two kick
+    // factors), an int and a byte of properties, and the wall state (2 histories, 2 forces) only
+    // where the scene has walls.
+    const std::size_t expect = 3 * sizeof(Vec3) + 5 * sizeof(double) + sizeof(int) + 1 +
                                (walls ? 2 * sizeof(WallHistory) + 2 * sizeof(double) : 0);
     CHECK_EQ(msg.size(), expect);
     CHECK(packed(to, 1, migrated) == packed(from, 4, migrated));
@@ -116,7 +118,7 @@ TEST(permute_and_its_inverse_restore_every_array) {
 
 TEST(an_array_of_the_wrong_size_is_refused_not_skipped) {
   ParticleStore s = numbered(5, false);
-  s.inertia.pop_back();  // a forgotten resize
+  s.kick_per_force.pop_back();  // a forgotten resize
   CHECK_THROWS(packed(s, 0, ParticleStore::bit(ParticleRole::property)), std::logic_error);
   CHECK_THROWS(s.permute({0, 1, 2, 3, 4}), std::logic_error);
   // An array outside the roles packed is not looked at.

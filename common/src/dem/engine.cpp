@@ -43,10 +43,8 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     d_.particles.contact_radius[i] = 0.5 * d_.scene.sizes.contact_diameter(d);
     d_.particles.mass[i] =
         d_.scene.sizes.density * 4.0 / 3.0 * M_PI * std::pow(d_.particles.contact_radius[i], 3);
-    d_.particles.inertia[i] = 0.4 * d_.particles.mass[i] * d_.particles.contact_radius[i] *
-                              d_.particles.contact_radius[i];
     d_.particles.kick_per_force[i] = 0.5 * d_.scene.dt / d_.particles.mass[i];
-    d_.particles.kick_per_torque[i] = 0.5 * d_.scene.dt / d_.particles.inertia[i];
+    d_.particles.kick_per_torque[i] = 0.5 * d_.scene.dt / d_.particles.inertia(i);
     diameters[i] = d;
   }
   const bool adhesion = d_.scene.effects & (effect::capillary | effect::solvation);
@@ -299,7 +297,7 @@ double Engine::stability_limit() const {
                j = static_cast<std::size_t>(d_.bridges.state[b].j);
     const double m =
         d_.particles.mass[i] * d_.particles.mass[j] / (d_.particles.mass[i] + d_.particles.mass[j]);
-    const double I = std::min(d_.particles.inertia[i], d_.particles.inertia[j]);
+    const double I = std::min(d_.particles.inertia(i), d_.particles.inertia(j));
     const auto& k = d_.bridges.stiffness.empty()
                         ? bridge_stiffness(d_.scene.bridge, d_.bridges.state[b].bridge_radius,
                                            d_.bridges.state[b].rest_length)

@@ -35,7 +35,7 @@ Observables Engine::observe() const {
     for (std::uint32_t k = d_.list.start[i]; k < d_.list.start[i + 1]; ++k)
       if (d_.list.slot[k] != no_slot) contacts += d_.list.in_contact[d_.list.slot[k]];
     terms.insert(terms.end(), {0.5 * d_.particles.mass[i] * d_.particles.velocity[i].squaredNorm() +
-                                   0.5 * d_.particles.inertia[i] *
+                                   0.5 * d_.particles.inertia(i) *
                                        d_.particles.angular_velocity[i].squaredNorm(),
                                4.0 / 3.0 * M_PI * std::pow(d_.particles.radius[i], 3),
                                walls ? d_.particles.wall_force_lower[i] : 0.0,

@@ -61,9 +61,9 @@ RigidMotion::RigidMotion(EngineData& data) : d_(data) {
       const Vec3 d = r[q - m0] - com;
       I += d_.particles.mass[i] *
                (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose()) +
-           d_.particles.inertia[i] * Eigen::Matrix3d::Identity();
+           d_.particles.inertia(i) * Eigen::Matrix3d::Identity();
       L += d_.particles.mass[i] * d.cross(d_.particles.velocity[i]) +
-           d_.particles.inertia[i] * d_.particles.angular_velocity[i];
+           d_.particles.inertia(i) * d_.particles.angular_velocity[i];
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(I);
     Eigen::Matrix3d axes = eig.eigenvectors();

@@ -122,7 +122,7 @@ class Engine {
   std::vector<Vec3> film_order(const std::vector<Vec3>& a) const;
   // Particle i of the film from here on.
   double mass(std::size_t i) const { return d_.particles.mass[d_.engine_index(i)]; }
-  double inertia(std::size_t i) const { return d_.particles.inertia[d_.engine_index(i)]; }
+  double inertia(std::size_t i) const { return d_.particles.inertia(d_.engine_index(i)); }
   // A frozen particle keeps its velocity and angular velocity (clamped supports, driven parts).
   void freeze(std::size_t i) { d_.particles.frozen[d_.engine_index(i)] = 1; }
   // A constant external force on particle i (loads in tests and user scenes), N.

@@ -45,7 +45,7 @@ struct ParticleStore {
   std::vector<Vec3> position_at_build;  // m, at the last neighbour-list build
   // property
   std::vector<double> radius, contact_radius;  // nominal and contact (DEM) radius, m
-  std::vector<double> mass, inertia;           // kg, kg m^2
+  std::vector<double> mass;                    // kg
   // A half kick's factors, dt / (2 m) and dt / (2 I): the velocity and spin change per unit of
   // force and torque, computed once (they are what the kicks divided out at every step, the same
   // bits) rather than four divisions per primary and step.
@@ -73,6 +73,12 @@ struct ParticleStore {
       using T = typename std::decay_t<decltype(a)>::value_type;
       a.assign(f.walls_only && !walls ? 0 : n, zero<T>());
     });
+  }
+
+  // Moment of inertia of primary i, kg m^2: a solid sphere of its contact radius (computed where
+  // it is needed, outside the steps, rather than held: the kicks use kick_per_torque).
+  double inertia(std::size_t i) const {
+    return 0.4 * mass[i] * contact_radius[i] * contact_radius[i];
   }
 
   static constexpr unsigned bit(ParticleRole r) { return 1u << static_cast<unsigned>(r); }
@@ -143,7 +149,6 @@ struct ParticleStore {
     visit(s.radius, ParticleField{"radius", "m", R::property});
     visit(s.contact_radius, ParticleField{"contact_radius", "m", R::property});
     visit(s.mass, ParticleField{"mass", "kg", R::property});
-    visit(s.inertia, ParticleField{"inertia", "kg m2", R::property});
     visit(s.kick_per_force, ParticleField{"kick_per_force", "s kg-1", R::property});
     visit(s.kick_per_torque, ParticleField{"kick_per_torque", "s kg-1 m-2", R::property});
     visit(s.size_class, ParticleField{"size_class", "1", R::property});
