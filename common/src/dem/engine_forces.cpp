@@ -132,48 +132,64 @@ void Engine::dispatch_pair_forces() {
                     std::to_string(bad_pair_ & 0xffffffff) + " sit at nearly the same centre");
 }
 
-void Engine::wall_forces() {
-  const double dt = d_.scene.dt;
-  const WallParams& wall = d_.scene.wall;
-  d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
-    // Locals, as in the pair loop: the stores below could alias the members for the compiler.
-    const Vec3 *const position = d_.particles.position.data(),
-                      *const velocity = d_.particles.velocity.data(),
-                      *const spin = d_.particles.angular_velocity.data();
-    const double *const contact_radius = d_.particles.contact_radius.data(), *const mass =
-                                                                                 d_.particles.mass
-                                                                                     .data();
-    Vec3 *const force = d_.particles.force.data(), *const torque = d_.particles.torque.data();
-    WallHistory *const history_lower = d_.particles.wall_history_lower.data(),
-                       *const history_upper = d_.particles.wall_history_upper.data();
-    double *const force_lower = d_.particles.wall_force_lower.data(),
-                  *const force_upper = d_.particles.wall_force_upper.data();
-    const double lower = d_.walls.lower, upper = d_.walls.upper, upper_speed = d_.walls.velocity;
-    // One wall on particle i: `depth` its overlap, `nrm` the wall's normal into the film, `speed`
-    // the wall's velocity along z. (Subtracting a zero velocity for the fixed wall is exact.)
-    auto one_wall = [&](std::size_t i, double depth, const Vec3& nrm, double speed, WallHistory& h,
-                        double& fn) {
-      if (depth <= 0) {
-        // Off the wall: history and force zero. Written only where they are not zero already:
-        // most primaries never touch a wall, and clearing every one at every step was most of
-        // this pass's memory traffic (112 bytes a primary).
-        if (!all_bits_zero(h)) h = {};
-        if (!all_bits_zero(fn)) fn = 0;
-        return;
-      }
-      Vec3 f, t;
-      fn = wall_contact(wall, contact_radius[i], mass[i], depth, nrm,
-                        velocity[i] - Vec3(0, 0, speed), spin[i], dt, h, f, t);
-      force[i] += f;
-      torque[i] += t;
-    };
-    for (std::size_t i = lo; i < hi; ++i) {
-      const double R = contact_radius[i], z = position[i].z();
-      one_wall(i, R - (z - lower), Vec3::UnitZ(), 0.0, history_lower[i], force_lower[i]);
-      one_wall(i, R - (upper - z), -Vec3::UnitZ(), upper_speed, history_upper[i], force_upper[i]);
+namespace {
+
+// The walls' loads on primary i, added to its force and torque sum (in the per-particle sums'
+// pass: the same additions in the same order as a pass of their own after it, without a second
+// pass over the forces or a second parallel region per step). Locals, as in the pair loop.
+class WallLoads {
+ public:
+  explicit WallLoads(EngineData& d)
+      : wall_(d.scene.wall),
+        dt_(d.scene.dt),
+        lower_(d.walls.lower),
+        upper_(d.walls.upper),
+        upper_speed_(d.walls.velocity),
+        position_(d.particles.position.data()),
+        velocity_(d.particles.velocity.data()),
+        spin_(d.particles.angular_velocity.data()),
+        contact_radius_(d.particles.contact_radius.data()),
+        mass_(d.particles.mass.data()),
+        history_lower_(d.particles.wall_history_lower.data()),
+        history_upper_(d.particles.wall_history_upper.data()),
+        force_lower_(d.particles.wall_force_lower.data()),
+        force_upper_(d.particles.wall_force_upper.data()) {}
+
+  void add(std::size_t i, Vec3& f, Vec3& t) const {
+    const double R = contact_radius_[i], z = position_[i].z();
+    one_wall(i, R - (z - lower_), Vec3::UnitZ(), 0.0, history_lower_[i], force_lower_[i], f, t);
+    one_wall(i, R - (upper_ - z), -Vec3::UnitZ(), upper_speed_, history_upper_[i], force_upper_[i],
+             f, t);
+  }
+
+ private:
+  // One wall: `depth` the overlap, `nrm` the wall's normal into the film, `speed` the wall's
+  // velocity along z. (Subtracting a zero velocity for the fixed wall is exact.)
+  void one_wall(std::size_t i, double depth, const Vec3& nrm, double speed, WallHistory& h,
+                double& fn, Vec3& f, Vec3& t) const {
+    if (depth <= 0) {
+      // Off the wall: history and force zero. Written only where they are not zero already:
+      // most primaries never touch a wall, and clearing every one at every step was most of
+      // the walls' memory traffic (112 bytes a primary).
+      if (!all_bits_zero(h)) h = {};
+      if (!all_bits_zero(fn)) fn = 0;
+      return;
     }
-  });
-}
+    Vec3 wall_force, wall_torque;
+    fn = wall_contact(wall_, contact_radius_[i], mass_[i], depth, nrm,
+                      velocity_[i] - Vec3(0, 0, speed), spin_[i], dt_, h, wall_force, wall_torque);
+    f += wall_force;
+    t += wall_torque;
+  }
+  const WallParams& wall_;
+  const double dt_, lower_, upper_, upper_speed_;
+  const Vec3 *const position_, *const velocity_, *const spin_;
+  const double *const contact_radius_, *const mass_;
+  WallHistory *const history_lower_, *const history_upper_;
+  double *const force_lower_, *const force_upper_;
+};
+
+}  // namespace
 
 void Engine::compute_forces() {
   dispatch_pair_forces();
@@ -185,7 +201,9 @@ void Engine::compute_forces() {
   }
   domain_->exchange_forces();
   const bool bridge_sums = !d_.bridges.state.empty() && (d_.scene.effects & effect::bridges);
+  const bool walls = d_.scene.effects & effect::walls;
   d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    const WallLoads wall_loads(d_);
     const std::uint32_t *const by_j_start = d_.list.transposed_start.data(),
                                *const by_j = d_.list.transposed.data(),
                                *const slot = d_.list.slot.data();
@@ -220,11 +238,11 @@ void Engine::compute_forces() {
         t -= drag_ * d_.particles.contact_radius[i] * d_.particles.contact_radius[i] *
              d_.particles.angular_velocity[i];
       }
+      if (walls) wall_loads.add(i, f, t);
       d_.particles.force[i] = f;
       d_.particles.torque[i] = t;
     }
   });
-  if (d_.scene.effects & effect::walls) wall_forces();
   for (const auto& [g, fe] : external_)
     if (d_.particles.owned[d_.engine_index(g)]) d_.particles.force[d_.engine_index(g)] += fe;
 }

@@ -141,7 +141,6 @@ class Engine {
   void compute_forces();       // every force and torque at the current state (list assumed fresh)
   template <bool Conventions>  // any of the authors' bridge conventions on
   void bridge_forces();
-  void wall_forces();
   void build_neighbours();
   void create_bridges();
   void check_state() const;
