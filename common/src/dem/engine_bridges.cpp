@@ -54,90 +54,88 @@ void Engine::create_bridges() {
 }
 
 template <bool Conventions>
-void Engine::bridge_forces() {
+void Engine::bridge_block(std::size_t lo, std::size_t hi) {
   const PeriodicImage box(d_.film.box);
   const double dt = d_.scene.dt;
   const SinterBridgeParams& bp = d_.scene.bridge;
-  // Each bridge is computed by the thread that owns its first particle (see for_blocks), on the
-  // rank that owns it.
-  d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
-    // Locals, as in the pair loop: a bridge's status is a byte, whose store may alias any member.
-    const Vec3 *const position = d_.particles.position.data(),
-                      *const velocity = d_.particles.velocity.data(),
-                      *const spin = d_.particles.angular_velocity.data();
-    const double *const radius = d_.particles.radius.data(), *const contact_radius =
-                                                                 d_.particles.contact_radius.data();
-    SinterBridge* const bridges = d_.bridges.state.data();
-    const BridgeStiffness* const stiffness = d_.bridges.stiffness.data();
-    Vec3 *const force = d_.bridges.force.data(), *const torque_i = d_.bridges.torque_i.data(),
-                *const torque_j = d_.bridges.torque_j.data();
-    const std::uint32_t* const of_i = d_.bridges.of_i.data();
-    const double now = time_;
-    for (std::uint32_t q = d_.bridges.of_i_start[lo]; q < d_.bridges.of_i_start[hi]; ++q) {
-      const std::uint32_t b = of_i[q];
-      SinterBridge& br = bridges[b];
-      // A bridge without loads this step (broken, or breaking now): zero force and torques, each
-      // written once (the intact ones get theirs at the end).
-      auto unloaded = [&] {
-        force[b].setZero();
-        torque_i[b].setZero();
-        torque_j[b].setZero();
-      };
-      if (br.status != BridgeStatus::intact) {
-        unloaded();
-        continue;
-      }
-      const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
-      Vec3 d = position[i] - position[j];
-      minimum_image(d, box);
-      const double r = d.norm();
-      const Vec3 n = d / r;
-      double Ri = radius[i], Rj = radius[j];
-      double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
-      BridgeUpdate update;
-      if constexpr (Conventions) {
-        const double Rci = contact_radius[i], Rcj = contact_radius[j];
-        if (bp.dem_lever_arms) {
-          li = Rci;
-          lj = Rcj;
-        }
-        if (bp.dem_radii_rotation) {
-          Ri = Rci;
-          Rj = Rcj;
-        }
-        if (bp.twist_gap_defect && r > Rci + Rcj) update.axial_scale = r;
-        update.incremental = bp.incremental_loads;
-      }
-      const Vec3 vrel = velocity[i] - velocity[j] - (li * spin[i] + lj * spin[j]).cross(n);
-      const double vn = vrel.dot(n);
-      const Vec3 vt = vrel - vn * n;
-      const Vec3 wrel = bp.rotation == BridgeRotation::authors
-                            ? Vec3((Ri * spin[i] - Rj * spin[j]) / r)
-                            : Vec3(spin[i] - spin[j]);
-      sinter_bridge_step(stiffness[b], br, n, r, vn, vt, wrel, dt, update);
-      if (bp.breakable) {
-        double sigma, tau;
-        bridge_stresses(bp, br, stiffness[b].normal * (r - br.rest_length), sigma, tau);
-        const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
-        if (normal || tangential) {
-          br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
-          br.break_time = now;
-          Vec3 mid = position[j] + 0.5 * d;
-          br.break_position = mid;
-          br.break_sigma = sigma;
-          br.break_tau = tau;
-          if (!Conventions || !bp.force_on_break_step) {
-            unloaded();
-            continue;
-          }
-        }
-      }
-      force[b] = br.normal_force + br.shear_force;
-      const Vec3 moment = br.twist_moment + br.bend_moment;
-      torque_i[b] = moment + (-li * n).cross(br.shear_force);
-      torque_j[b] = -moment - (lj * n).cross(br.shear_force);
+  // Each bridge is computed by the thread that owns its first particle (the pair loop's chunk),
+  // on the rank that owns it. Locals, as in the pair loop: a bridge's status is a byte, whose
+  // store may alias any member.
+  const Vec3 *const position = d_.particles.position.data(),
+                    *const velocity = d_.particles.velocity.data(),
+                    *const spin = d_.particles.angular_velocity.data();
+  const double *const radius = d_.particles.radius.data(), *const contact_radius =
+                                                               d_.particles.contact_radius.data();
+  SinterBridge* const bridges = d_.bridges.state.data();
+  const BridgeStiffness* const stiffness = d_.bridges.stiffness.data();
+  Vec3 *const force = d_.bridges.force.data(), *const torque_i = d_.bridges.torque_i.data(),
+              *const torque_j = d_.bridges.torque_j.data();
+  const std::uint32_t* const of_i = d_.bridges.of_i.data();
+  const double now = time_;
+  for (std::uint32_t q = d_.bridges.of_i_start[lo]; q < d_.bridges.of_i_start[hi]; ++q) {
+    const std::uint32_t b = of_i[q];
+    SinterBridge& br = bridges[b];
+    // A bridge without loads this step (broken, or breaking now): zero force and torques, each
+    // written once (the intact ones get theirs at the end).
+    auto unloaded = [&] {
+      force[b].setZero();
+      torque_i[b].setZero();
+      torque_j[b].setZero();
+    };
+    if (br.status != BridgeStatus::intact) {
+      unloaded();
+      continue;
     }
-  });
+    const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
+    Vec3 d = position[i] - position[j];
+    minimum_image(d, box);
+    const double r = d.norm();
+    const Vec3 n = d / r;
+    double Ri = radius[i], Rj = radius[j];
+    double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
+    BridgeUpdate update;
+    if constexpr (Conventions) {
+      const double Rci = contact_radius[i], Rcj = contact_radius[j];
+      if (bp.dem_lever_arms) {
+        li = Rci;
+        lj = Rcj;
+      }
+      if (bp.dem_radii_rotation) {
+        Ri = Rci;
+        Rj = Rcj;
+      }
+      if (bp.twist_gap_defect && r > Rci + Rcj) update.axial_scale = r;
+      update.incremental = bp.incremental_loads;
+    }
+    const Vec3 vrel = velocity[i] - velocity[j] - (li * spin[i] + lj * spin[j]).cross(n);
+    const double vn = vrel.dot(n);
+    const Vec3 vt = vrel - vn * n;
+    const Vec3 wrel = bp.rotation == BridgeRotation::authors
+                          ? Vec3((Ri * spin[i] - Rj * spin[j]) / r)
+                          : Vec3(spin[i] - spin[j]);
+    sinter_bridge_step(stiffness[b], br, n, r, vn, vt, wrel, dt, update);
+    if (bp.breakable) {
+      double sigma, tau;
+      bridge_stresses(bp, br, stiffness[b].normal * (r - br.rest_length), sigma, tau);
+      const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
+      if (normal || tangential) {
+        br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
+        br.break_time = now;
+        Vec3 mid = position[j] + 0.5 * d;
+        br.break_position = mid;
+        br.break_sigma = sigma;
+        br.break_tau = tau;
+        if (!Conventions || !bp.force_on_break_step) {
+          unloaded();
+          continue;
+        }
+      }
+    }
+    force[b] = br.normal_force + br.shear_force;
+    const Vec3 moment = br.twist_moment + br.bend_moment;
+    torque_i[b] = moment + (-li * n).cross(br.shear_force);
+    torque_j[b] = -moment - (lj * n).cross(br.shear_force);
+  }
 }
 
 double Engine::bridge_energy() const {
@@ -146,7 +144,7 @@ double Engine::bridge_energy() const {
   return v[0];
 }
 
-template void Engine::bridge_forces<false>();
-template void Engine::bridge_forces<true>();
+template void Engine::bridge_block<false>(std::size_t, std::size_t);
+template void Engine::bridge_block<true>(std::size_t, std::size_t);
 
 }  // namespace filmdem::dem

@@ -16,7 +16,7 @@
 namespace filmdem::dem {
 
 template <unsigned E>
-void Engine::pair_forces() {
+void Engine::pair_forces(BridgeBlock bridges) {
   const AdhesionTable& table = *table_;
   const PairTerms::Params& terms = d_.scene.pair_terms;
   const PairSetup setup{table_.get(), hertz_coef_.data(), d_.scene.dt,
@@ -108,19 +108,21 @@ void Engine::pair_forces() {
       force[i] = f_row;
       torque[i] = t_row;
     }
+    if (bridges) (this->*bridges)(lo, hi);
   });
 }
 
 template <std::size_t... I>
-std::array<void (Engine::*)(), sizeof...(I)> Engine::pair_table(std::index_sequence<I...>) {
+std::array<void (Engine::*)(Engine::BridgeBlock), sizeof...(I)> Engine::pair_table(
+    std::index_sequence<I...>) {
   return {{&Engine::pair_forces<static_cast<unsigned>(I)>...}};
 }
 
-void Engine::dispatch_pair_forces() {
+void Engine::dispatch_pair_forces(BridgeBlock bridges) {
   // One instantiation of the pair loop per subset of the pair effects (the registry's bits).
   static const auto table = pair_table(std::make_index_sequence<effect::pair_effects + 1>{});
   bad_pair_ = bad_slot_ = -1;
-  (this->*table[d_.scene.effects & effect::pair_effects])();
+  (this->*table[d_.scene.effects & effect::pair_effects])(bridges);
   if (bad_slot_ >= 0)
     throw DataError("step " + std::to_string(d_.step) + ": internal error: particles " +
                     std::to_string(bad_slot_ >> 32) + " and " +
@@ -192,13 +194,11 @@ class WallLoads {
 }  // namespace
 
 void Engine::compute_forces() {
-  dispatch_pair_forces();
-  if (d_.scene.effects & effect::bridges) {
-    if (d_.scene.bridge.any_convention())
-      bridge_forces<true>();
-    else
-      bridge_forces<false>();
-  }
+  BridgeBlock bridges = nullptr;
+  if (d_.scene.effects & effect::bridges)
+    bridges = d_.scene.bridge.any_convention() ? &Engine::bridge_block<true>
+                                               : &Engine::bridge_block<false>;
+  dispatch_pair_forces(bridges);
   domain_->exchange_forces();
   const bool bridge_sums = !d_.bridges.state.empty() && (d_.scene.effects & effect::bridges);
   const bool walls = d_.scene.effects & effect::walls;

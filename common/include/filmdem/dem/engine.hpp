@@ -133,14 +133,18 @@ class Engine {
   const RigidBodies& bodies() const { return motion_->bodies(); }
 
  private:
+  // The bridges of a chunk of rows, computed by the pair loop's thread after the chunk's pairs
+  // (one parallel region for both; null without bridges).
+  using BridgeBlock = void (Engine::*)(std::size_t, std::size_t);
   template <unsigned E>
-  void pair_forces();
+  void pair_forces(BridgeBlock bridges);
   template <std::size_t... I>
-  static std::array<void (Engine::*)(), sizeof...(I)> pair_table(std::index_sequence<I...>);
-  void dispatch_pair_forces();
+  static std::array<void (Engine::*)(BridgeBlock), sizeof...(I)> pair_table(
+      std::index_sequence<I...>);
+  void dispatch_pair_forces(BridgeBlock bridges);
   void compute_forces();       // every force and torque at the current state (list assumed fresh)
   template <bool Conventions>  // any of the authors' bridge conventions on
-  void bridge_forces();
+  void bridge_block(std::size_t lo, std::size_t hi);  // the bridges whose i lies in [lo, hi)
   void build_neighbours();
   void create_bridges();
   void check_state() const;
