@@ -4,6 +4,10 @@ difference's standard error, and the time of a chain.
 
     python3 summary.py OUT --speeds "0.5 1 2 5 10" --seeds "1 2 3" --models "15 4.2 single" \
         --film 37500_250 --pressures "0.4 3.4"
+
+The same tables compare any folders of film-size results laid out as OUT/SPEED: bench/statcheck.sh
+passes two builds' results as "before" and "after" (--axis, --title) and asks with --check-spread
+whether each quantity's mean moved by more than twice the seeds' spread (exit 1 if one did).
 """
 import argparse
 import glob
@@ -25,6 +29,11 @@ ap.add_argument("--seeds", required=True)
 ap.add_argument("--models", required=True)
 ap.add_argument("--film", required=True)
 ap.add_argument("--pressures", required=True)
+ap.add_argument("--axis", default="wall (m/s)", help="the first column's heading")
+ap.add_argument("--title", default="Wall speed on films with a bulk")
+ap.add_argument("--check-spread", action="store_true",
+                help="a verdict per quantity: |Δ| within twice the larger of the two sides' sample "
+                     "standard deviations over the seeds; exit 1 if any is beyond")
 a = ap.parse_args()
 OUT, SPEEDS, SEEDS = a.out, a.speeds.split(), a.seeds.split()
 MODELS, PRESSURES, FILM = a.models.split(), a.pressures.split(), a.film
@@ -122,18 +131,22 @@ def cell(v, present, fmt):
         f" ({len(v)})"
 
 
-print("# Wall speed on films with a bulk\n")
+print(f"# {a.title}\n")
 print(f"Films: {FILM.replace('_', ' primaries per um^2, box ')} nm, seeds {', '.join(SEEDS)}; the "
       "film-size protocol (release 30 nm, steady 10 ns). Each cell: mean ± sample standard "
-      "deviation over the seeds (their number). Δ: the mean's difference to the slowest speed, "
+      f"deviation over the seeds (their number). Δ: the mean's difference to the first row "
+      f"({SPEEDS[0]}), "
       "with its standard error sqrt(s1^2/n1 + s2^2/n2); **beyond** marks |Δ| > 2 standard "
-      "errors.\n")
+      "errors." + (" **outside spread** marks |Δ| > 2 max(s1, s2), twice the larger of the two "
+                   "sides' spreads over the seeds (a film's own variability)." if a.check_spread
+                   else "") + "\n")
 ref = SPEEDS[0]
+outside = []
 for model in MODELS:
     for p in PRESSURES:
         rows = [(n, g, f) for n, g, f, skip in QUANTITIES if skip != model]
         print(f"\n**{LABEL.get(model, model)}, released from {p} MPa**\n")
-        print("| wall (m/s) | " + " | ".join(n for n, _, _ in rows) + " |")
+        print(f"| {a.axis} | " + " | ".join(n for n, _, _ in rows) + " |")
         print("|---" * (len(rows) + 1) + "|")
         for speed in SPEEDS:
             cells = []
@@ -147,11 +160,17 @@ for model in MODELS:
                     text += f"; Δ {fmt.format(d)} ± {fmt.format(se)}"
                     if abs(d) > 2 * se:
                         text += " **beyond**"
+                    spread = max(v.std(ddof=1), r.std(ddof=1))
+                    if a.check_spread and abs(d) > 2 * spread:
+                        text += " **outside spread**"
+                        outside.append(f"{LABEL.get(model, model)}, {p} MPa, {name}: {speed} "
+                                       f"{fmt.format(v.mean())} against {fmt.format(r.mean())} "
+                                       f"(spread {fmt.format(spread)})")
                 cells.append(text)
             print(f"| {speed} | " + " | ".join(cells) + " |")
 print("\n**Time of one chain (deposit, equilibrate, one descent through both pressures, both "
       "releases; one thread, beside one other chain), median over the finished seeds (minutes)**\n")
-print("| wall (m/s) | " + " | ".join(LABEL.get(m, m) for m in MODELS) + " |")
+print(f"| {a.axis} | " + " | ".join(LABEL.get(m, m) for m in MODELS) + " |")
 print("|---" * (len(MODELS) + 1) + "|")
 for speed in SPEEDS:
     cells = []
@@ -159,3 +178,12 @@ for speed in SPEEDS:
         t = [x for x in (chain_minutes(speed, s, model) for s in SEEDS) if x is not None]
         cells.append(f"{np.median(t):.1f} ({len(t)})" if t else "not run yet")
     print(f"| {speed} | " + " | ".join(cells) + " |")
+if a.check_spread:
+    print()
+    if outside:
+        print(f"**{len(outside)} quantities moved by more than twice the seeds' spread:**\n")
+        for line in outside:
+            print(f"- {line}")
+        sys.exit(1)
+    print("Every quantity with two or more seeds on both sides lies within twice the seeds' "
+          "spread.")
