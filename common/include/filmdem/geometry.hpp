@@ -40,21 +40,9 @@ inline bool sphere_intersection_point(const Vec3& c1, double r1, const Vec3& c2,
 
 // The nearest image of a difference d of two positions inside the box (|d| < the box edge along
 // a periodic axis, so one shift suffices), in place: the engine's form, a compare instead of a
-// division. z is never periodic for films.
-inline void minimum_image(Vec3& d, const Box& box) {
-  for (int k = 0; k < 2; ++k)
-    if (box.periodic[k]) {
-      const double L = box.edges[k];
-      if (d[k] > 0.5 * L)
-        d[k] -= L;
-      else if (d[k] < -0.5 * L)
-        d[k] += L;
-    }
-}
-
-// The same, for the hot loops: the box's periodic x and y reduced to the two numbers each test
-// needs (an open axis gets an infinite half edge, which no difference exceeds), taken once per
-// pass instead of loading the flag, the edge and halving it for every pair. Same bits.
+// division. z is never periodic for films. PeriodicImage holds what the tests need, taken once
+// per pass by the hot loops instead of loading the flag and the edge and halving it every pair
+// (an open axis gets an infinite half edge, which no difference exceeds).
 struct PeriodicImage {
   double edge[2], half[2];
   explicit PeriodicImage(const Box& box) {
@@ -71,6 +59,9 @@ inline void minimum_image(Vec3& d, const PeriodicImage& image) {
     else if (d[k] < -image.half[k])
       d[k] += image.edge[k];
   }
+}
+inline void minimum_image(Vec3& d, const Box& box) {
+  minimum_image(d, PeriodicImage(box));
 }
 
 // Minimum-image difference a - b in a box with the given periodic axes, for any a and b.

@@ -23,10 +23,7 @@ class FreeMotion final : public Motion {
       const PeriodicImage box(d_.film.box);
       double m = d_.thread_moved[t];
       for (std::size_t i = lo; i < hi; ++i) {
-        if (!a.frozen[i]) {
-          a.velocity[i] += a.kick_per_force[i] * a.force[i];
-          a.spin[i] += a.kick_per_torque[i] * a.torque[i];
-        }
+        a.half_kick(i);
         a.position[i] += dt * a.velocity[i];
         m = std::max(m, EngineData::squared_displacement(a.position[i], at_build[i], box));
       }
@@ -40,9 +37,7 @@ class FreeMotion final : public Motion {
     d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
       const Arrays a(p);
       for (std::size_t i = lo; i < hi; ++i) {
-        if (a.frozen[i]) continue;
-        a.velocity[i] += a.kick_per_force[i] * a.force[i];
-        a.spin[i] += a.kick_per_torque[i] * a.torque[i];
+        a.half_kick(i);
       }
     });
   }
@@ -72,6 +67,12 @@ class FreeMotion final : public Motion {
           kick_per_force(p.kick_per_force.data()),
           kick_per_torque(p.kick_per_torque.data()),
           frozen(p.frozen.data()) {}
+    // Half a step of the velocities by the force and torque (a frozen primary keeps its own).
+    void half_kick(std::size_t i) const {
+      if (frozen[i]) return;
+      velocity[i] += kick_per_force[i] * force[i];
+      spin[i] += kick_per_torque[i] * torque[i];
+    }
     Vec3 *position, *velocity, *spin;
     const Vec3 *force, *torque;
     const double *kick_per_force, *kick_per_torque;

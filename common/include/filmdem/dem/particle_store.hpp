@@ -126,7 +126,6 @@ struct ParticleStore {
     });
   }
 
- public:
   // permute()'s targets: with the listed arrays, the store's only member (a test checks that the
   // arrays for_each visits and this fill the store, so that no array is left out of the list).
   using Scratch = std::tuple<std::vector<Vec3>, std::vector<double>, std::vector<int>,
