@@ -3,6 +3,9 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
 
 #include "filmdem/error.hpp"
 
@@ -11,6 +14,24 @@ namespace filmdem {
 double physical_memory() {
   const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
   return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 1e12;
+}
+
+namespace {
+double status_kb(const char* key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  const std::string k = key;
+  while (std::getline(in, line))
+    if (line.compare(0, k.size(), k) == 0) return 1024.0 * std::atof(line.c_str() + k.size());
+  return 0;
+}
+}  // namespace
+
+double resident_memory() {
+  return status_kb("VmRSS:");
+}
+double peak_resident_memory() {
+  return status_kb("VmHWM:");
 }
 
 void require_memory(double bytes, const std::string& what) {

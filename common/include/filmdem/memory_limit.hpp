@@ -9,6 +9,11 @@ namespace filmdem {
 // Physical memory of this machine, bytes.
 double physical_memory();
 
+// This process's resident memory now and its peak so far (VmRSS, VmHWM of /proc/self/status),
+// bytes; 0 where the system does not say.
+double resident_memory();
+double peak_resident_memory();
+
 // Throws DataError "`what` would need N GB, this machine has M GB" when `bytes` exceeds 80% of it.
 void require_memory(double bytes, const std::string& what);
 

@@ -28,6 +28,12 @@ ColumnDomain::ColumnDomain(EngineData& data, Motion& motion, std::shared_ptr<Com
   const double width =
       std::max(2 * rmax + d_.list_cut_extra + d_.scene.skin, 1.25 * longest + d_.scene.skin);
   decomp_ = ColumnDecomposition(d_.film.box, comm_->size(), width);
+  // Without the bridges effect the film's bridges only pass through to the output: rank 0 keeps
+  // them (in film indices: the rows are still the film's).
+  if (!(d_.scene.effects & effect::bridges)) {
+    if (comm_->root()) inert_bridges_ = d_.bridges.state;
+    d_.bridges.state = {};
+  }
   for (std::size_t i = 0; i < d_.n; ++i) {
     Vec3 p = d_.particles.position[i];
     d_.wrap(p);
@@ -125,184 +131,294 @@ void ColumnDomain::redistribute() {
     }
     ++redistributions_;
   }
-  // Migration: a primary whose centre left the column goes to its new owner with its velocities,
-  // wall history, and the history of the contacts and bridges it is the first primary of (this
-  // rank computed those; the others, their first primary's owner computes and keeps).
-  std::vector<std::vector<char>> out(P), in;
-  // A primary's state goes with it; its per-step outputs are recomputed by the new owner.
-  const unsigned migrated = ParticleStore::bit(ParticleRole::state);
-  const bool bridges = (d_.scene.effects & effect::bridges) != 0 && !d_.bridges.state.empty();
-  auto put_bridge = [&](Packer& pk, std::uint32_t b) {
-    pk.put(static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)));
-    pk.put(d_.bridge_in_film_indices(b));
-  };
-  for (std::size_t i = 0; i < d_.n; ++i) {
-    if (!d_.particles.owned[i]) continue;
-    const int r = decomp_.owner(d_.particles.position[i]);
-    if (r == me) continue;
-    d_.particles.owned[i] = 0;
-    ++migrated_;
-    Packer pk{out[r]};
-    pk.put(static_cast<std::uint32_t>(d_.film_index(i)));
-    d_.particles.pack(i, migrated, [&](const auto& v) { pk.put(v); });
-    std::vector<double> rows;
-    if (d_.list.start.size() == d_.n + 1) {
-      for (std::uint32_t k = d_.list.start[i]; k < d_.list.start[i + 1]; ++k)
-        d_.add_contact_row(rows, i, d_.list.partner[k], d_.list.slot[k]);
-    }
-    pk.put(static_cast<std::uint32_t>(rows.size()));
-    for (double v : rows) pk.put(v);
-    const std::uint32_t nb = bridges ? d_.bridges.of_i_start[i + 1] - d_.bridges.of_i_start[i] : 0;
-    pk.put(nb);
-    if (bridges)
-      for (std::uint32_t q = d_.bridges.of_i_start[i]; q < d_.bridges.of_i_start[i + 1]; ++q)
-        put_bridge(pk, d_.bridges.of_i[q]);
-  }
-  comm_->exchange(out, in);
-  for (int r = 0; r < P; ++r) {
-    Unpacker up{in[r]};
-    while (!up.done()) {
-      const std::size_t i = d_.engine_index(up.get<std::uint32_t>());
-      d_.particles.owned[i] = 1;
-      d_.particles.unpack(i, migrated, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
-      const auto nrows = up.get<std::uint32_t>();
-      for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
-      const auto nb = up.get<std::uint32_t>();
-      for (std::uint32_t k = 0; k < nb; ++k) {
-        const auto g = up.get<std::uint32_t>();
-        d_.set_bridge_from_film_indices(g, up.get<SinterBridge>());
-      }
-    }
-  }
-  // Ghosts: every owned primary within the ghost width of another column is sent there.
-  ghost_send_.assign(P, {});
-  std::vector<int> ranks;
-  for (std::size_t i = 0; i < d_.n; ++i) {
-    if (!d_.particles.owned[i]) continue;
-    decomp_.ghost_ranks(d_.particles.position[i], me, ranks);
-    for (int r : ranks) ghost_send_[r].push_back(static_cast<std::uint32_t>(d_.film_index(i)));
-  }
-  for (int r = 0; r < P; ++r) {
-    out[r].resize(ghost_send_[r].size() * sizeof(std::uint32_t));
-    if (!ghost_send_[r].empty()) std::memcpy(out[r].data(), ghost_send_[r].data(), out[r].size());
-  }
-  comm_->exchange(out, in);
-  ghost_recv_.assign(P, {});
-  d_.particles.local = d_.particles.owned;
-  for (int r = 0; r < P; ++r) {
-    ghost_recv_[r].resize(in[r].size() / sizeof(std::uint32_t));
-    if (!in[r].empty()) std::memcpy(ghost_recv_[r].data(), in[r].data(), in[r].size());
-    for (std::uint32_t g : ghost_recv_[r]) d_.particles.local[d_.engine_index(g)] = 1;
-  }
-  d_.local_count =
-      static_cast<std::size_t>(std::count(d_.particles.local.begin(), d_.particles.local.end(), 1));
-  // The held primaries first, each group in film order.
-  {
-    std::vector<std::uint8_t> held(d_.n);
-    for (std::size_t k = 0; k < d_.n; ++k) held[d_.film_index(k)] = d_.particles.local[k];
-    std::vector<std::uint32_t> order;
-    order.reserve(d_.n);
-    for (std::size_t g = 0; g < d_.n; ++g)
-      if (held[g]) order.push_back(static_cast<std::uint32_t>(g));
-    for (std::size_t g = 0; g < d_.n; ++g)
-      if (!held[g]) order.push_back(static_cast<std::uint32_t>(g));
-    if (order != d_.maps.perm) permute_particles(order);
-  }
-  for (int r = 0; r < P; ++r) {
-    for (auto& g : ghost_send_[r]) g = static_cast<std::uint32_t>(d_.engine_index(g));
-    for (auto& g : ghost_recv_[r]) g = static_cast<std::uint32_t>(d_.engine_index(g));
-  }
-  exchange_ghosts(ghost_send_, ghost_recv_);
+  relayout();
   redistribute_seconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   motion_.held_changed();
 }
 
-void ColumnDomain::permute_particles(const std::vector<std::uint32_t>& order) {
-  // order[k]: film index of the particle that goes to engine index k.
-  auto& from = reorder_.from;  // engine index now -> new, and back
-  auto& to = reorder_.to;
-  from.resize(d_.n);
-  to.resize(d_.n);
-  for (std::size_t k = 0; k < d_.n; ++k) {
-    from[k] = static_cast<std::uint32_t>(d_.engine_index(order[k]));
-    to[from[k]] = static_cast<std::uint32_t>(k);
+namespace {
+// Per destination rank a message that starts with the number of primaries it carries.
+void begin_messages(std::vector<std::vector<char>>& out) {
+  for (auto& o : out) {
+    o.clear();
+    Packer{o}.put(std::uint32_t{0});
   }
-  d_.particles.permute(from);
-  if (!d_.bridges.of_i_start.empty()) {
-    // Bridges of held primaries first, each group in film order (the per-primary bridge sums
-    // keep their order), for the same reason as the primaries. The bridge array is large (200
-    // bytes a bridge): it is read once in its own order and gathered once into a kept buffer.
-    const std::size_t nb = d_.bridges.state.size();
-    if (d_.maps.bperm.empty()) {
-      d_.maps.bperm.resize(nb);
-      d_.maps.binv.resize(nb);
-      for (std::size_t b = 0; b < nb; ++b)
-        d_.maps.bperm[b] = d_.maps.binv[b] = static_cast<std::uint32_t>(b);
-    }
-    std::vector<std::uint8_t> held(nb);  // per film bridge index
-    for (std::size_t k = 0; k < nb; ++k) {
-      SinterBridge& b = d_.bridges.state[k];
-      b.i = to[static_cast<std::size_t>(b.i)];
-      b.j = to[static_cast<std::size_t>(b.j)];
-      held[d_.maps.bperm[k]] = d_.particles.local[static_cast<std::size_t>(b.i)];
-    }
-    std::vector<std::uint32_t> border;  // film bridge index at each new place
-    border.reserve(nb);
-    for (int pass = 0; pass < 2; ++pass)
-      for (std::size_t g = 0; g < nb; ++g)
-        if ((held[g] != 0) == (pass == 0)) border.push_back(static_cast<std::uint32_t>(g));
-    if (border != d_.maps.bperm) {
-      auto& moved = reorder_.bridge;
-      moved.resize(nb);
-      for (std::size_t k = 0; k < nb; ++k) moved[k] = d_.bridges.state[d_.maps.binv[border[k]]];
-      d_.bridges.state.swap(moved);
-      if (d_.bridges.stiffness.size() == nb) {
-        auto& k_moved = reorder_.stiffness;
-        k_moved.resize(nb);
-        for (std::size_t k = 0; k < nb; ++k)
-          k_moved[k] = d_.bridges.stiffness[d_.maps.binv[border[k]]];
-        d_.bridges.stiffness.swap(k_moved);
-      }
-      d_.maps.bperm = std::move(border);
-      for (std::size_t k = 0; k < nb; ++k)
-        d_.maps.binv[d_.maps.bperm[k]] = static_cast<std::uint32_t>(k);
-    }
-    d_.bridges.build_incidence(d_.n);
-  } else {
-    for (auto& b : d_.bridges.state) {
-      b.i = to[static_cast<std::size_t>(b.i)];
-      b.j = to[static_cast<std::size_t>(b.j)];
-    }
-  }
-  motion_.reorder(from, to);  // the bodies' per-primary index
+}
+void count_in(std::vector<char>& message) {
+  std::uint32_t k;
+  std::memcpy(&k, message.data(), sizeof k);
+  ++k;
+  std::memcpy(message.data(), &k, sizeof k);
+}
+std::uint32_t primaries_in(const std::vector<char>& message) {
+  if (message.empty()) return 0;
+  std::uint32_t k;
+  std::memcpy(&k, message.data(), sizeof k);
+  return k;
+}
+}  // namespace
 
-  // The last list in the new indices (rows of primaries still held, entries still held: both
-  // stay in film order, so the rows stay sorted), for the history carried over at this build.
-  if (d_.list.start.size() == d_.n + 1) {
-    std::vector<std::uint32_t> start(d_.n + 1, 0), nl, slot;
+void ColumnDomain::relayout() {
+  const int P = comm_->size(), me = comm_->rank();
+  ParticleStore& p = d_.particles;
+  const bool bridges = (d_.scene.effects & effect::bridges) != 0 && d_.film_bridges > 0;
+  const std::size_t old_rows = d_.n;
+  // Film index of every row: the held rows (sorted), then those that arrive below.
+  std::vector<std::uint32_t> film_of(old_rows);
+  for (std::size_t i = 0; i < old_rows; ++i)
+    film_of[i] = static_cast<std::uint32_t>(d_.film_index(i));
+  // The bridges of the primaries owned here after the migration, in film indices: this rank
+  // computes them and keeps their state (broken ones whose partner is not held here included).
+  std::vector<FilmBridge> kept;
+  // Migration: a primary whose centre left the column goes to its new owner with its state, its
+  // forces, its properties, and the history of the contacts and bridges it is the first primary of
+  // (this rank computed those; the others, their first primary's owner computes and keeps). (The
+  // per-step outputs too: after a restore the first half kick uses the stored forces.)
+  const unsigned carried = ParticleStore::bit(ParticleRole::state) |
+                           ParticleStore::bit(ParticleRole::output) |
+                           ParticleStore::bit(ParticleRole::property);
+  std::vector<std::vector<char>> out(P), in;
+  begin_messages(out);
+  auto detached_range = [&](std::uint32_t g) {
+    auto lo = std::lower_bound(d_.bridges.detached.begin(), d_.bridges.detached.end(), g,
+                               [](const FilmBridge& b, std::uint32_t x) {
+                                 return static_cast<std::uint32_t>(b.bridge.i) < x;
+                               });
+    auto hi = lo;
+    while (hi != d_.bridges.detached.end() && static_cast<std::uint32_t>(hi->bridge.i) == g) ++hi;
+    return std::make_pair(lo, hi);
+  };
+  for (std::size_t i = 0; i < old_rows; ++i) {
+    if (!p.owned[i]) continue;
+    const int r = decomp_.owner(p.position[i]);
+    if (r == me) continue;
+    p.owned[i] = 0;
+    ++migrated_;
+    count_in(out[r]);
+    Packer pk{out[r]};
+    pk.put(film_of[i]);
+    p.pack(i, carried, [&](const auto& v) { pk.put(v); });
+    std::vector<double> rows;
+    if (d_.list.start.size() == old_rows + 1) {
+      for (std::uint32_t k = d_.list.start[i]; k < d_.list.start[i + 1]; ++k)
+        d_.add_contact_row(rows, i, d_.list.partner[k], d_.list.slot[k]);
+    }
+    pk.put(static_cast<std::uint32_t>(rows.size()));
+    for (double v : rows) pk.put(v);
+    const auto [dlo, dhi] = detached_range(film_of[i]);
+    const std::uint32_t nb =
+        (bridges ? d_.bridges.of_i_start[i + 1] - d_.bridges.of_i_start[i] : 0) +
+        static_cast<std::uint32_t>(dhi - dlo);
+    pk.put(nb);
+    if (bridges)
+      for (std::uint32_t q = d_.bridges.of_i_start[i]; q < d_.bridges.of_i_start[i + 1]; ++q) {
+        const std::uint32_t b = d_.bridges.of_i[q];
+        pk.put(FilmBridge{static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)),
+                          d_.bridge_in_film_indices(b)});
+      }
+    for (auto it = dlo; it != dhi; ++it) pk.put(FilmBridge{it->id, it->bridge});
+  }
+  // The bridges that stay: those of the primaries still owned here.
+  if (bridges)
+    for (std::size_t b = 0; b < d_.bridges.state.size(); ++b)
+      if (p.owned[static_cast<std::size_t>(d_.bridges.state[b].i)])
+        kept.push_back({static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)),
+                        d_.bridge_in_film_indices(b)});
+  for (const auto& x : d_.bridges.detached) {
+    const std::size_t i = d_.engine_index(static_cast<std::size_t>(x.bridge.i));
+    if (i < old_rows && p.owned[i]) kept.push_back({x.id, x.bridge});
+  }
+  comm_->exchange(out, in);
+  // Arrivals: rows after the current ones (put in film order below).
+  std::size_t arriving = 0;
+  for (int r = 0; r < P; ++r) arriving += primaries_in(in[r]);
+  p.grow(old_rows + arriving);
+  film_of.resize(old_rows + arriving);
+  {
+    std::size_t row = old_rows;
+    for (int r = 0; r < P; ++r) {
+      if (in[r].empty()) continue;
+      Unpacker up{in[r]};
+      const auto count = up.get<std::uint32_t>();
+      for (std::uint32_t c = 0; c < count; ++c, ++row) {
+        film_of[row] = up.get<std::uint32_t>();
+        p.unpack(row, carried, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+        p.owned[row] = 1;
+        const auto nrows = up.get<std::uint32_t>();
+        for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
+        const auto nb = up.get<std::uint32_t>();
+        for (std::uint32_t k = 0; k < nb; ++k) kept.push_back(up.get<FilmBridge>());
+      }
+    }
+  }
+  const std::size_t with_arrivals = old_rows + arriving;
+  // Ghosts: every owned primary within the ghost width of another column is sent there with its
+  // state, its properties and its bridges (the receiver keeps those whose second primary it
+  // owns: their forces are computed here and sent there every step).
+  std::vector<std::uint32_t> kept_by_i(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) kept_by_i[k] = static_cast<std::uint32_t>(k);
+  std::sort(kept_by_i.begin(), kept_by_i.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return std::make_pair(kept[a].bridge.i, kept[a].id) <
+           std::make_pair(kept[b].bridge.i, kept[b].id);
+  });
+  const unsigned ghost_roles = ParticleStore::bit(ParticleRole::property);
+  begin_messages(out);
+  std::vector<std::vector<std::uint32_t>> ghost_rows_sent(P);
+  std::vector<int> ranks;
+  for (std::size_t i = 0; i < with_arrivals; ++i) {
+    if (!p.owned[i]) continue;
+    decomp_.ghost_ranks(p.position[i], me, ranks);
+    if (ranks.empty()) continue;
+    const auto g = static_cast<std::int64_t>(film_of[i]);
+    const auto lo =
+        std::lower_bound(kept_by_i.begin(), kept_by_i.end(), g,
+                         [&](std::uint32_t k, std::int64_t x) { return kept[k].bridge.i < x; });
+    auto hi = lo;
+    while (hi != kept_by_i.end() && kept[*hi].bridge.i == g) ++hi;
+    for (int r : ranks) {
+      ghost_rows_sent[r].push_back(static_cast<std::uint32_t>(i));
+      count_in(out[r]);
+      Packer pk{out[r]};
+      pk.put(film_of[i]);
+      pk.put(p.position[i]);
+      pk.put(p.velocity[i]);
+      pk.put(p.angular_velocity[i]);
+      p.pack(i, ghost_roles, [&](const auto& v) { pk.put(v); });
+      pk.put(static_cast<std::uint32_t>(hi - lo));
+      for (auto it = lo; it != hi; ++it) pk.put(kept[*it]);
+    }
+  }
+  comm_->exchange(out, in);
+  std::size_t ghosts = 0;
+  for (int r = 0; r < P; ++r) ghosts += primaries_in(in[r]);
+  p.grow(with_arrivals + ghosts);
+  film_of.resize(with_arrivals + ghosts);
+  // Film indices owned here, to keep the ghosts' bridges whose second primary is one of them.
+  std::vector<std::uint32_t> owned_films;
+  for (std::size_t i = 0; i < with_arrivals; ++i)
+    if (p.owned[i]) owned_films.push_back(film_of[i]);
+  std::sort(owned_films.begin(), owned_films.end());
+  std::vector<FilmBridge> ghost_bridges;
+  std::vector<std::vector<std::uint32_t>> ghost_rows_received(P);
+  {
+    std::size_t row = with_arrivals;
+    for (int r = 0; r < P; ++r) {
+      if (in[r].empty()) continue;
+      Unpacker up{in[r]};
+      const auto count = up.get<std::uint32_t>();
+      for (std::uint32_t c = 0; c < count; ++c, ++row) {
+        ghost_rows_received[r].push_back(static_cast<std::uint32_t>(row));
+        film_of[row] = up.get<std::uint32_t>();
+        p.position[row] = up.get<Vec3>();
+        p.velocity[row] = up.get<Vec3>();
+        p.angular_velocity[row] = up.get<Vec3>();
+        p.unpack(row, ghost_roles, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+        p.owned[row] = 0;
+        const auto nb = up.get<std::uint32_t>();
+        for (std::uint32_t k = 0; k < nb; ++k) {
+          const auto x = up.get<FilmBridge>();
+          if (IndexMaps::find(owned_films, static_cast<std::size_t>(x.bridge.j)) != IndexMaps::npos)
+            ghost_bridges.push_back(x);
+        }
+      }
+    }
+  }
+  // The held rows: the owned ones and the ghosts just received (a row held before as a ghost is
+  // replaced by the one its owner sent), in film order.
+  std::vector<std::uint32_t> from;
+  from.reserve(owned_films.size() + ghosts);
+  for (std::size_t i = 0; i < with_arrivals; ++i)
+    if (p.owned[i]) from.push_back(static_cast<std::uint32_t>(i));
+  for (std::size_t i = with_arrivals; i < with_arrivals + ghosts; ++i)
+    from.push_back(static_cast<std::uint32_t>(i));
+  std::sort(from.begin(), from.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return film_of[a] < film_of[b]; });
+  std::vector<std::uint32_t> perm(from.size());
+  std::vector<std::uint32_t> new_row(with_arrivals + ghosts, ParticleStore::fresh);
+  for (std::size_t k = 0; k < from.size(); ++k) {
+    perm[k] = film_of[from[k]];
+    new_row[from[k]] = static_cast<std::uint32_t>(k);
+  }
+  p.remap(from);
+  const std::size_t n = from.size();
+  std::fill(p.local.begin(), p.local.end(), 1);
+  // The last list in the new rows, matched by film index (rows and entries of primaries still
+  // held; both stay in film order, so the rows stay sorted), for the history carried over at
+  // this build.
+  if (d_.list.start.size() == old_rows + 1) {
+    const std::vector<std::uint32_t> old_films(
+        film_of.begin(), film_of.begin() + static_cast<std::ptrdiff_t>(old_rows));
+    std::vector<std::uint32_t> start(n + 1, 0), nl, slot;
     nl.reserve(d_.list.partner.size());
     slot.reserve(d_.list.partner.size());
-    for (std::size_t k = 0; k < d_.n; ++k) {
-      const std::uint32_t i = from[k];
-      if (d_.particles.local[k])
-        for (std::uint32_t e = d_.list.start[i]; e < d_.list.start[i + 1]; ++e)
-          if (d_.particles.local[to[d_.list.partner[e]]]) {
-            nl.push_back(to[d_.list.partner[e]]);
-            slot.push_back(d_.list.slot[e]);
-          }
+    std::vector<std::uint32_t> old_to_new(old_rows);
+    for (std::size_t i = 0; i < old_rows; ++i)
+      old_to_new[i] = static_cast<std::uint32_t>(IndexMaps::find(perm, old_films[i]));
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t o = IndexMaps::find(old_films, perm[k]);
+      if (o != IndexMaps::npos)
+        for (std::uint32_t e = d_.list.start[o]; e < d_.list.start[o + 1]; ++e) {
+          const std::uint32_t j = old_to_new[d_.list.partner[e]];
+          if (j == ParticleStore::fresh) continue;
+          nl.push_back(j);
+          slot.push_back(d_.list.slot[e]);
+        }
       start[k + 1] = static_cast<std::uint32_t>(nl.size());
     }
     d_.list.start = std::move(start);
     d_.list.partner = std::move(nl);
     d_.list.slot = std::move(slot);
-    d_.list.transposed_start.assign(d_.n + 1, 0);  // rebuilt at the build that follows
+    d_.list.transposed_start.assign(n + 1, 0);  // rebuilt at the build that follows
     d_.list.transposed.clear();
   }
-  d_.maps.perm = order;
-  d_.maps.inv.resize(d_.n);
-  for (std::size_t k = 0; k < d_.n; ++k)
-    d_.maps.inv[d_.maps.perm[k]] = static_cast<std::uint32_t>(k);
+  d_.maps.perm = std::move(perm);
+  d_.n = n;
+  ghost_send_.assign(P, {});
+  ghost_recv_.assign(P, {});
+  for (int r = 0; r < P; ++r) {
+    for (std::uint32_t i : ghost_rows_sent[r]) ghost_send_[r].push_back(new_row[i]);
+    for (std::uint32_t i : ghost_rows_received[r]) ghost_recv_[r].push_back(new_row[i]);
+  }
+  // The bridges held here: those of the owned primaries and those of ghosts with an owned second
+  // primary, in film order (the per-primary bridge sums keep the film's order).
+  if (bridges) {
+    std::vector<FilmBridge> all = std::move(kept);
+    all.insert(all.end(), ghost_bridges.begin(), ghost_bridges.end());
+    std::sort(all.begin(), all.end(),
+              [](const FilmBridge& a, const FilmBridge& b) { return a.id < b.id; });
+    d_.bridges.state.clear();
+    d_.bridges.detached.clear();
+    d_.maps.bperm.clear();
+    for (const FilmBridge& x : all) {
+      const std::size_t i = d_.engine_index(static_cast<std::size_t>(x.bridge.i)),
+                        j = d_.engine_index(static_cast<std::size_t>(x.bridge.j));
+      if (j == IndexMaps::npos) {
+        // Its partner must be held here: it is, unless the bridge outgrew the ghost layer (a
+        // broken one is kept aside in film indices: it only waits for the output).
+        if (x.bridge.status != BridgeStatus::intact) {
+          d_.bridges.detached.push_back({x.id, x.bridge});
+          continue;
+        }
+        throw DataError("step " + std::to_string(d_.step) + ": the bridge between particles " +
+                        std::to_string(x.bridge.i) + " and " + std::to_string(x.bridge.j) +
+                        " is longer than the ghost layer (" +
+                        std::to_string(decomp_.ghost_width() * 1e9) +
+                        " nm; on several ranks a bridge may reach 1.25 times the longest rest "
+                        "length plus the skin)");
+      }
+      SinterBridge b = x.bridge;
+      b.i = static_cast<std::int64_t>(i);
+      b.j = static_cast<std::int64_t>(j);
+      d_.bridges.state.push_back(b);
+      d_.maps.bperm.push_back(x.id);
+    }
+    std::sort(d_.bridges.detached.begin(), d_.bridges.detached.end(),
+              [](const FilmBridge& a, const FilmBridge& b) {
+                return std::make_pair(a.bridge.i, a.id) < std::make_pair(b.bridge.i, b.id);
+              });
+    d_.bridges.prepare(d_.scene.bridge, n);
+  }
 }
 
 void ColumnDomain::exchange_ghosts(const std::vector<std::vector<std::uint32_t>>& send,

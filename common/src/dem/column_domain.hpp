@@ -1,17 +1,18 @@
 #pragma once
 // A distributed run's part of the engine (see domain.hpp). The film is divided into columns (see
-// column_decomposition.hpp): every rank holds the whole film's arrays but integrates only the
-// primaries it owns, computes each pair and bridge once, on the owner of its first primary
-// (which keeps its history and sends the other primary's force and torque to that one's owner),
-// and receives from their owners the state of the ghosts its lists read every step (of every
-// ghost at a list build). Ownership moves with the primaries at list builds, with their contact,
-// bridge and wall history. Each owned primary's force is summed in the same order as in one
-// process: a run gives the same trajectory whatever the number of ranks (the rigid variant to
-// round-off: its body loads are summed over ranks).
+// column_decomposition.hpp): every rank holds only the primaries it owns and its ghosts (the
+// primaries of other columns within the ghost width), in the rows of the engine's arrays, in film
+// order; it integrates the owned ones and computes each pair and bridge once, on the owner of its
+// first primary (which keeps its history and sends the other primary's force and torque to that
+// one's owner), and receives from their owners the state of the ghosts its lists read every step
+// (of every ghost, with its properties and bridges, at a list build). Primaries move between
+// ranks at list builds with their state, properties, and contact, bridge and wall history. Each
+// owned primary's force is summed in the same order as in one process: a run gives the same
+// trajectory whatever the number of ranks (the rigid variant to round-off: its body loads are
+// summed over ranks). Rank 0 assembles the film for output in a store of its own.
 //
-// The held primaries (owned and ghosts) are kept in the first places of every per-particle array,
-// in film order: the passes stream through one compact range, and pair and bridge sums keep the
-// film's order. The engine's index maps (perm_, inv_, bperm_, binv_) are written here only.
+// The engine's index maps (perm, bperm: sorted film indices of the rows and bridges) are written
+// here only.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -20,6 +21,7 @@
 #include "filmdem/dem/column_decomposition.hpp"
 #include "filmdem/dem/communicator.hpp"
 #include "filmdem/dem/domain.hpp"
+#include "filmdem/dem/particle_store.hpp"
 #include "filmdem/dem/sinter_bridge.hpp"
 #include "filmdem/dem/thread_blocks.hpp"
 
@@ -46,6 +48,10 @@ class ColumnDomain final : public Domain {
   void exchange_forces() override;
   void gather_to_root(bool full) override;
   std::vector<double> contact_history_rows() const override { return gathered_rows_; }
+  const ParticleStore* gathered() const override { return comm_->root() ? &gathered_ : nullptr; }
+  const std::vector<SinterBridge>* gathered_bridges() const override {
+    return comm_->root() ? &gathered_bridges_ : nullptr;
+  }
   void set_rebalance_threshold(double threshold, bool by_time) override {
     rebalance_threshold_ = threshold;
     rebalance_by_time_ = by_time;
@@ -57,7 +63,9 @@ class ColumnDomain final : public Domain {
   // owners with their history, and set up the ghosts (column_domain.cpp).
   void redistribute();
   void rebalance(double weight);
-  void permute_particles(const std::vector<std::uint32_t>& order);
+  // Migration, the new ghost layer and the held rows and bridges in film order (the arrays hold
+  // the held primaries only).
+  void relayout();
   // The owners' x, v, w to the ranks holding them as ghosts: all of them at a build, every step
   // those the lists read.
   void exchange_ghosts(const std::vector<std::vector<std::uint32_t>>& send,
@@ -72,13 +80,6 @@ class ColumnDomain final : public Domain {
   std::shared_ptr<Communicator> comm_;
   ColumnDecomposition decomp_;
   ThreadBlocks held_chunks_;  // runs of held primaries: the neighbour search
-  // The reorder's index maps and the bridge arrays' targets (the particle arrays' are the
-  // store's), kept: a build's reorder then neither allocates nor page-faults.
-  struct ReorderScratch {
-    std::vector<std::uint32_t> from, to;
-    std::vector<SinterBridge> bridge;
-    std::vector<BridgeStiffness> stiffness;
-  } reorder_;
   // Per rank: every ghost (sent at each build, for the neighbour search) and the ghosts the
   // receiver's lists read between builds (sent every step: about a tenth of them here).
   std::vector<std::vector<std::uint32_t>> ghost_send_, ghost_recv_;
@@ -91,6 +92,10 @@ class ColumnDomain final : public Domain {
   std::vector<std::vector<char>> cross_out_, cross_in_;
   std::vector<double> pending_rows_;   // contact history rows of primaries that arrived
   std::vector<double> gathered_rows_;  // rank 0: every rank's contact history rows, sorted
+  // Rank 0: the film gathered for output (state and output arrays in film order) and its
+  // bridges; the bridges of a scene without the bridges effect, which no step changes.
+  ParticleStore gathered_;
+  std::vector<SinterBridge> gathered_bridges_, inert_bridges_;
   double rebalance_threshold_ = 1.1;
   bool rebalance_by_time_ = false;
   long redistributions_ = 0, rebalances_ = 0, migrated_ = 0;

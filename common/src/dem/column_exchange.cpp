@@ -9,6 +9,7 @@
 #include "column_domain.hpp"
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/error.hpp"
+#include "filmdem/memory_limit.hpp"
 #include "rank_message.hpp"
 
 namespace filmdem::dem {
@@ -27,7 +28,7 @@ std::vector<double> ColumnDomain::sums_in_film_order(const std::vector<double>& 
   const auto all = comm_->gather(mine);
   std::vector<char> result(w * sizeof(double));
   if (comm_->root()) {
-    std::vector<double> by_film(w * d_.n, 0.0);
+    std::vector<double> by_film(w * d_.film_size, 0.0);
     for (const auto& part : all) {
       Unpacker up{part};
       while (!up.done()) {
@@ -36,7 +37,7 @@ std::vector<double> ColumnDomain::sums_in_film_order(const std::vector<double>& 
       }
     }
     std::vector<double> s(w, 0.0);
-    for (std::size_t g = 0; g < d_.n; ++g)
+    for (std::size_t g = 0; g < d_.film_size; ++g)
       for (std::size_t c = 0; c < w; ++c) s[c] += by_film[w * g + c];
     std::memcpy(result.data(), s.data(), result.size());
   }
@@ -48,7 +49,7 @@ std::vector<double> ColumnDomain::sums_in_film_order(const std::vector<double>& 
 
 void ColumnDomain::setup_cross_forces() {
   const int P = comm_->size(), me = comm_->rank();
-  std::vector<int> owner(d_.local_count, me);  // of each held primary (held ones come first)
+  std::vector<int> owner(d_.n, me);  // of each held primary (held ones come first)
   for (int r = 0; r < P; ++r)
     for (std::uint32_t i : ghost_recv_[r]) owner[i] = r;
   cross_pair_send_.assign(P, {});
@@ -62,8 +63,8 @@ void ColumnDomain::setup_cross_forces() {
   const bool bridges = (d_.scene.effects & effect::bridges) != 0 && !d_.bridges.state.empty();
   // The ghosts this rank's pairs and bridges read until the next build: only these need their
   // state every step (the others are refreshed at the build, before the neighbour search).
-  std::vector<std::uint8_t> read(d_.local_count, 0);
-  for (std::size_t i = 0; i < d_.local_count; ++i) {
+  std::vector<std::uint8_t> read(d_.n, 0);
+  for (std::size_t i = 0; i < d_.n; ++i) {
     if (d_.particles.owned[i]) {
       for (std::uint32_t k = d_.list.start[i]; k < d_.list.start[i + 1]; ++k)
         if (!d_.particles.owned[d_.list.partner[k]]) {
@@ -76,14 +77,6 @@ void ColumnDomain::setup_cross_forces() {
         const SinterBridge& b = d_.bridges.state[d_.bridges.of_i[q]];
         const auto j = static_cast<std::size_t>(b.j);
         if (b.status != BridgeStatus::intact || d_.particles.owned[j]) continue;
-        // Its partner must be held here: it is, unless the bridge outgrew the ghost layer.
-        if (!d_.particles.local[j])
-          throw DataError("step " + std::to_string(d_.step) + ": the bridge between particles " +
-                          std::to_string(d_.film_index(i)) + " and " +
-                          std::to_string(d_.film_index(j)) + " is longer than the ghost layer (" +
-                          std::to_string(decomp_.ghost_width() * 1e9) +
-                          " nm; on several ranks a bridge may reach 1.25 times the longest rest "
-                          "length plus the skin)");
         cross_bridge_send_[owner[j]].push_back(d_.bridges.of_i[q]);
         read[j] = 1;
       }
@@ -181,7 +174,8 @@ void ColumnDomain::exchange_forces() {
 
 void ColumnDomain::gather_to_root(bool full) {
   // Message: [contact rows][bridges] (full only), then the owned primaries: their positions and
-  // velocities (a frame), or (full) their state and per-step outputs.
+  // velocities (a frame), or (full) their state and per-step outputs. Rank 0 puts them into its
+  // output store, in film order.
   std::vector<char> mine;
   Packer pk{mine};
   const unsigned gathered =
@@ -190,14 +184,14 @@ void ColumnDomain::gather_to_root(bool full) {
     const std::vector<double> rows = d_.contact_rows();
     pk.put(static_cast<std::uint64_t>(rows.size()));
     for (double v : rows) pk.put(v);
-    std::uint32_t nb = 0;
+    std::uint32_t nb = static_cast<std::uint32_t>(d_.bridges.detached.size());
     for (const auto& b : d_.bridges.state) nb += d_.particles.owned[static_cast<std::size_t>(b.i)];
     pk.put(nb);
     for (std::size_t b = 0; b < d_.bridges.state.size(); ++b)
-      if (d_.particles.owned[static_cast<std::size_t>(d_.bridges.state[b].i)]) {
-        pk.put(static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)));
-        pk.put(d_.bridge_in_film_indices(b));
-      }
+      if (d_.particles.owned[static_cast<std::size_t>(d_.bridges.state[b].i)])
+        pk.put(FilmBridge{static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)),
+                          d_.bridge_in_film_indices(b)});
+    for (const FilmBridge& x : d_.bridges.detached) pk.put(x);
   }
   for (std::size_t i = 0; i < d_.n; ++i) {
     if (!d_.particles.owned[i]) continue;
@@ -211,28 +205,34 @@ void ColumnDomain::gather_to_root(bool full) {
   }
   const auto all = comm_->gather(mine);
   if (!comm_->root()) return;
+  ParticleStore& out = gathered_;
+  if (out.position.size() != d_.film_size)
+    out.size_roles(d_.film_size, (d_.scene.effects & effect::walls) != 0, gathered);
   std::vector<double> rows;
+  if (full) {
+    if (d_.scene.effects & effect::bridges)
+      gathered_bridges_.assign(d_.film_bridges, SinterBridge{});
+    else
+      gathered_bridges_ = inert_bridges_;
+  }
   for (int r = 0; r < comm_->size(); ++r) {
     Unpacker up{all[r]};
     if (full) {
       const auto m = up.get<std::uint64_t>();
       for (std::uint64_t k = 0; k < m; ++k) rows.push_back(up.get<double>());
-      if (r == 0) continue;  // rank 0's own state is in place
       const auto nb = up.get<std::uint32_t>();
       for (std::uint32_t k = 0; k < nb; ++k) {
-        const auto g = up.get<std::uint32_t>();
-        d_.set_bridge_from_film_indices(g, up.get<SinterBridge>());
+        const auto x = up.get<FilmBridge>();
+        gathered_bridges_.at(x.id) = x.bridge;
       }
-    } else if (r == 0) {
-      continue;
     }
     while (!up.done()) {
-      const std::size_t i = d_.engine_index(up.get<std::uint32_t>());
+      const auto g = up.get<std::uint32_t>();
       if (full) {
-        d_.particles.unpack(i, gathered, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+        out.unpack(g, gathered, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
       } else {
-        d_.particles.position[i] = up.get<Vec3>();
-        d_.particles.velocity[i] = up.get<Vec3>();
+        out.position[g] = up.get<Vec3>();
+        out.velocity[g] = up.get<Vec3>();
       }
     }
   }
@@ -289,7 +289,9 @@ std::string ColumnDomain::report() const {
     return r.str();
   };
   const std::string owned_range = range(owned), pair_range = range(pairs),
-                    bridge_range = range(bridges);
+                    bridge_range = range(bridges), held_range = range(owned + ghosts),
+                    resident_range = range(resident_memory() / 1e6),
+                    peak_range = range(peak_resident_memory() / 1e6);
   const int P = comm_->size();
   std::ostringstream o;
   o.precision(3);
@@ -307,7 +309,9 @@ std::string ColumnDomain::report() const {
       << *std::max_element(weight_.begin(), weight_.end());
   o << "); per rank " << 1e3 * v[6] / P / static_cast<double>(std::max(1L, redistributions_))
     << " ms per build in "
-    << "redistribution, " << v[7] / P << " s waiting for other ranks";
+    << "redistribution, " << v[7] / P << " s waiting for other ranks; per rank " << held_range
+    << " primaries held, resident memory " << resident_range << " MB (peak " << peak_range
+    << " MB)";
   return o.str();
 }
 

@@ -32,6 +32,8 @@ class SerialDomain final : public Domain {
   void exchange_forces() override {}
   void gather_to_root(bool) override {}
   std::vector<double> contact_history_rows() const override { return d_.contact_rows(); }
+  const ParticleStore* gathered() const override { return nullptr; }
+  const std::vector<SinterBridge>* gathered_bridges() const override { return nullptr; }
   void set_rebalance_threshold(double, bool) override {}
   std::string report() const override { return {}; }
 

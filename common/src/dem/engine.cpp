@@ -23,7 +23,7 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   d_.scene = scene;
   d_.scene.validate();
   if (d_.scene.aggregate_model != AggregateModel::elastic) d_.scene.effects &= ~effect::bridges;
-  d_.n = film.size();
+  d_.n = d_.film_size = film.size();
   if (d_.n == 0) throw DataError("the film has no particles");
   const Box& box = d_.film.box;
   if (box.periodic[2]) throw DataError("z must not be periodic: films are open in z");
@@ -71,10 +71,10 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     if (d_.bridges.state.empty()) create_bridges();
     d_.bridges.prepare(d_.scene.bridge, d_.n);
   }
+  d_.film_bridges = d_.bridges.state.size();
   motion_ = make_motion(d_, d_.scene.aggregate_model == AggregateModel::rigid);
   std::fill(d_.particles.owned.begin(), d_.particles.owned.end(), 1);
   std::fill(d_.particles.local.begin(), d_.particles.local.end(), 1);
-  d_.local_count = d_.n;
   domain_ = make_domain(d_, *motion_, std::move(comm));
   motion_->attach(*domain_);
   if (!restore(film)) {
@@ -150,7 +150,7 @@ bool Engine::restore(const Film& film) {
   for (std::size_t k = 0; k < d_.n; ++k) d_.particles.position[k] = now[d_.film_index(k)];
   load_contact_history(film);
   if ((d_.scene.effects & effect::walls) && wx)
-    Walls::apply_rows(wx->values, d_.particles, d_.n, d_.maps);
+    Walls::apply_rows(wx->values, d_.particles, d_.maps);
   // A stage that switches drag on or off: the stored forces carry the old drag term.
   const double old_drag = cont.drag;
   if (old_drag != drag_)
@@ -169,11 +169,9 @@ bool Engine::restore(const Film& film) {
 
 Engine::~Engine() = default;
 
-std::vector<Vec3> Engine::film_order(const std::vector<Vec3>& a) const {
-  if (d_.maps.perm.empty()) return a;
-  std::vector<Vec3> out(a.size());
-  for (std::size_t k = 0; k < a.size(); ++k) out[d_.maps.perm[k]] = a[k];
-  return out;
+const ParticleStore& Engine::output() const {
+  const ParticleStore* g = domain_->gathered();
+  return g ? *g : d_.particles;
 }
 
 void Engine::balance_blocks() {
@@ -286,6 +284,7 @@ double Engine::rayleigh_step() const {
   const double G = d_.scene.bridge.shear_modulus(), nu = d_.scene.bridge.poisson_ratio;
   double rmin = 1e300;
   for (double r : d_.particles.contact_radius) rmin = std::min(rmin, r);
+  rmin = -domain_->max(-rmin);  // over the ranks' primaries
   return M_PI * rmin * std::sqrt(d_.scene.sizes.density / G) / (0.1631 * nu + 0.8766);
 }
 
@@ -293,6 +292,7 @@ double Engine::stability_limit() const {
   double limit = 1e300;
   // Bridges: axial spring on the reduced mass, and the rotational springs on the moment of inertia.
   for (std::size_t b = 0; b < d_.bridges.state.size(); ++b) {
+    if (d_.bridges.state[b].status != BridgeStatus::intact) continue;
     const auto i = static_cast<std::size_t>(d_.bridges.state[b].i),
                j = static_cast<std::size_t>(d_.bridges.state[b].j);
     const double m =
@@ -312,7 +312,7 @@ double Engine::stability_limit() const {
   const double d0 = d_.scene.sizes.contact_offset;
   for (double c : hertz_coef_)
     limit = std::min(limit, 2 * std::sqrt(0.5 * mmin / (1.5 * std::fabs(c) * std::sqrt(d0))));
-  return limit;
+  return -domain_->max(-limit);  // over the ranks' primaries and bridges
 }
 
 }  // namespace filmdem::dem

@@ -33,7 +33,7 @@ double EngineData::particle_work(std::size_t i) const {
 }
 
 int EngineData::block_count() const {
-  const std::size_t most = local_count / std::max<std::size_t>(1, min_primaries_per_block);
+  const std::size_t most = n / std::max<std::size_t>(1, min_primaries_per_block);
   return static_cast<int>(
       std::max<std::size_t>(1, std::min(most, static_cast<std::size_t>(omp_get_max_threads()))));
 }
@@ -62,8 +62,8 @@ std::vector<double> EngineData::contact_rows() const {
 void EngineData::apply_contact_rows(const std::vector<double>& v, std::size_t cols) {
   for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
     const ContactHistoryRow row = ContactHistoryRow::read(&v[r], list.history_width, cols);
-    if (row.i >= n || row.j >= n) continue;
     const std::size_t i = engine_index(row.i), j = engine_index(row.j);
+    if (i >= n || j >= n) continue;  // not in the film, or not held here
     const std::uint32_t slot = list.slot_of(i, static_cast<std::uint32_t>(j));
     if (slot == NeighbourList::no_slot) continue;  // not listed or too far apart to touch
     list.set_from_row(slot, row);
@@ -108,12 +108,13 @@ void Walls::place(const ParticleStore& p, const Scene& scene, const Film& film) 
   }
 }
 
-std::vector<double> Walls::rows(const ParticleStore& p, std::size_t n, const IndexMaps& maps) {
+std::vector<double> Walls::rows(const ParticleStore& p, const IndexMaps& maps) {
+  // Engine order is film order (one process, rank 0's gathered film, or a rank's held rows).
   std::vector<double> v;
-  for (std::size_t g = 0; g < n; ++g)
+  for (std::size_t i = 0; i < p.position.size(); ++i)
     for (int side = 0; side < 2; ++side) {
-      const std::size_t i = maps.engine_index(g);
-      WallHistoryRow row{g, side, side == 0 ? p.wall_force_lower[i] : p.wall_force_upper[i],
+      WallHistoryRow row{maps.film_index(i), side,
+                         side == 0 ? p.wall_force_lower[i] : p.wall_force_upper[i],
                          side == 0 ? p.wall_history_lower[i] : p.wall_history_upper[i]};
       if (row.normal_force == 0 && row.history.slip.squaredNorm() == 0 &&
           row.history.rolling_torque.squaredNorm() == 0)
@@ -123,13 +124,12 @@ std::vector<double> Walls::rows(const ParticleStore& p, std::size_t n, const Ind
   return v;
 }
 
-void Walls::apply_rows(const std::vector<double>& v, ParticleStore& p, std::size_t n,
-                       const IndexMaps& maps) {
+void Walls::apply_rows(const std::vector<double>& v, ParticleStore& p, const IndexMaps& maps) {
   constexpr std::size_t cols = WallHistoryRow::columns;
   for (std::size_t r = 0; r + cols <= v.size(); r += cols) {
     const WallHistoryRow row = WallHistoryRow::read(&v[r]);
-    if (row.i >= n) continue;
     const std::size_t i = maps.engine_index(row.i);
+    if (i >= p.position.size()) continue;  // not in the film, or not held here
     (row.side == 0 ? p.wall_history_lower[i] : p.wall_history_upper[i]) = row.history;
     (row.side == 0 ? p.wall_force_lower[i] : p.wall_force_upper[i]) = row.normal_force;
   }

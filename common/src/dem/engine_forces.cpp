@@ -243,8 +243,10 @@ void Engine::compute_forces() {
       d_.particles.torque[i] = t;
     }
   });
-  for (const auto& [g, fe] : external_)
-    if (d_.particles.owned[d_.engine_index(g)]) d_.particles.force[d_.engine_index(g)] += fe;
+  for (const auto& [g, fe] : external_) {
+    const std::size_t i = d_.engine_index(g);
+    if (i < d_.n && d_.particles.owned[i]) d_.particles.force[i] += fe;
+  }
 }
 
 void Engine::set_external_force(std::size_t i, const Vec3& f) {

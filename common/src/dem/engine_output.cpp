@@ -47,6 +47,10 @@ Observables Engine::observe() const {
     if (b.status == BridgeStatus::broken_normal) ++o.bridges_broken_normal;
     if (b.status == BridgeStatus::broken_tangential) ++o.bridges_broken_tangential;
   }
+  for (const auto& x : d_.bridges.detached) {
+    if (x.bridge.status == BridgeStatus::broken_normal) ++o.bridges_broken_normal;
+    if (x.bridge.status == BridgeStatus::broken_tangential) ++o.bridges_broken_tangential;
+  }
   std::vector<double> counts = {static_cast<double>(contacts),
                                 static_cast<double>(o.bridges_intact),
                                 static_cast<double>(o.bridges_broken_normal),
@@ -64,7 +68,7 @@ Observables Engine::observe() const {
   o.force_upper = s[3];
   o.kinetic_energy = ke;
   o.film_height = top;
-  o.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(d_.n);
+  o.coordination = 2.0 * static_cast<double>(contacts) / static_cast<double>(d_.film_size);
   const double area = d_.film.box.edges.x() * d_.film.box.edges.y();
   if (area > 0 && top > bottom) o.porosity_film = 1 - vp / (area * (top - bottom));
   if (d_.scene.effects & effect::walls) {
@@ -80,13 +84,14 @@ Observables Engine::observe() const {
 }
 
 Film Engine::state() const {
+  // One process: the engine's arrays, in film order; several ranks: rank 0's gathered film.
+  const ParticleStore& src = output();
+  const std::vector<SinterBridge>* gathered_bridges = domain_->gathered_bridges();
   Film f = d_.film;
-  f.position = film_order(d_.particles.position);
-  f.velocity = film_order(d_.particles.velocity);
-  f.angular_velocity = film_order(d_.particles.angular_velocity);
-  f.bridges.resize(d_.bridges.state.size());
-  for (std::size_t k = 0; k < d_.bridges.state.size(); ++k)
-    f.bridges[d_.maps.bridge_film_index(k)] = d_.bridge_in_film_indices(k);
+  f.position = src.position;
+  f.velocity = src.velocity;
+  f.angular_velocity = src.angular_velocity;
+  f.bridges = gathered_bridges ? *gathered_bridges : d_.bridges.state;
   f.step = d_.step;
   f.time = time_;
   motion_->write_state(f);
@@ -94,7 +99,7 @@ Film Engine::state() const {
   for (int k = 0; k < 3; ++k) {
     if (f.box.periodic[k]) continue;
     double lo = f.box.offset[k], hi = f.box.offset[k] + f.box.edges[k];
-    for (const Vec3& p : d_.particles.position) {
+    for (const Vec3& p : src.position) {
       lo = std::min(lo, p[k]);
       hi = std::max(hi, p[k]);
     }
@@ -119,13 +124,14 @@ Film Engine::state() const {
 Film Engine::checkpoint_state() const {
   Film f = state();
   // The store's checkpointed arrays, in film order.
-  d_.particles.for_each([&](const auto& a, const ParticleField& field) {
+  const ParticleStore& src = output();
+  src.for_each([&](const auto& a, const ParticleField& field) {
     if (!field.checkpointed) return;
     if constexpr (std::is_same_v<std::decay_t<decltype(a)>, std::vector<Vec3>>) {
       Film::Extra x;
       x.dims = {static_cast<std::int64_t>(a.size()), 3};
       x.values.reserve(3 * a.size());
-      for (const Vec3& p : film_order(a)) x.values.insert(x.values.end(), {p.x(), p.y(), p.z()});
+      for (const Vec3& p : a) x.values.insert(x.values.end(), {p.x(), p.y(), p.z()});
       x.unit = field.unit;
       f.extras[std::string("engine_") + field.name] = std::move(x);
     } else {
@@ -139,7 +145,7 @@ Film Engine::checkpoint_state() const {
   f.extras[key::engine_state] = st;
   if (d_.scene.effects & effect::walls) {
     Film::Extra w;
-    w.values = Walls::rows(d_.particles, d_.n, d_.maps);
+    w.values = Walls::rows(src, IndexMaps{});
     constexpr auto cols = static_cast<std::int64_t>(WallHistoryRow::columns);
     w.dims = {static_cast<std::int64_t>(w.values.size()) / cols, cols};
     f.extras[key::engine_wall_history] = w;

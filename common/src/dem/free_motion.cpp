@@ -48,7 +48,6 @@ class FreeMotion final : public Motion {
   const std::uint32_t* body_of() const override { return nullptr; }
   bool places_held_primaries() const override { return false; }
   void held_changed() override {}
-  void reorder(const std::vector<std::uint32_t>&, const std::vector<std::uint32_t>&) override {}
   bool restore(const Film&) override { return true; }
   void write_state(Film&) const override {}
   void write_checkpoint(Film&) const override {}

@@ -81,6 +81,11 @@ RigidMotion::RigidMotion(EngineData& data) : d_(data) {
     for (std::uint32_t q = m0; q < m1; ++q)
       bodies_.offset[q] = axes.transpose() * (r[q - m0] - com);
   }
+  // The engine's rows are the film's here (the constructor runs before any list build).
+  body_of_film_ = bodies_.body_of;
+  member_place_of_film_.resize(d_.n);
+  for (std::size_t q = 0; q < d_.n; ++q)
+    member_place_of_film_[bodies_.member[q]] = static_cast<std::uint32_t>(q);
   body_force_.assign(nb, Vec3::Zero());
   body_torque_.assign(nb, Vec3::Zero());
   local_bodies_.resize(nb);
@@ -96,6 +101,7 @@ void RigidMotion::place_members(bool positions) {
     const Vec3 w = Q * s.momentum_body.cwiseQuotient(bodies_.inertia[b]);
     for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q) {
       const std::uint32_t i = bodies_.member[q];
+      if (i == absent) continue;
       const Vec3 r = Q * bodies_.offset[q];
       if (positions) {
         d_.particles.position[i] = s.centre + r;
@@ -119,7 +125,7 @@ void RigidMotion::body_loads() {
     Vec3 F = Vec3::Zero(), T = Vec3::Zero();
     for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q) {
       const std::uint32_t i = bodies_.member[q];
-      if (!d_.particles.owned[i]) continue;
+      if (i == absent || !d_.particles.owned[i]) continue;
       F += d_.particles.force[i];
       T += (Q * bodies_.offset[q]).cross(d_.particles.force[i]) + d_.particles.torque[i];
     }
@@ -178,21 +184,19 @@ void RigidMotion::kick(double dt) {
 }
 
 void RigidMotion::held_changed() {
+  // The body and member tables in the new rows.
+  bodies_.body_of.resize(d_.n);
+  std::fill(bodies_.member.begin(), bodies_.member.end(), absent);
+  std::vector<std::uint8_t> local(bodies_.size(), 0);
+  for (std::size_t k = 0; k < d_.n; ++k) {
+    const std::size_t g = d_.film_index(k);
+    bodies_.body_of[k] = body_of_film_[g];
+    bodies_.member[member_place_of_film_[g]] = static_cast<std::uint32_t>(k);
+    local[body_of_film_[g]] = 1;
+  }
   local_bodies_.clear();
   for (std::size_t b = 0; b < bodies_.size(); ++b)
-    for (std::uint32_t q = bodies_.member_start[b]; q < bodies_.member_start[b + 1]; ++q)
-      if (d_.particles.local[bodies_.member[q]]) {
-        local_bodies_.push_back(static_cast<std::uint32_t>(b));
-        break;
-      }
-}
-
-void RigidMotion::reorder(const std::vector<std::uint32_t>& from,
-                          const std::vector<std::uint32_t>& to) {
-  reorder_body_of_.resize(from.size());
-  for (std::size_t k = 0; k < from.size(); ++k) reorder_body_of_[k] = bodies_.body_of[from[k]];
-  bodies_.body_of.swap(reorder_body_of_);
-  for (auto& m : bodies_.member) m = to[m];
+    if (local[b]) local_bodies_.push_back(static_cast<std::uint32_t>(b));
 }
 
 bool RigidMotion::restore(const Film& film) {
@@ -206,7 +210,7 @@ bool RigidMotion::restore(const Film& film) {
     return &x;
   };
   const auto* body = get(key::engine_body, bodies_.size(), 17);
-  const auto* offset = get(key::engine_body_offset, d_.n, 3);
+  const auto* offset = get(key::engine_body_offset, d_.film_size, 3);
   if (!body || !offset) return false;
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     const double* r = body->values.data() + 17 * b;
@@ -218,7 +222,7 @@ bool RigidMotion::restore(const Film& film) {
     bodies_.inertia[b] = Vec3(r[13], r[14], r[15]);
     bodies_.mass[b] = r[16];
   }
-  for (std::size_t q = 0; q < d_.n; ++q)
+  for (std::size_t q = 0; q < d_.film_size; ++q)
     bodies_.offset[q] =
         Vec3(offset->values[3 * q], offset->values[3 * q + 1], offset->values[3 * q + 2]);
   return true;
@@ -226,9 +230,9 @@ bool RigidMotion::restore(const Film& film) {
 
 void RigidMotion::write_state(Film& f) const {
   // Each primary turns with its body: the body's principal frame -> world.
-  f.orientation.resize(d_.n);
-  for (std::size_t i = 0; i < d_.n; ++i) {
-    const auto& q = bodies_.state[bodies_.body_of[d_.engine_index(i)]].orientation;
+  f.orientation.resize(d_.film_size);
+  for (std::size_t i = 0; i < d_.film_size; ++i) {
+    const auto& q = bodies_.state[body_of_film_[i]].orientation;
     f.orientation[i] = {q.w(), q.x(), q.y(), q.z()};
   }
 }

@@ -15,6 +15,7 @@ namespace filmdem::dem {
 
 class RigidMotion final : public Motion {
  public:
+  static constexpr std::uint32_t absent = 0xffffffffu;
   explicit RigidMotion(EngineData& data);  // the bodies from the engine's primaries
 
   double kick_drift(double dt) override;
@@ -25,8 +26,6 @@ class RigidMotion final : public Motion {
   const std::uint32_t* body_of() const override { return bodies_.body_of.data(); }
   bool places_held_primaries() const override { return true; }
   void held_changed() override;
-  void reorder(const std::vector<std::uint32_t>& from,
-               const std::vector<std::uint32_t>& to) override;
   bool restore(const Film& film) override;
   void write_state(Film& film) const override;
   void write_checkpoint(Film& film) const override;
@@ -41,8 +40,12 @@ class RigidMotion final : public Motion {
   const Domain* domain_ = nullptr;  // the sums of the body loads over the ranks
   RigidBodies bodies_;
   std::vector<Vec3> body_force_, body_torque_;
-  std::vector<std::uint32_t> local_bodies_;     // bodies with a primary held on this rank
-  std::vector<std::uint32_t> reorder_body_of_;  // the reorder's target, kept
+  std::vector<std::uint32_t> local_bodies_;  // bodies with a primary held on this rank
+  // Per film primary its body and its place in the members' list (bodies_ holds the engine's
+  // rows: in a distributed run those held here, a member not held is `absent`). Kept for the
+  // whole film on every rank (8 bytes a primary; the offsets, 24, too): the rigid variant's
+  // bodies span the columns.
+  std::vector<std::uint32_t> body_of_film_, member_place_of_film_;
 };
 
 }  // namespace filmdem::dem

@@ -183,8 +183,7 @@ class TrajectoryObserver {
     return opt_.trajectory_path + ".part" + std::to_string(k) + ".h5";
   }
   void append() {
-    writer_->append(e_.step_count(), e_.time(), e_.film_order(e_.positions()),
-                    e_.film_order(e_.velocities()));
+    writer_->append(e_.step_count(), e_.time(), e_.output().position, e_.output().velocity);
   }
   Engine& e_;
   const StageOptions& opt_;

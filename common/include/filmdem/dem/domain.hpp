@@ -13,12 +13,15 @@
 #include <string>
 #include <vector>
 
+#include "filmdem/bridge_history.hpp"
+
 namespace filmdem::dem {
 
 class Communicator;
 struct EngineData;
 class Motion;
 class ThreadBlocks;
+struct ParticleStore;
 
 class Domain {
  public:
@@ -48,10 +51,15 @@ class Domain {
   virtual void refresh_ghosts() = 0;
   virtual void exchange_forces() = 0;
 
-  // Output: make rank 0's arrays hold every primary's state (`full`: all that a checkpoint
-  // writes); the contact history rows a file gets (rank 0, after a full gather).
+  // Output: gather every primary's state on rank 0 (`full`: all that a checkpoint writes); the
+  // contact history rows a file gets (rank 0, after a full gather).
   virtual void gather_to_root(bool full) = 0;
   virtual std::vector<double> contact_history_rows() const = 0;
+  // Rank 0 of a distributed run, after gather_to_root(): the film's primaries in film order (the
+  // state and output arrays) and its bridges in film indices; null elsewhere and in one process
+  // (whose own arrays are in film order).
+  virtual const ParticleStore* gathered() const = 0;
+  virtual const std::vector<SinterBridge>* gathered_bridges() const = 0;
 
   // Distributed runs: rebalance the columns at a build when the busiest rank has this times the
   // mean load (`by_time`: weighted by each rank's measured compute time); a line on the

@@ -62,9 +62,9 @@ class Engine {
   bool is_root() const { return domain_->is_root(); }
   bool distributed() const { return domain_->distributed(); }
   bool any_rank(bool flag) const { return domain_->max(flag ? 1.0 : 0.0) > 0; }
-  // Makes rank 0's arrays hold every primary's state (positions and velocities; with `full` all
-  // that state() and checkpoint_state() write), before it writes a frame, a checkpoint or the
-  // output. Collective.
+  // Gathers every primary's state on rank 0 (positions and velocities; with `full` all that
+  // state() and checkpoint_state() write) into output(), before it writes a frame, a checkpoint
+  // or the output. Collective.
   void gather_to_root(bool full) { domain_->gather_to_root(full); }
   // Rebalance the columns at a list build when the busiest rank has this times the mean load:
   // list work, with `by_time` weighted by feedback on each rank's measured compute time
@@ -91,7 +91,8 @@ class Engine {
   long neighbour_builds() const { return builds_; }  // for benchmarks
   long step_count() const { return d_.step; }
   double time() const { return time_; }
-  // The time-step limit from the stiffest bridge and contact (2 sqrt(m/k)) and the Rayleigh step.
+  // The time-step limit from the stiffest intact bridge and contact (2 sqrt(m/k)) and the
+  // Rayleigh step (collective).
   double stability_limit() const;
   double rayleigh_step() const;
   // For the protocol and tests.
@@ -104,8 +105,8 @@ class Engine {
     d_.walls.lower = lo;
     d_.walls.upper = hi;
   }
-  // The arrays below are in the engine's order, which in a distributed run puts the primaries
-  // held on this rank first (see film_order()); in one process it is the film's order.
+  // The arrays below are in the engine's order: in one process the film's; in a distributed run
+  // the primaries held on this rank only, in film order.
   std::vector<Vec3>& positions() { return d_.particles.position; }
   std::vector<Vec3>& velocities() { return d_.particles.velocity; }
   std::vector<Vec3>& angular_velocities() { return d_.particles.angular_velocity; }
@@ -118,16 +119,21 @@ class Engine {
   // The neighbour list with the loads and contact history of the last force evaluation (tests
   // compare the pair loop with the pair terms' composition through it).
   const NeighbourList& neighbour_list() const { return d_.list; }
-  // A per-particle array of the engine in the film's order (a copy).
-  std::vector<Vec3> film_order(const std::vector<Vec3>& a) const;
-  // Particle i of the film from here on.
+  // Every primary in film order, for output: the engine's own arrays in one process, rank 0's
+  // gathered film (after gather_to_root()) in a distributed run.
+  const ParticleStore& output() const;
+  // Particle i of the film from here on (a distributed run: held on this rank).
   double mass(std::size_t i) const { return d_.particles.mass[d_.engine_index(i)]; }
   double inertia(std::size_t i) const { return d_.particles.inertia(d_.engine_index(i)); }
   // A frozen particle keeps its velocity and angular velocity (clamped supports, driven parts).
-  void freeze(std::size_t i) { d_.particles.frozen[d_.engine_index(i)] = 1; }
+  // (Set before the first step: on several ranks it travels with the primary from there.)
+  void freeze(std::size_t i) {
+    const std::size_t k = d_.engine_index(i);
+    if (k < d_.n) d_.particles.frozen[k] = 1;
+  }
   // A constant external force on particle i (loads in tests and user scenes), N.
   void set_external_force(std::size_t i, const Vec3& f);
-  // Elastic energy stored in the intact bridges, J (for energy-conservation checks).
+  // Elastic energy stored in the intact bridges, J (for energy-conservation checks; collective).
   double bridge_energy() const;
   // Rigid-aggregate variant: the bodies (empty otherwise).
   const RigidBodies& bodies() const { return motion_->bodies(); }

@@ -4,6 +4,7 @@
 // blocks the passes run in. The engine, its domain (one process, or columns of ranks: domain.hpp)
 // and its motion (free or rigid: motion.hpp) read and write these through this struct, by its
 // public members and the few operations below; none reaches into another's private state.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -20,6 +21,13 @@
 
 namespace filmdem::dem {
 
+// A bridge in film indices with its index in the film's bridge list (what the messages of a
+// distributed run carry).
+struct FilmBridge {
+  std::uint32_t id;
+  SinterBridge bridge;
+};
+
 // The sinter bridges with what their loop needs: each bridge's state (in a file
 // /connectivity/sinter_bridge_state), its stiffness, the incidence lists the per-particle sums
 // walk, and each bridge's force and torques of the last evaluation.
@@ -30,6 +38,9 @@ struct BridgeSet {
   // each in increasing bridge index: the per-particle sums' order.
   std::vector<std::uint32_t> of_i_start, of_i, of_j_start, of_j;
   std::vector<Vec3> force, torque_i, torque_j;
+  // Distributed runs: broken bridges of primaries owned here whose partner is not held here, in
+  // film indices by (first primary, id); they take no part in a step and wait for the output.
+  std::vector<FilmBridge> detached;
 
   // Stiffness, incidence and load arrays for the bridges in `state`, among n primaries.
   void prepare(const SinterBridgeParams& params, std::size_t n);
@@ -39,16 +50,25 @@ struct BridgeSet {
 };
 
 // Where each primary and bridge sits in the engine's arrays. One process keeps the film's order
-// (the maps empty); a distributed run keeps the primaries held on the rank (owned and ghosts)
-// first, and their bridges first, both in film order.
+// (the maps empty); a distributed run holds only the primaries held on the rank (owned and
+// ghosts) and their bridges, each in film order, so that the maps are sorted and a film index is
+// found by bisection: no rank keeps a table the size of the whole film.
 struct IndexMaps {
-  // perm[k]: the film index at engine index k; inv the reverse; bperm, binv the same for bridges.
-  std::vector<std::uint32_t> perm, inv, bperm, binv;
+  static constexpr std::size_t npos = static_cast<std::size_t>(-1);
+  // perm[k]: the film index at engine index k (increasing); bperm the same for bridges.
+  std::vector<std::uint32_t> perm, bperm;
 
   std::size_t film_index(std::size_t i) const { return perm.empty() ? i : perm[i]; }
-  std::size_t engine_index(std::size_t g) const { return inv.empty() ? g : inv[g]; }
+  // The engine index of film index g, npos where g is not held here.
+  std::size_t engine_index(std::size_t g) const { return perm.empty() ? g : find(perm, g); }
   std::size_t bridge_film_index(std::size_t b) const { return bperm.empty() ? b : bperm[b]; }
-  std::size_t bridge_engine_index(std::size_t g) const { return binv.empty() ? g : binv[g]; }
+  std::size_t bridge_engine_index(std::size_t g) const {
+    return bperm.empty() ? g : find(bperm, g);
+  }
+  static std::size_t find(const std::vector<std::uint32_t>& sorted, std::size_t g) {
+    const auto it = std::lower_bound(sorted.begin(), sorted.end(), g);
+    return it != sorted.end() && *it == g ? static_cast<std::size_t>(it - sorted.begin()) : npos;
+  }
 };
 
 // The two walls below and above the film (wall_contact.hpp): their heights and the upper one's
@@ -64,18 +84,21 @@ struct Walls {
 
   // The primaries touching a wall, or with history left from touching it, as WallHistoryRow rows
   // in film order.
-  static std::vector<double> rows(const ParticleStore& p, std::size_t n, const IndexMaps& maps);
-  // Rows of `v` into the store.
-  static void apply_rows(const std::vector<double>& v, ParticleStore& p, std::size_t n,
-                         const IndexMaps& maps);
+  // (`p` in the order of `maps`, a store in film order with empty maps.)
+  static std::vector<double> rows(const ParticleStore& p, const IndexMaps& maps);
+  // Rows of `v` into the store (rows of primaries not held here are skipped).
+  static void apply_rows(const std::vector<double>& v, ParticleStore& p, const IndexMaps& maps);
 };
 
 struct EngineData {
   Film film;  // static data and provenance; positions are taken from the particle store
   Scene scene;
-  std::size_t n = 0;            // primaries in the film
-  std::size_t local_count = 0;  // primaries held here (owned or ghost)
-  ParticleStore particles;      // every per-particle array
+  std::size_t film_size = 0;     // primaries in the film
+  std::size_t film_bridges = 0;  // sinter bridges in the film
+  // Rows of the per-particle arrays: the primaries held here (owned or ghost); the whole film in
+  // one process.
+  std::size_t n = 0;
+  ParticleStore particles;  // every per-particle array
   NeighbourList list{PairTerms::history_size};
   double list_cut_extra = 0;  // pair range beyond contact: table reach or contact offset
   BridgeSet bridges;

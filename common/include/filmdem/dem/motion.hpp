@@ -40,11 +40,8 @@ class Motion {
   // Whether every rank places the primaries it holds itself (so ghosts need no state from their
   // owners between list builds).
   virtual bool places_held_primaries() const = 0;
-  // Distributed runs: the held primaries changed; the engine's arrays were reordered (element k
-  // from `from[k]`, `to` the inverse).
+  // Distributed runs: the held primaries changed (the engine's rows and their film indices).
   virtual void held_changed() = 0;
-  virtual void reorder(const std::vector<std::uint32_t>& from,
-                       const std::vector<std::uint32_t>& to) = 0;
   // Files: the state a checkpoint continues from (false where the film lacks it), the output's
   // per-primary orientation, the checkpoint's extras.
   virtual bool restore(const Film& film) = 0;

@@ -112,17 +112,45 @@ struct ParticleStore {
     });
   }
 
+  // Only the arrays with the given roles sized for n particles and zeroed, the others empty (rank
+  // 0's gathered film holds what the output reads, not the properties).
+  void size_roles(std::size_t n, bool walls, unsigned roles) {
+    for_each([&](auto& a, const ParticleField& f) {
+      using T = typename std::decay_t<decltype(a)>::value_type;
+      a.assign((f.walls_only && !walls) || !(roles & bit(f.role)) ? 0 : n, zero<T>());
+    });
+  }
+
   // Reorders every array: element k gets the one at from[k] (empty arrays stay empty). The
   // targets are kept between calls, one per element type, so that a reorder neither allocates
   // nor page-faults.
-  void permute(const std::vector<std::uint32_t>& from) {
-    const std::size_t n = from.size();
+  void permute(const std::vector<std::uint32_t>& from) { remap(from); }
+
+  // The same into from.size() rows, from arrays of any size: an element whose from[k] is `fresh`
+  // is zeroed (a row that arrives from another rank, filled by unpack()).
+  static constexpr std::uint32_t fresh = 0xffffffffu;
+  void remap(const std::vector<std::uint32_t>& from) {
+    const std::size_t rows = position.size(), n = from.size();
     for_each([&](auto& a, const ParticleField&) {
-      if (!holds_every(a, n)) return;
-      auto& out = std::get<std::decay_t<decltype(a)>>(scratch_);
+      if (!holds_every(a, rows)) return;
+      using V = std::decay_t<decltype(a)>;
+      auto& out = std::get<V>(scratch_);
       out.resize(n);
-      for (std::size_t k = 0; k < n; ++k) out[k] = a[from[k]];
+      for (std::size_t k = 0; k < n; ++k)
+        out[k] = from[k] == fresh ? zero<typename V::value_type>() : a[from[k]];
       a.swap(out);  // `out` now holds the old order: the target of the next array of its type
+      // A target far larger than the rows (a distributed run's first build, from the whole film
+      // to the rows held) is let go.
+      if (out.capacity() > 2 * n + 4096) V().swap(out);
+    });
+  }
+
+  // Every array that holds each row grown to n rows, the new ones zeroed.
+  void grow(std::size_t n) {
+    const std::size_t rows = position.size();
+    for_each([&](auto& a, const ParticleField&) {
+      using T = typename std::decay_t<decltype(a)>::value_type;
+      if (holds_every(a, rows)) a.resize(n, zero<T>());
     });
   }
 
