@@ -3,6 +3,7 @@
 // file too and never constructs it.
 #include "column_domain.hpp"
 
+#include <malloc.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -19,15 +20,7 @@ namespace filmdem::dem {
 
 ColumnDomain::ColumnDomain(EngineData& data, Motion& motion, std::shared_ptr<Communicator> comm)
     : d_(data), motion_(motion), comm_(std::move(comm)) {
-  // The ghost layer covers the list range of any owned primary and the longest bridge
-  // (stretched by a quarter before it is reported), plus the motion until the next build.
-  double rmax = 0, longest = 0;
-  for (double r : d_.particles.contact_radius) rmax = std::max(rmax, r);
-  if (d_.scene.effects & effect::bridges)
-    for (const auto& b : d_.bridges.state) longest = std::max(longest, b.rest_length);
-  const double width =
-      std::max(2 * rmax + d_.list_cut_extra + d_.scene.skin, 1.25 * longest + d_.scene.skin);
-  decomp_ = ColumnDecomposition(d_.film.box, comm_->size(), width);
+  decomp_ = ColumnDecomposition(d_.film.box, comm_->size(), d_.ghost_width);
   // Without the bridges effect the film's bridges only pass through to the output: rank 0 keeps
   // them (in film indices: the rows are still the film's).
   if (!(d_.scene.effects & effect::bridges)) {
@@ -39,6 +32,34 @@ ColumnDomain::ColumnDomain(EngineData& data, Motion& motion, std::shared_ptr<Com
     d_.wrap(p);
     d_.particles.owned[i] = decomp_.owner(p) == comm_->rank();
   }
+}
+
+double ColumnDomain::ghost_width(double largest_contact_radius, double cut_extra, double skin,
+                                 double longest_bridge) {
+  // The ghost layer covers the list range of any owned primary and the longest bridge
+  // (stretched by a quarter before it is reported), plus the motion until the next build.
+  return std::max(2 * largest_contact_radius + cut_extra + skin, 1.25 * longest_bridge + skin);
+}
+
+InitialRows ColumnDomain::initial_rows(const EngineData& d, const Film& film, int ranks, int rank) {
+  const ColumnDecomposition decomp(film.box, ranks, d.ghost_width);
+  InitialRows held;
+  std::vector<int> others;
+  for (std::size_t g = 0; g < film.size(); ++g) {
+    Vec3 p = film.position[g];
+    d.wrap(p);
+    const int owner = decomp.owner(p);
+    bool ghost = false;
+    if (owner != rank) {
+      decomp.ghost_ranks(p, owner, others);
+      ghost = std::find(others.begin(), others.end(), rank) != others.end();
+    }
+    if (owner == rank || ghost) {
+      held.film_index.push_back(static_cast<std::uint32_t>(g));
+      held.owned.push_back(owner == rank ? 1 : 0);
+    }
+  }
+  return held;
 }
 
 void ColumnDomain::before_build() {
@@ -132,6 +153,9 @@ void ColumnDomain::redistribute() {
     ++redistributions_;
   }
   relayout();
+  // The first build let go of the whole film's rows: give the freed heap back to the system
+  // (glibc keeps freed blocks below its mmap threshold, which the first frees raise).
+  if (redistributions_ == 1) malloc_trim(0);
   redistribute_seconds_ +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   motion_.held_changed();
@@ -372,7 +396,7 @@ void ColumnDomain::relayout() {
     d_.list.transposed_start.assign(n + 1, 0);  // rebuilt at the build that follows
     d_.list.transposed.clear();
   }
-  d_.maps.perm = std::move(perm);
+  d_.maps.set_rows(std::move(perm));
   d_.n = n;
   ghost_send_.assign(P, {});
   ghost_recv_.assign(P, {});
@@ -418,6 +442,8 @@ void ColumnDomain::relayout() {
                 return std::make_pair(a.bridge.i, a.id) < std::make_pair(b.bridge.i, b.id);
               });
     d_.bridges.prepare(d_.scene.bridge, n);
+    d_.bridges.release_excess();
+    if (d_.maps.bperm.capacity() > 2 * d_.maps.bperm.size() + 4096) d_.maps.bperm.shrink_to_fit();
   }
 }
 

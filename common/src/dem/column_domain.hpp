@@ -27,8 +27,20 @@
 
 namespace filmdem::dem {
 
+// The primaries a rank holds at the start of a run (film indices, increasing) and which of them
+// it owns: those of its column under the initial (equal) cuts and their ghosts.
+struct InitialRows {
+  std::vector<std::uint32_t> film_index;
+  std::vector<std::uint8_t> owned;
+};
+
 class ColumnDomain final : public Domain {
  public:
+  // The ghost layer's width from the whole film's largest contact radius, the pair range beyond
+  // contact, the skin and the longest bridge.
+  static double ghost_width(double largest_contact_radius, double cut_extra, double skin,
+                            double longest_bridge);
+  static InitialRows initial_rows(const EngineData& d, const Film& film, int ranks, int rank);
   // Assigns each primary to the column its centre lies in.
   // The domain of the engine's data; it tells the motion when the held primaries change.
   ColumnDomain(EngineData& data, Motion& motion, std::shared_ptr<Communicator> comm);

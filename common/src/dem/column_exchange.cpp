@@ -173,70 +173,100 @@ void ColumnDomain::exchange_forces() {
 }
 
 void ColumnDomain::gather_to_root(bool full) {
-  // Message: [contact rows][bridges] (full only), then the owned primaries: their positions and
-  // velocities (a frame), or (full) their state and per-step outputs. Rank 0 puts them into its
-  // output store, in film order.
-  std::vector<char> mine;
-  Packer pk{mine};
+  // Every rank sends blocks of a few MB, each of segments [kind][count][items]. With `full`: its
+  // contact history rows, then its bridges (of its owned primaries), then its owned primaries'
+  // state and per-step outputs; else its owned primaries' positions and velocities (a frame).
+  // Rank 0 takes them rank by rank into its output store, in film order: no rank builds its
+  // whole message.
+  enum Kind : std::uint8_t { contact_rows, bridges, primaries, done };
+  constexpr std::size_t block_bytes = std::size_t{4} << 20;
   const unsigned gathered =
       ParticleStore::bit(ParticleRole::state) | ParticleStore::bit(ParticleRole::output);
-  if (full) {
-    const std::vector<double> rows = d_.contact_rows();
-    pk.put(static_cast<std::uint64_t>(rows.size()));
-    for (double v : rows) pk.put(v);
-    std::uint32_t nb = static_cast<std::uint32_t>(d_.bridges.detached.size());
-    for (const auto& b : d_.bridges.state) nb += d_.particles.owned[static_cast<std::size_t>(b.i)];
-    pk.put(nb);
-    for (std::size_t b = 0; b < d_.bridges.state.size(); ++b)
-      if (d_.particles.owned[static_cast<std::size_t>(d_.bridges.state[b].i)])
-        pk.put(FilmBridge{static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)),
-                          d_.bridge_in_film_indices(b)});
-    for (const FilmBridge& x : d_.bridges.detached) pk.put(x);
-  }
-  for (std::size_t i = 0; i < d_.n; ++i) {
-    if (!d_.particles.owned[i]) continue;
-    pk.put(static_cast<std::uint32_t>(d_.film_index(i)));
-    if (full) {
-      d_.particles.pack(i, gathered, [&](const auto& v) { pk.put(v); });
-    } else {
-      pk.put(d_.particles.position[i]);
-      pk.put(d_.particles.velocity[i]);
-    }
-  }
-  const auto all = comm_->gather(mine);
-  if (!comm_->root()) return;
-  ParticleStore& out = gathered_;
-  if (out.position.size() != d_.film_size)
-    out.size_roles(d_.film_size, (d_.scene.effects & effect::walls) != 0, gathered);
   std::vector<double> rows;
-  if (full) {
-    if (d_.scene.effects & effect::bridges)
-      gathered_bridges_.assign(d_.film_bridges, SinterBridge{});
-    else
-      gathered_bridges_ = inert_bridges_;
-  }
-  for (int r = 0; r < comm_->size(); ++r) {
-    Unpacker up{all[r]};
-    if (full) {
-      const auto m = up.get<std::uint64_t>();
-      for (std::uint64_t k = 0; k < m; ++k) rows.push_back(up.get<double>());
-      const auto nb = up.get<std::uint32_t>();
-      for (std::uint32_t k = 0; k < nb; ++k) {
-        const auto x = up.get<FilmBridge>();
-        gathered_bridges_.at(x.id) = x.bridge;
-      }
-    }
-    while (!up.done()) {
-      const auto g = up.get<std::uint32_t>();
-      if (full) {
-        out.unpack(g, gathered, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+  if (full) rows = d_.contact_rows();
+  int kind = full ? contact_rows : primaries;
+  std::size_t next_row = 0, next_bridge = 0, next_detached = 0, next_primary = 0;
+  auto next_block = [&](std::vector<char>& block) {
+    block.clear();
+    Packer pk{block};
+    while (kind != done && block.size() < block_bytes) {
+      pk.put(static_cast<std::uint8_t>(kind));
+      const std::size_t count_at = block.size();
+      std::uint32_t count = 0;
+      pk.put(count);
+      if (kind == contact_rows) {
+        for (; next_row < rows.size() && block.size() < block_bytes; ++next_row, ++count)
+          pk.put(rows[next_row]);
+        if (next_row == rows.size()) kind = bridges;
+      } else if (kind == bridges) {
+        for (; next_bridge < d_.bridges.state.size() && block.size() < block_bytes; ++next_bridge)
+          if (d_.particles.owned[static_cast<std::size_t>(d_.bridges.state[next_bridge].i)]) {
+            pk.put(FilmBridge{static_cast<std::uint32_t>(d_.maps.bridge_film_index(next_bridge)),
+                              d_.bridge_in_film_indices(next_bridge)});
+            ++count;
+          }
+        if (next_bridge == d_.bridges.state.size())
+          for (; next_detached < d_.bridges.detached.size() && block.size() < block_bytes;
+               ++next_detached, ++count)
+            pk.put(d_.bridges.detached[next_detached]);
+        if (next_bridge == d_.bridges.state.size() && next_detached == d_.bridges.detached.size())
+          kind = primaries;
       } else {
-        out.position[g] = up.get<Vec3>();
-        out.velocity[g] = up.get<Vec3>();
+        for (; next_primary < d_.n && block.size() < block_bytes; ++next_primary) {
+          const std::size_t i = next_primary;
+          if (!d_.particles.owned[i]) continue;
+          ++count;
+          pk.put(static_cast<std::uint32_t>(d_.film_index(i)));
+          if (full) {
+            d_.particles.pack(i, gathered, [&](const auto& v) { pk.put(v); });
+          } else {
+            pk.put(d_.particles.position[i]);
+            pk.put(d_.particles.velocity[i]);
+          }
+        }
+        if (next_primary == d_.n) kind = done;
       }
+      std::memcpy(block.data() + count_at, &count, sizeof count);
+    }
+    return !block.empty();
+  };
+  ParticleStore& out = gathered_;
+  std::vector<double> all_rows;
+  if (comm_->root()) {
+    if (out.position.size() != d_.film_size)
+      out.size_roles(d_.film_size, (d_.scene.effects & effect::walls) != 0, gathered);
+    if (full) {
+      if (d_.scene.effects & effect::bridges)
+        gathered_bridges_.assign(d_.film_bridges, SinterBridge{});
+      else
+        gathered_bridges_ = inert_bridges_;
     }
   }
-  if (!full) return;
+  comm_->gather_blocks(next_block, [&](int, const std::vector<char>& block) {
+    Unpacker up{block};
+    while (!up.done()) {
+      const auto segment = up.get<std::uint8_t>();
+      const auto count = up.get<std::uint32_t>();
+      for (std::uint32_t k = 0; k < count; ++k) {
+        if (segment == contact_rows) {
+          all_rows.push_back(up.get<double>());
+        } else if (segment == bridges) {
+          const auto x = up.get<FilmBridge>();
+          gathered_bridges_.at(x.id) = x.bridge;
+        } else {
+          const auto g = up.get<std::uint32_t>();
+          if (full) {
+            out.unpack(g, gathered, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+          } else {
+            out.position[g] = up.get<Vec3>();
+            out.velocity[g] = up.get<Vec3>();
+          }
+        }
+      }
+    }
+  });
+  rows = std::move(all_rows);
+  if (!full || !comm_->root()) return;
   // Contact rows sorted by (i, j), as one process writes them.
   const std::size_t cols = d_.list.row_columns();
   const std::size_t nrows = rows.size() / cols;

@@ -10,6 +10,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "column_domain.hpp"
 #include "filmdem/dem/engine_checkpoint_rows.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
@@ -19,59 +20,132 @@
 namespace filmdem::dem {
 
 Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicator> comm) : d_() {
-  d_.film = film;
+  // What the output takes from the input besides the state, which the engine's arrays hold
+  // (and the continuation data, which belongs to the input's step).
+  d_.film.box = film.box;
+  d_.film.step = film.step;
+  d_.film.time = film.time;
+  d_.film.observables = film.observables;
+  d_.film.provenance = film.provenance;
+  for (const auto& [name, x] : film.extras)
+    if (name.rfind("engine_", 0) != 0 && name != key::contact_history) d_.film.extras[name] = x;
   d_.scene = scene;
   d_.scene.validate();
   if (d_.scene.aggregate_model != AggregateModel::elastic) d_.scene.effects &= ~effect::bridges;
-  d_.n = d_.film_size = film.size();
-  if (d_.n == 0) throw DataError("the film has no particles");
+  const bool rigid = d_.scene.aggregate_model == AggregateModel::rigid;
+  const bool bridges = (d_.scene.effects & effect::bridges) != 0;
+  d_.film_size = film.size();
+  if (d_.film_size == 0) throw DataError("the film has no particles");
   const Box& box = d_.film.box;
   if (box.periodic[2]) throw DataError("z must not be periodic: films are open in z");
-  // Every array of the store, zeroed; then what the film and the scene give.
-  d_.particles.size_for(d_.n, d_.scene.effects & effect::walls);
-  d_.particles.position = film.position;
-  if (!film.velocity.empty()) d_.particles.velocity = film.velocity;
-  if (!film.angular_velocity.empty()) d_.particles.angular_velocity = film.angular_velocity;
-  d_.particles.radius = film.radius;
-  std::vector<double> diameters(d_.n);
-  for (std::size_t i = 0; i < d_.n; ++i) {
-    const double d = 2 * d_.particles.radius[i];
+  // The adhesion table's classes, the contact radii and the ghost layer come from the whole film
+  // (the same on every rank).
+  std::vector<double> diameters(d_.film_size);
+  double rmax = 0, rcmax = 0;
+  for (std::size_t g = 0; g < d_.film_size; ++g) {
+    const double d = 2 * film.radius[g];
     if (d_.scene.sizes.core_diameter(d) <= 0)
-      throw DataError("particle " + std::to_string(i) + ": diameter " + length_text(d) +
+      throw DataError("particle " + std::to_string(g) + ": diameter " + length_text(d) +
                       " is below the core offset " + length_text(d_.scene.sizes.core_offset) +
                       " (the model is valid for TiO2 primaries of 5-20 nm)");
-    d_.particles.contact_radius[i] = 0.5 * d_.scene.sizes.contact_diameter(d);
-    d_.particles.mass[i] =
-        d_.scene.sizes.density * 4.0 / 3.0 * M_PI * std::pow(d_.particles.contact_radius[i], 3);
-    d_.particles.kick_per_force[i] = 0.5 * d_.scene.dt / d_.particles.mass[i];
-    d_.particles.kick_per_torque[i] = 0.5 * d_.scene.dt / d_.particles.inertia(i);
-    diameters[i] = d;
+    diameters[g] = d;
+    rmax = std::max(rmax, film.radius[g]);
+    rcmax = std::max(rcmax, 0.5 * d_.scene.sizes.contact_diameter(d));
   }
   const bool adhesion = d_.scene.effects & (effect::capillary | effect::solvation);
   table_ = std::make_unique<AdhesionTable>(
       d_.scene.sizes, d_.scene.capillary, d_.scene.solvation, d_.scene.table, diameters,
       d_.scene.effects & effect::capillary, d_.scene.effects & effect::solvation);
-  for (std::size_t i = 0; i < d_.n; ++i)
-    d_.particles.size_class[i] = table_->classify(2 * d_.particles.radius[i]);
+  diameters = {};
+  d_.list_cut_extra = adhesion ? table_->reach() : d_.scene.sizes.contact_offset;
+  // A distributed run of free primaries holds from the start only the primaries of its column
+  // and their ghosts (the rigid variant's bodies are set up from the whole film: it starts with
+  // every primary and keeps its own at the first list build).
+  const bool distributed = comm && comm->size() > 1;
+  InitialRows held;
+  if (distributed) {
+    double longest = 0;  // the longest bridge: the film's, or the longest that can be created
+    if (bridges) {
+      for (const auto& b : film.bridges) longest = std::max(longest, b.rest_length);
+      if (film.bridges.empty()) longest = 2 * d_.scene.bridge.create_factor * rmax;
+    }
+    d_.ghost_width = ColumnDomain::ghost_width(rcmax, d_.list_cut_extra, d_.scene.skin, longest);
+    if (!rigid) held = ColumnDomain::initial_rows(d_, film, comm->size(), comm->rank());
+  }
+  const bool selective = distributed && !rigid;
+  // The per-primary data of the film that the output writes (and the rigid bodies read): rank 0
+  // alone writes.
+  if (!selective || comm->root()) {
+    d_.film.radius = film.radius;
+    d_.film.aggregate = film.aggregate;
+    d_.film.id = film.id;
+    d_.film.orientation = film.orientation;
+  }
+  d_.n = selective ? held.film_index.size() : d_.film_size;
+  if (selective) d_.maps.set_rows(held.film_index);
+  auto film_of = [&](std::size_t k) { return selective ? held.film_index[k] : k; };
+  // Every array of the store, zeroed; then what the film and the scene give.
+  d_.particles.size_for(d_.n, d_.scene.effects & effect::walls);
+  for (std::size_t k = 0; k < d_.n; ++k) {
+    const std::size_t g = film_of(k);
+    d_.particles.position[k] = film.position[g];
+    if (!film.velocity.empty()) d_.particles.velocity[k] = film.velocity[g];
+    if (!film.angular_velocity.empty()) d_.particles.angular_velocity[k] = film.angular_velocity[g];
+    d_.particles.radius[k] = film.radius[g];
+    const double d = 2 * d_.particles.radius[k];
+    d_.particles.contact_radius[k] = 0.5 * d_.scene.sizes.contact_diameter(d);
+    d_.particles.mass[k] =
+        d_.scene.sizes.density * 4.0 / 3.0 * M_PI * std::pow(d_.particles.contact_radius[k], 3);
+    d_.particles.kick_per_force[k] = 0.5 * d_.scene.dt / d_.particles.mass[k];
+    d_.particles.kick_per_torque[k] = 0.5 * d_.scene.dt / d_.particles.inertia(k);
+    d_.particles.size_class[k] = table_->classify(d);
+  }
   const int pairs = table_->classes() * (table_->classes() + 1) / 2;
   hertz_coef_.resize(pairs);
   const double d0 = d_.scene.sizes.contact_offset;
   for (int k = 0; k < pairs; ++k)
     hertz_coef_[k] =
         hertz_constant(d_.scene.params<HertzRepulsion>(), table_->contact_force(k), d0);
-  d_.list_cut_extra = adhesion ? table_->reach() : d_.scene.sizes.contact_offset;
   drag_ = (d_.scene.effects & effect::drag) ? d_.scene.drag_coefficient : 0.0;
   d_.walls.velocity = d_.scene.wall_upper_velocity;
-  if (d_.scene.effects & effect::walls) d_.walls.place(d_.particles, d_.scene, film);
+  if (d_.scene.effects & effect::walls) d_.walls.place(film, d_.scene);
   d_.step = film.step;
   d_.steps_at_start = d_.step;
   time_ = film.time;
-  d_.bridges.state = film.bridges;  // without the effect kept in the output unchanged
-  if (d_.scene.effects & effect::bridges) {
-    if (d_.bridges.state.empty()) create_bridges();
-    d_.bridges.prepare(d_.scene.bridge, d_.n);
+  // Without the effect the film's bridges are kept for the output unchanged (on several ranks
+  // by rank 0 alone).
+  if (!bridges) {
+    if (!distributed || comm->root()) d_.bridges.state = film.bridges;
+  } else if (film.bridges.empty()) {
+    create_bridges(film, selective ? &held : nullptr, selective ? comm.get() : nullptr);
+  } else if (!selective) {
+    d_.bridges.state = film.bridges;
+    d_.film_bridges = film.bridges.size();
+  } else {
+    // Those of the owned primaries, with the partner held (else, in film indices, aside: the
+    // first list build refuses an intact one that outgrew the ghost layer), and of the ghosts.
+    for (std::size_t id = 0; id < film.bridges.size(); ++id) {
+      SinterBridge b = film.bridges[id];
+      const std::size_t i = d_.engine_index(static_cast<std::size_t>(b.i)),
+                        j = d_.engine_index(static_cast<std::size_t>(b.j));
+      if (i == IndexMaps::npos) continue;
+      if (j == IndexMaps::npos) {
+        if (held.owned[i]) d_.bridges.detached.push_back({static_cast<std::uint32_t>(id), b});
+        continue;
+      }
+      b.i = static_cast<std::int64_t>(i);
+      b.j = static_cast<std::int64_t>(j);
+      d_.bridges.state.push_back(b);
+      d_.maps.bperm.push_back(static_cast<std::uint32_t>(id));
+    }
+    std::sort(d_.bridges.detached.begin(), d_.bridges.detached.end(),
+              [](const FilmBridge& a, const FilmBridge& b) {
+                return std::make_pair(a.bridge.i, a.id) < std::make_pair(b.bridge.i, b.id);
+              });
+    d_.film_bridges = film.bridges.size();
   }
-  d_.film_bridges = d_.bridges.state.size();
+  if (!bridges) d_.film_bridges = film.bridges.size();
+  if (bridges) d_.bridges.prepare(d_.scene.bridge, d_.n);
   motion_ = make_motion(d_, d_.scene.aggregate_model == AggregateModel::rigid);
   std::fill(d_.particles.owned.begin(), d_.particles.owned.end(), 1);
   std::fill(d_.particles.local.begin(), d_.particles.local.end(), 1);
@@ -84,17 +158,6 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     compute_forces();
   }
   motion_->forces_ready();
-  // The engine's arrays hold the dynamic state; d_.film keeps only what state() does not rebuild.
-  d_.film.position = {};
-  d_.film.velocity = {};
-  d_.film.angular_velocity = {};
-  d_.film.bridges = {};
-  // The continuation data belongs to the input's step; the output writes its own.
-  for (auto it = d_.film.extras.begin(); it != d_.film.extras.end();)
-    if (it->first.rfind("engine_", 0) == 0 || it->first == key::contact_history)
-      it = d_.film.extras.erase(it);
-    else
-      ++it;
 }
 
 void Engine::load_contact_history(const Film& film) {
@@ -109,7 +172,7 @@ void Engine::load_contact_history(const Film& film) {
 }
 
 bool Engine::restore(const Film& film) {
-  const auto n = static_cast<std::int64_t>(d_.n);
+  const auto n = static_cast<std::int64_t>(d_.film_size);
   auto get = [&](const char* name, std::int64_t rows, std::int64_t cols) -> const Film::Extra* {
     auto it = film.extras.find(name);
     if (it == film.extras.end()) return nullptr;
@@ -135,19 +198,21 @@ bool Engine::restore(const Film& film) {
   if (!complete) return false;
   if ((d_.scene.effects & effect::walls) && !wx) return false;
   if (!motion_->restore(film)) return false;
-  std::vector<Vec3> now = std::move(d_.particles.position);
-  d_.particles.position.resize(d_.n);
   d_.particles.for_each([&](auto& a, const ParticleField& field) {
     if constexpr (std::is_same_v<std::decay_t<decltype(a)>, std::vector<Vec3>>) {
       if (!field.checkpointed) return;
       const auto& v = get((std::string("engine_") + field.name).c_str(), n, 3)->values;
-      for (std::size_t i = 0; i < d_.n; ++i) a[i] = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+      for (std::size_t i = 0; i < d_.n; ++i) {
+        const std::size_t g = d_.film_index(i);
+        a[i] = Vec3(v[3 * g], v[3 * g + 1], v[3 * g + 2]);
+      }
     }
   });
-  // The neighbour list exactly as it was last built (positions then were already wrapped).
+  // The neighbour list exactly as it was last built (positions then were already wrapped), then
+  // the film's positions (the engine's arrays held them until here).
   d_.particles.position = d_.particles.position_at_build;
   build_neighbours();
-  for (std::size_t k = 0; k < d_.n; ++k) d_.particles.position[k] = now[d_.film_index(k)];
+  for (std::size_t k = 0; k < d_.n; ++k) d_.particles.position[k] = film.position[d_.film_index(k)];
   load_contact_history(film);
   if ((d_.scene.effects & effect::walls) && wx)
     Walls::apply_rows(wx->values, d_.particles, d_.maps);

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <utility>
 
+#include "column_domain.hpp"
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
@@ -15,9 +16,9 @@
 
 namespace filmdem::dem {
 
-void Engine::create_bridges() {
+void Engine::create_bridges(const Film& film, const InitialRows* held, const Communicator* comm) {
   double rmax = 0;
-  for (double r : d_.particles.radius) rmax = std::max(rmax, r);
+  for (double r : film.radius) rmax = std::max(rmax, r);
   const double f = d_.scene.bridge.create_factor;
   std::vector<std::vector<SinterBridge>> found(d_.n);
   long long coincident = -1;
@@ -26,9 +27,12 @@ void Engine::create_bridges() {
                      const double r = d.norm();
                      if (r < 1e-3 * (d_.particles.radius[i] + d_.particles.radius[j])) {
 #pragma omp critical
-                       coincident = (static_cast<long long>(i) << 32) | j;
+                       coincident = (static_cast<long long>(d_.film_index(i)) << 32) |
+                                    static_cast<long long>(d_.film_index(j));
                      }
-                     if (d_.film.aggregate[i] != d_.film.aggregate[j]) return;
+                     if (held && !held->owned[i]) return;  // its owner creates it
+                     if (film.aggregate[d_.film_index(i)] != film.aggregate[d_.film_index(j)])
+                       return;
                      if (r >= f * (d_.particles.radius[i] + d_.particles.radius[j]) ||
                          r < 1e-3 * (d_.particles.radius[i] + d_.particles.radius[j]))
                        return;
@@ -45,11 +49,30 @@ void Engine::create_bridges() {
                     std::to_string(coincident & 0xffffffff) + " sit at nearly the same centre");
   std::size_t total = 0;
   for (const auto& list : found) total += list.size();
+  // Each bridge's index in the film: bridges are numbered by first primary, then second, in film
+  // order; on several ranks each owned primary's first number comes from the counts of all.
+  std::vector<double> first;
+  if (held) {
+    first.assign(d_.film_size + 1, 0.0);
+    for (std::size_t i = 0; i < d_.n; ++i)
+      first[d_.film_index(i) + 1] = static_cast<double>(found[i].size());
+    comm->sum(first);
+    for (std::size_t g = 0; g < d_.film_size; ++g) first[g + 1] += first[g];
+    d_.film_bridges = static_cast<std::size_t>(first[d_.film_size]);
+  } else {
+    d_.film_bridges = total;
+  }
   d_.bridges.state.reserve(total);  // exactly: growth by doubling would leave up to half unused
-  for (auto& list : found) {
+  if (held) d_.maps.bperm.reserve(total);
+  for (std::size_t i = 0; i < d_.n; ++i) {
+    auto& list = found[i];
     std::sort(list.begin(), list.end(),
               [](const SinterBridge& a, const SinterBridge& b) { return a.j < b.j; });
     d_.bridges.state.insert(d_.bridges.state.end(), list.begin(), list.end());
+    if (held)
+      for (std::size_t k = 0; k < list.size(); ++k)
+        d_.maps.bperm.push_back(static_cast<std::uint32_t>(first[d_.film_index(i)]) +
+                                static_cast<std::uint32_t>(k));
   }
 }
 

@@ -83,12 +83,13 @@ void EngineData::set_bridge_from_film_indices(std::size_t film_bridge, SinterBri
   bridges.state[maps.bridge_engine_index(film_bridge)] = x;
 }
 
-void Walls::place(const ParticleStore& p, const Scene& scene, const Film& film) {
+void Walls::place(const Film& film, const Scene& scene) {
   if (scene.wall_lower == 0 && scene.wall_upper == 0) {
     double lo = 1e300, hi = -1e300;
-    for (std::size_t i = 0; i < p.position.size(); ++i) {
-      lo = std::min(lo, p.position[i].z() - p.contact_radius[i]);
-      hi = std::max(hi, p.position[i].z() + p.contact_radius[i]);
+    for (std::size_t i = 0; i < film.position.size(); ++i) {
+      const double rc = 0.5 * scene.sizes.contact_diameter(2 * film.radius[i]);
+      lo = std::min(lo, film.position[i].z() - rc);
+      hi = std::max(hi, film.position[i].z() + rc);
     }
     lower = lo - scene.wall_gap_margin;
     upper = hi + scene.wall_gap_margin;
@@ -166,6 +167,25 @@ void BridgeSet::build_incidence(std::size_t n) {
     of_i[fa[state[b].i]++] = static_cast<std::uint32_t>(b);
     of_j[fb[state[b].j]++] = static_cast<std::uint32_t>(b);
   }
+}
+
+namespace {
+template <class V>
+void shrink_if_far_larger(V& v) {
+  if (v.capacity() > 2 * v.size() + 4096) v.shrink_to_fit();
+}
+}  // namespace
+
+void BridgeSet::release_excess() {
+  shrink_if_far_larger(state);
+  shrink_if_far_larger(stiffness);
+  shrink_if_far_larger(of_i_start);
+  shrink_if_far_larger(of_j_start);
+  shrink_if_far_larger(of_i);
+  shrink_if_far_larger(of_j);
+  shrink_if_far_larger(force);
+  shrink_if_far_larger(torque_i);
+  shrink_if_far_larger(torque_j);
 }
 
 double BridgeSet::energy(const std::vector<std::uint8_t>& owned) const {

@@ -176,6 +176,19 @@ void run_branch(const StageCommand& c, BranchStart start) {
   so.checkpoint_path = checkpoint;
   so.diagnostic_path = final_output == "-" ? "" : final_output + ".diagnostic.h5";
   const Film::Extra origin = resumed ? resumed->fingerprint : input_fingerprint(film);
+  // Rank 0 alone writes films: the other ranks keep of the input what the stage reads (its
+  // observables, its provenance), not its per-primary data.
+  if (!root) {
+    film.position = {};
+    film.radius = {};
+    film.aggregate = {};
+    film.id = {};
+    film.velocity = {};
+    film.angular_velocity = {};
+    film.orientation = {};
+    film.bridges = {};
+    film.extras = {};
+  }
   so.add_to_checkpoint = [&](Film& ck) {
     StageState now = st;
     now.wall_velocity = e.wall_velocity();

@@ -83,6 +83,34 @@ class MpiCommunicator final : public Communicator {
     }
     return all;
   }
+  void gather_blocks(
+      const std::function<bool(std::vector<char>&)>& next,
+      const std::function<void(int, const std::vector<char>&)>& take) const override {
+    std::vector<char> block;
+    if (rank_ == 0) {
+      while (next(block)) take(0, block);
+      for (int r = 1; r < size_; ++r)
+        for (;;) {  // blocks until an empty one
+          long long n = 0;
+          MPI_Recv(&n, 1, MPI_LONG_LONG, r, 3, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+          if (n == 0) break;
+          block.resize(static_cast<std::size_t>(n));
+          chunked(block.data(), block.size(), [r](char* p, int c) {
+            MPI_Recv(p, c, MPI_BYTE, r, 4, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+          });
+          take(r, block);
+        }
+    } else {
+      for (;;) {
+        const bool more = next(block);
+        long long n = more ? static_cast<long long>(block.size()) : 0;
+        MPI_Send(&n, 1, MPI_LONG_LONG, 0, 3, MPI_COMM_WORLD);
+        if (!more) break;
+        chunked(block.data(), block.size(),
+                [](char* p, int c) { MPI_Send(p, c, MPI_BYTE, 0, 4, MPI_COMM_WORLD); });
+      }
+    }
+  }
   double bytes_exchanged() const override { return bytes_; }
   double seconds_waiting() const override { return wait_; }
 

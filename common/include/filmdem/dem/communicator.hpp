@@ -4,6 +4,7 @@
 // it start_parallel() returns null and every stage runs in one process. Reductions return the same
 // bits on every rank (reduced in rank order on rank 0, then broadcast): the protocol's stop
 // criteria are then decided identically everywhere.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +29,12 @@ class Communicator {
   virtual void broadcast(std::vector<char>& bytes) const = 0;  // from rank 0
   // Rank 0 gets every rank's bytes (its own included), in rank order; the others get nothing.
   virtual std::vector<std::vector<char>> gather(const std::vector<char>& mine) const = 0;
+  // The same in blocks: every rank produces its blocks with next(block) until it returns false,
+  // and rank 0 calls take(r, block) for each as it comes, rank by rank in rank order (its own
+  // first), holding one block at a time (a film assembled for output).
+  virtual void gather_blocks(
+      const std::function<bool(std::vector<char>&)>& next,
+      const std::function<void(int, const std::vector<char>&)>& take) const = 0;
   // Bytes moved by exchange_known since construction (for the scaling report).
   virtual double bytes_exchanged() const = 0;
   // Seconds spent in exchanges and reductions (waiting for the other ranks included): the time

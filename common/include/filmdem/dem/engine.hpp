@@ -26,6 +26,8 @@
 
 namespace filmdem::dem {
 
+struct InitialRows;
+
 // A run stopped because two particles overlap beyond max-overlap (often: a load the film cannot
 // carry, or an unstable time step).
 struct OverlapError : DataError {
@@ -152,7 +154,9 @@ class Engine {
   template <bool Conventions>  // any of the authors' bridge conventions on
   void bridge_block(std::size_t lo, std::size_t hi);  // the bridges whose i lies in [lo, hi)
   void build_neighbours();
-  void create_bridges();
+  // Bridges from the aggregate labels; with `held` (a distributed run's first rows) only those of
+  // the owned primaries, numbered as in the whole film over the ranks of `comm`.
+  void create_bridges(const Film& film, const InitialRows* held, const Communicator* comm);
   void check_state() const;
   // Every per-particle loop gives thread t first the chunks of its own contiguous block of
   // particles (the blocks balanced by list pairs at each build): what a thread writes in one pass

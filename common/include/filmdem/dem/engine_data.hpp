@@ -45,6 +45,9 @@ struct BridgeSet {
   // Stiffness, incidence and load arrays for the bridges in `state`, among n primaries.
   void prepare(const SinterBridgeParams& params, std::size_t n);
   void build_incidence(std::size_t n);
+  // Arrays whose capacity far exceeds their size let go of it (a distributed run's first build,
+  // from the whole film's bridges to the rank's).
+  void release_excess();
   // Elastic energy stored in the intact bridges whose first primary is owned here, J.
   double energy(const std::vector<std::uint8_t>& owned) const;
 };
@@ -55,16 +58,20 @@ struct BridgeSet {
 // found by bisection: no rank keeps a table the size of the whole film.
 struct IndexMaps {
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
-  // perm[k]: the film index at engine index k (increasing); bperm the same for bridges.
+  // perm[k]: the film index at engine index k (increasing); bperm the same for bridges. Both are
+  // used once `film_order` is false (a distributed run's rows: it may hold none).
   std::vector<std::uint32_t> perm, bperm;
+  bool film_order = true;
 
-  std::size_t film_index(std::size_t i) const { return perm.empty() ? i : perm[i]; }
-  // The engine index of film index g, npos where g is not held here.
-  std::size_t engine_index(std::size_t g) const { return perm.empty() ? g : find(perm, g); }
-  std::size_t bridge_film_index(std::size_t b) const { return bperm.empty() ? b : bperm[b]; }
-  std::size_t bridge_engine_index(std::size_t g) const {
-    return bperm.empty() ? g : find(bperm, g);
+  void set_rows(std::vector<std::uint32_t> films) {
+    perm = std::move(films);
+    film_order = false;
   }
+  std::size_t film_index(std::size_t i) const { return film_order ? i : perm[i]; }
+  // The engine index of film index g, npos where g is not held here.
+  std::size_t engine_index(std::size_t g) const { return film_order ? g : find(perm, g); }
+  std::size_t bridge_film_index(std::size_t b) const { return film_order ? b : bperm[b]; }
+  std::size_t bridge_engine_index(std::size_t g) const { return film_order ? g : find(bperm, g); }
   static std::size_t find(const std::vector<std::uint32_t>& sorted, std::size_t g) {
     const auto it = std::lower_bound(sorted.begin(), sorted.end(), g);
     return it != sorted.end() && *it == g ? static_cast<std::size_t>(it - sorted.begin()) : npos;
@@ -78,9 +85,9 @@ struct Walls {
   double lower = 0, upper = 0;  // m
   double velocity = 0;          // of the upper wall, m/s
 
-  // The scene's heights, else a margin below and above the primaries; heights an earlier stage
-  // recorded in the film's observables win over the margins.
-  void place(const ParticleStore& p, const Scene& scene, const Film& film);
+  // The scene's heights, else a margin below and above the film's primaries (contact radii);
+  // heights an earlier stage recorded in the film's observables win over the margins.
+  void place(const Film& film, const Scene& scene);
 
   // The primaries touching a wall, or with history left from touching it, as WallHistoryRow rows
   // in film order.
@@ -98,6 +105,7 @@ struct EngineData {
   // Rows of the per-particle arrays: the primaries held here (owned or ghost); the whole film in
   // one process.
   std::size_t n = 0;
+  double ghost_width = 0;   // distributed runs: the ghost layer's width, m
   ParticleStore particles;  // every per-particle array
   NeighbourList list{PairTerms::history_size};
   double list_cut_extra = 0;  // pair range beyond contact: table reach or contact offset

@@ -150,7 +150,9 @@ struct ParticleStore {
     const std::size_t rows = position.size();
     for_each([&](auto& a, const ParticleField&) {
       using T = typename std::decay_t<decltype(a)>::value_type;
-      if (holds_every(a, rows)) a.resize(n, zero<T>());
+      if (!holds_every(a, rows)) return;
+      a.reserve(n);  // exactly: resize alone may double the capacity
+      a.resize(n, zero<T>());
     });
   }
 
