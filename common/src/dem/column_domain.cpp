@@ -188,22 +188,13 @@ void ColumnDomain::relayout() {
   ParticleStore& p = d_.particles;
   const bool bridges = (d_.scene.effects & effect::bridges) != 0 && d_.film_bridges > 0;
   const std::size_t old_rows = d_.n;
-  // Film index of every row: the held rows (sorted), then those that arrive below.
-  std::vector<std::uint32_t> film_of(old_rows);
+  constexpr std::uint32_t none = ParticleStore::fresh;
+  std::vector<std::uint32_t> film_of(old_rows);  // film index of every current row (increasing)
   for (std::size_t i = 0; i < old_rows; ++i)
     film_of[i] = static_cast<std::uint32_t>(d_.film_index(i));
-  // The bridges of the primaries owned here after the migration, in film indices: this rank
-  // computes them and keeps their state (broken ones whose partner is not held here included).
-  std::vector<FilmBridge> kept;
-  // Migration: a primary whose centre left the column goes to its new owner with its state, its
-  // forces, its properties, and the history of the contacts and bridges it is the first primary of
-  // (this rank computed those; the others, their first primary's owner computes and keeps). (The
-  // per-step outputs too: after a restore the first half kick uses the stored forces.)
-  const unsigned carried = ParticleStore::bit(ParticleRole::state) |
-                           ParticleStore::bit(ParticleRole::output) |
-                           ParticleStore::bit(ParticleRole::property);
-  std::vector<std::vector<char>> out(P), in;
-  begin_messages(out);
+  auto old_row_of = [&](std::uint32_t g) {
+    return static_cast<std::uint32_t>(IndexMaps::find(film_of, g));  // `none` if not held
+  };
   auto detached_range = [&](std::uint32_t g) {
     auto lo = std::lower_bound(d_.bridges.detached.begin(), d_.bridges.detached.end(), g,
                                [](const FilmBridge& b, std::uint32_t x) {
@@ -213,6 +204,19 @@ void ColumnDomain::relayout() {
     while (hi != d_.bridges.detached.end() && static_cast<std::uint32_t>(hi->bridge.i) == g) ++hi;
     return std::make_pair(lo, hi);
   };
+  auto old_bridge = [&](std::uint32_t b) {
+    return FilmBridge{static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)),
+                      d_.bridge_in_film_indices(b)};
+  };
+  // Migration: a primary whose centre left the column goes to its new owner with its state, its
+  // forces (after a restore the first half kick uses the stored ones), its properties, and the
+  // history of the contacts and bridges it is the first primary of (this rank computed those;
+  // the others, their first primary's owner computes and keeps).
+  const unsigned carried = ParticleStore::bit(ParticleRole::state) |
+                           ParticleStore::bit(ParticleRole::output) |
+                           ParticleStore::bit(ParticleRole::property);
+  std::vector<std::vector<char>> out(P), in;
+  begin_messages(out);
   for (std::size_t i = 0; i < old_rows; ++i) {
     if (!p.owned[i]) continue;
     const int r = decomp_.owner(p.position[i]);
@@ -236,214 +240,307 @@ void ColumnDomain::relayout() {
         static_cast<std::uint32_t>(dhi - dlo);
     pk.put(nb);
     if (bridges)
-      for (std::uint32_t q = d_.bridges.of_i_start[i]; q < d_.bridges.of_i_start[i + 1]; ++q) {
-        const std::uint32_t b = d_.bridges.of_i[q];
-        pk.put(FilmBridge{static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)),
-                          d_.bridge_in_film_indices(b)});
-      }
-    for (auto it = dlo; it != dhi; ++it) pk.put(FilmBridge{it->id, it->bridge});
-  }
-  // The bridges that stay: those of the primaries still owned here.
-  if (bridges)
-    for (std::size_t b = 0; b < d_.bridges.state.size(); ++b)
-      if (p.owned[static_cast<std::size_t>(d_.bridges.state[b].i)])
-        kept.push_back({static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)),
-                        d_.bridge_in_film_indices(b)});
-  for (const auto& x : d_.bridges.detached) {
-    const std::size_t i = d_.engine_index(static_cast<std::size_t>(x.bridge.i));
-    if (i < old_rows && p.owned[i]) kept.push_back({x.id, x.bridge});
+      for (std::uint32_t q = d_.bridges.of_i_start[i]; q < d_.bridges.of_i_start[i + 1]; ++q)
+        pk.put(old_bridge(d_.bridges.of_i[q]));
+    for (auto it = dlo; it != dhi; ++it) pk.put(*it);
   }
   comm_->exchange(out, in);
-  // Arrivals: rows after the current ones (put in film order below).
+  // Arrivals: into the row that held them as a ghost, else into the rows that come in (put in
+  // film order below). Their bridges, and later the ghosts', are the bridges that come in.
   std::size_t arriving = 0;
   for (int r = 0; r < P; ++r) arriving += primaries_in(in[r]);
-  p.grow(old_rows + arriving);
-  film_of.resize(old_rows + arriving);
-  {
-    std::size_t row = old_rows;
-    for (int r = 0; r < P; ++r) {
-      if (in[r].empty()) continue;
-      Unpacker up{in[r]};
-      const auto count = up.get<std::uint32_t>();
-      for (std::uint32_t c = 0; c < count; ++c, ++row) {
-        film_of[row] = up.get<std::uint32_t>();
+  const bool walls = (d_.scene.effects & effect::walls) != 0;
+  ParticleStore& incoming = incoming_;
+  incoming.size_for(0, walls);
+  std::vector<std::uint32_t> incoming_film;
+  std::vector<FilmBridge> extra;  // bridges that come in (film indices)
+  // Per arrival (its row here, or `none` and its place among the incoming) its bridges in extra.
+  struct Arrival {
+    std::uint32_t row, incoming, first_bridge, end_bridge;
+  };
+  std::vector<Arrival> arrivals;
+  arrivals.reserve(arriving);
+  for (int r = 0; r < P; ++r) {
+    if (in[r].empty()) continue;
+    Unpacker up{in[r]};
+    const auto count = up.get<std::uint32_t>();
+    for (std::uint32_t c = 0; c < count; ++c) {
+      const auto g = up.get<std::uint32_t>();
+      const std::uint32_t row = old_row_of(g);
+      Arrival a{row, none, static_cast<std::uint32_t>(extra.size()), 0};
+      if (row != none) {
         p.unpack(row, carried, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
         p.owned[row] = 1;
-        const auto nrows = up.get<std::uint32_t>();
-        for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
-        const auto nb = up.get<std::uint32_t>();
-        for (std::uint32_t k = 0; k < nb; ++k) kept.push_back(up.get<FilmBridge>());
+      } else {
+        a.incoming = static_cast<std::uint32_t>(incoming_film.size());
+        incoming.append_row(walls);
+        incoming.unpack(a.incoming, carried,
+                        [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+        incoming.owned[a.incoming] = 1;
+        incoming_film.push_back(g);
       }
+      const auto nrows = up.get<std::uint32_t>();
+      for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
+      const auto nb = up.get<std::uint32_t>();
+      for (std::uint32_t k = 0; k < nb; ++k) extra.push_back(up.get<FilmBridge>());
+      a.end_bridge = static_cast<std::uint32_t>(extra.size());
+      arrivals.push_back(a);
     }
   }
-  const std::size_t with_arrivals = old_rows + arriving;
   // Ghosts: every owned primary within the ghost width of another column is sent there with its
   // state, its properties and its bridges (the receiver keeps those whose second primary it
   // owns: their forces are computed here and sent there every step).
-  std::vector<std::uint32_t> kept_by_i(kept.size());
-  for (std::size_t k = 0; k < kept.size(); ++k) kept_by_i[k] = static_cast<std::uint32_t>(k);
-  std::sort(kept_by_i.begin(), kept_by_i.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return std::make_pair(kept[a].bridge.i, kept[a].id) <
-           std::make_pair(kept[b].bridge.i, kept[b].id);
-  });
   const unsigned ghost_roles = ParticleStore::bit(ParticleRole::property);
   begin_messages(out);
-  std::vector<std::vector<std::uint32_t>> ghost_rows_sent(P);
+  // Rows sent: a current row, or (with the top bit) an incoming one.
+  constexpr std::uint32_t incoming_bit = 0x80000000u;
+  std::vector<std::vector<std::uint32_t>> sent(P);
   std::vector<int> ranks;
-  for (std::size_t i = 0; i < with_arrivals; ++i) {
-    if (!p.owned[i]) continue;
-    decomp_.ghost_ranks(p.position[i], me, ranks);
-    if (ranks.empty()) continue;
-    const auto g = static_cast<std::int64_t>(film_of[i]);
-    const auto lo =
-        std::lower_bound(kept_by_i.begin(), kept_by_i.end(), g,
-                         [&](std::uint32_t k, std::int64_t x) { return kept[k].bridge.i < x; });
-    auto hi = lo;
-    while (hi != kept_by_i.end() && kept[*hi].bridge.i == g) ++hi;
+  auto send_ghost = [&](const ParticleStore& from, std::uint32_t i, std::uint32_t g,
+                        std::uint32_t tag, auto&& put_bridges, std::uint32_t nb) {
+    decomp_.ghost_ranks(from.position[i], me, ranks);
     for (int r : ranks) {
-      ghost_rows_sent[r].push_back(static_cast<std::uint32_t>(i));
+      sent[r].push_back(tag);
       count_in(out[r]);
       Packer pk{out[r]};
-      pk.put(film_of[i]);
-      pk.put(p.position[i]);
-      pk.put(p.velocity[i]);
-      pk.put(p.angular_velocity[i]);
-      p.pack(i, ghost_roles, [&](const auto& v) { pk.put(v); });
-      pk.put(static_cast<std::uint32_t>(hi - lo));
-      for (auto it = lo; it != hi; ++it) pk.put(kept[*it]);
+      pk.put(g);
+      pk.put(from.position[i]);
+      pk.put(from.velocity[i]);
+      pk.put(from.angular_velocity[i]);
+      from.pack(i, ghost_roles, [&](const auto& v) { pk.put(v); });
+      pk.put(nb);
+      put_bridges(pk);
     }
+  };
+  // An arrival's bridges came with it; a primary that stayed has its own in the bridge set.
+  std::vector<std::uint32_t> arrival_of_row(old_rows, none);
+  for (std::size_t k = 0; k < arrivals.size(); ++k)
+    if (arrivals[k].row != none) arrival_of_row[arrivals[k].row] = static_cast<std::uint32_t>(k);
+  for (std::size_t i = 0; i < old_rows; ++i) {
+    if (!p.owned[i]) continue;
+    const auto [dlo, dhi] = detached_range(film_of[i]);
+    const std::uint32_t arrival = arrival_of_row[i];
+    std::uint32_t nb = static_cast<std::uint32_t>(dhi - dlo);
+    if (arrival != none)
+      nb = arrivals[arrival].end_bridge - arrivals[arrival].first_bridge;
+    else if (bridges)
+      nb += d_.bridges.of_i_start[i + 1] - d_.bridges.of_i_start[i];
+    send_ghost(
+        p, static_cast<std::uint32_t>(i), film_of[i], static_cast<std::uint32_t>(i),
+        [&](Packer& pk) {
+          if (arrival != none) {
+            for (std::uint32_t q = arrivals[arrival].first_bridge; q < arrivals[arrival].end_bridge;
+                 ++q)
+              pk.put(extra[q]);
+            return;
+          }
+          if (bridges)
+            for (std::uint32_t q = d_.bridges.of_i_start[i]; q < d_.bridges.of_i_start[i + 1]; ++q)
+              pk.put(old_bridge(d_.bridges.of_i[q]));
+          for (auto it = dlo; it != dhi; ++it) pk.put(*it);
+        },
+        nb);
+  }
+  for (const Arrival& a : arrivals) {
+    if (a.row != none) continue;
+    send_ghost(
+        incoming, a.incoming, incoming_film[a.incoming], a.incoming | incoming_bit,
+        [&](Packer& pk) {
+          for (std::uint32_t q = a.first_bridge; q < a.end_bridge; ++q) pk.put(extra[q]);
+        },
+        a.end_bridge - a.first_bridge);
   }
   comm_->exchange(out, in);
-  std::size_t ghosts = 0;
-  for (int r = 0; r < P; ++r) ghosts += primaries_in(in[r]);
-  p.grow(with_arrivals + ghosts);
-  film_of.resize(with_arrivals + ghosts);
-  // Film indices owned here, to keep the ghosts' bridges whose second primary is one of them.
-  std::vector<std::uint32_t> owned_films;
-  for (std::size_t i = 0; i < with_arrivals; ++i)
-    if (p.owned[i]) owned_films.push_back(film_of[i]);
-  std::sort(owned_films.begin(), owned_films.end());
-  std::vector<FilmBridge> ghost_bridges;
-  std::vector<std::vector<std::uint32_t>> ghost_rows_received(P);
+  // Ghosts received: into the row that held them, else among the incoming.
+  std::vector<std::uint8_t> ghost_now(old_rows, 0);
+  std::vector<FilmBridge> ghost_bridges;  // kept below if their second primary is owned here
+  std::vector<std::vector<std::uint32_t>> received(P);
   {
-    std::size_t row = with_arrivals;
     for (int r = 0; r < P; ++r) {
       if (in[r].empty()) continue;
       Unpacker up{in[r]};
       const auto count = up.get<std::uint32_t>();
-      for (std::uint32_t c = 0; c < count; ++c, ++row) {
-        ghost_rows_received[r].push_back(static_cast<std::uint32_t>(row));
-        film_of[row] = up.get<std::uint32_t>();
-        p.position[row] = up.get<Vec3>();
-        p.velocity[row] = up.get<Vec3>();
-        p.angular_velocity[row] = up.get<Vec3>();
-        p.unpack(row, ghost_roles, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
-        p.owned[row] = 0;
-        const auto nb = up.get<std::uint32_t>();
-        for (std::uint32_t k = 0; k < nb; ++k) {
-          const auto x = up.get<FilmBridge>();
-          if (IndexMaps::find(owned_films, static_cast<std::size_t>(x.bridge.j)) != IndexMaps::npos)
-            ghost_bridges.push_back(x);
+      for (std::uint32_t c = 0; c < count; ++c) {
+        const auto g = up.get<std::uint32_t>();
+        const std::uint32_t row = old_row_of(g);
+        std::uint32_t tag;
+        if (row != none) {
+          p.position[row] = up.get<Vec3>();
+          p.velocity[row] = up.get<Vec3>();
+          p.angular_velocity[row] = up.get<Vec3>();
+          p.unpack(row, ghost_roles, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+          ghost_now[row] = 1;
+          tag = row;
+        } else {
+          const auto k = static_cast<std::uint32_t>(incoming_film.size());
+          incoming.append_row(walls);
+          incoming_film.push_back(g);
+          incoming.position[k] = up.get<Vec3>();
+          incoming.velocity[k] = up.get<Vec3>();
+          incoming.angular_velocity[k] = up.get<Vec3>();
+          incoming.unpack(k, ghost_roles,
+                          [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+          incoming.owned[k] = 0;
+          tag = k | incoming_bit;
         }
+        received[r].push_back(tag);
+        const auto nb = up.get<std::uint32_t>();
+        for (std::uint32_t k = 0; k < nb; ++k) ghost_bridges.push_back(up.get<FilmBridge>());
       }
     }
   }
-  // The held rows: the owned ones and the ghosts just received (a row held before as a ghost is
-  // replaced by the one its owner sent), in film order.
-  std::vector<std::uint32_t> from;
-  from.reserve(owned_films.size() + ghosts);
-  for (std::size_t i = 0; i < with_arrivals; ++i)
-    if (p.owned[i]) from.push_back(static_cast<std::uint32_t>(i));
-  for (std::size_t i = with_arrivals; i < with_arrivals + ghosts; ++i)
-    from.push_back(static_cast<std::uint32_t>(i));
-  std::sort(from.begin(), from.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return film_of[a] < film_of[b]; });
-  std::vector<std::uint32_t> perm(from.size());
-  std::vector<std::uint32_t> new_row(with_arrivals + ghosts, ParticleStore::fresh);
-  for (std::size_t k = 0; k < from.size(); ++k) {
-    perm[k] = film_of[from[k]];
-    new_row[from[k]] = static_cast<std::uint32_t>(k);
-  }
-  p.remap(from);
-  const std::size_t n = from.size();
-  std::fill(p.local.begin(), p.local.end(), 1);
-  // The last list in the new rows, matched by film index (rows and entries of primaries still
-  // held; both stay in film order, so the rows stay sorted), for the history carried over at
-  // this build.
-  if (d_.list.start.size() == old_rows + 1) {
-    const std::vector<std::uint32_t> old_films(
-        film_of.begin(), film_of.begin() + static_cast<std::ptrdiff_t>(old_rows));
-    std::vector<std::uint32_t> start(n + 1, 0), nl, slot;
-    nl.reserve(d_.list.partner.size());
-    slot.reserve(d_.list.partner.size());
-    std::vector<std::uint32_t> old_to_new(old_rows);
-    for (std::size_t i = 0; i < old_rows; ++i)
-      old_to_new[i] = static_cast<std::uint32_t>(IndexMaps::find(perm, old_films[i]));
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t o = IndexMaps::find(old_films, perm[k]);
-      if (o != IndexMaps::npos)
-        for (std::uint32_t e = d_.list.start[o]; e < d_.list.start[o + 1]; ++e) {
-          const std::uint32_t j = old_to_new[d_.list.partner[e]];
-          if (j == ParticleStore::fresh) continue;
-          nl.push_back(j);
-          slot.push_back(d_.list.slot[e]);
-        }
-      start[k + 1] = static_cast<std::uint32_t>(nl.size());
+  // The held rows in film order: the current rows still owned or still ghosts, merged with the
+  // incoming ones (sorted by film index).
+  std::vector<std::uint32_t> incoming_order(incoming_film.size());
+  for (std::size_t k = 0; k < incoming_order.size(); ++k)
+    incoming_order[k] = static_cast<std::uint32_t>(k);
+  std::sort(incoming_order.begin(), incoming_order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return incoming_film[a] < incoming_film[b]; });
+  std::vector<std::uint32_t> from, perm;
+  from.reserve(old_rows + incoming_film.size());
+  perm.reserve(old_rows + incoming_film.size());
+  std::vector<std::uint32_t> old_to_new(old_rows, none), incoming_to_new(incoming_film.size());
+  {
+    std::size_t q = 0;
+    for (std::size_t i = 0; i <= old_rows; ++i) {
+      const std::uint32_t g = i < old_rows ? film_of[i] : 0xffffffffu;
+      for (; q < incoming_order.size() && incoming_film[incoming_order[q]] < g; ++q) {
+        incoming_to_new[incoming_order[q]] = static_cast<std::uint32_t>(from.size());
+        from.push_back(incoming_order[q] | incoming_bit);
+        perm.push_back(incoming_film[incoming_order[q]]);
+      }
+      if (i == old_rows || !(p.owned[i] || ghost_now[i])) continue;
+      old_to_new[i] = static_cast<std::uint32_t>(from.size());
+      from.push_back(static_cast<std::uint32_t>(i));
+      perm.push_back(g);
     }
-    d_.list.start = std::move(start);
-    d_.list.partner = std::move(nl);
-    d_.list.slot = std::move(slot);
+  }
+  const std::size_t n = from.size();
+  const bool same_rows = n == old_rows && incoming_film.empty();
+  auto new_row_of = [&](std::uint32_t tag) {
+    return tag & incoming_bit ? incoming_to_new[tag & ~incoming_bit] : old_to_new[tag];
+  };
+  if (!same_rows) {
+    p.remap(from, incoming, incoming_bit);
+    // The last list in the new rows (rows and entries of primaries still held; both stay in
+    // film order, so the rows stay sorted), for the history carried over at this build.
+    if (d_.list.start.size() == old_rows + 1) {
+      std::vector<std::uint32_t> start(n + 1, 0), nl, slot;
+      nl.reserve(d_.list.partner.size());
+      slot.reserve(d_.list.partner.size());
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::uint32_t o = from[k];
+        if (!(o & incoming_bit))
+          for (std::uint32_t e = d_.list.start[o]; e < d_.list.start[o + 1]; ++e) {
+            const std::uint32_t j = old_to_new[d_.list.partner[e]];
+            if (j == none) continue;
+            nl.push_back(j);
+            slot.push_back(d_.list.slot[e]);
+          }
+        start[k + 1] = static_cast<std::uint32_t>(nl.size());
+      }
+      d_.list.start = std::move(start);
+      d_.list.partner = std::move(nl);
+      d_.list.slot = std::move(slot);
+    }
     d_.list.transposed_start.assign(n + 1, 0);  // rebuilt at the build that follows
     d_.list.transposed.clear();
+    d_.maps.set_rows(std::move(perm));
+    d_.n = n;
   }
-  d_.maps.set_rows(std::move(perm));
-  d_.n = n;
+  std::fill(p.local.begin(), p.local.end(), 1);
   ghost_send_.assign(P, {});
   ghost_recv_.assign(P, {});
   for (int r = 0; r < P; ++r) {
-    for (std::uint32_t i : ghost_rows_sent[r]) ghost_send_[r].push_back(new_row[i]);
-    for (std::uint32_t i : ghost_rows_received[r]) ghost_recv_[r].push_back(new_row[i]);
+    for (std::uint32_t t : sent[r]) ghost_send_[r].push_back(new_row_of(t));
+    for (std::uint32_t t : received[r]) ghost_recv_[r].push_back(new_row_of(t));
   }
-  // The bridges held here: those of the owned primaries and those of ghosts with an owned second
-  // primary, in film order (the per-primary bridge sums keep the film's order).
+  // The bridges held here: those of the owned primaries (kept in place, with their stiffness,
+  // or come in with an arrival) and those of ghosts with an owned second primary, in film order
+  // (the per-primary bridge sums keep the film's order).
   if (bridges) {
-    std::vector<FilmBridge> all = std::move(kept);
-    all.insert(all.end(), ghost_bridges.begin(), ghost_bridges.end());
-    std::sort(all.begin(), all.end(),
-              [](const FilmBridge& a, const FilmBridge& b) { return a.id < b.id; });
-    d_.bridges.state.clear();
+    // What comes in: arrivals' bridges, the detached ones of primaries still owned, the ghosts'
+    // with an owned partner; sorted by film index, merged with those kept in place.
+    std::vector<FilmBridge> detached = std::move(d_.bridges.detached);
     d_.bridges.detached.clear();
-    d_.maps.bperm.clear();
-    for (const FilmBridge& x : all) {
-      const std::size_t i = d_.engine_index(static_cast<std::size_t>(x.bridge.i)),
-                        j = d_.engine_index(static_cast<std::size_t>(x.bridge.j));
-      if (j == IndexMaps::npos) {
+    for (const FilmBridge& x : detached) {
+      const std::uint32_t row = old_row_of(static_cast<std::uint32_t>(x.bridge.i));
+      if (row != none && old_to_new[row] != none && p.owned[old_to_new[row]] &&
+          arrival_of_row[row] == none)
+        extra.push_back(x);
+    }
+    for (const FilmBridge& x : ghost_bridges) {
+      const std::size_t j = d_.maps.engine_index(static_cast<std::size_t>(x.bridge.j));
+      if (j != IndexMaps::npos && p.owned[j]) extra.push_back(x);
+    }
+    std::sort(extra.begin(), extra.end(),
+              [](const FilmBridge& a, const FilmBridge& b) { return a.id < b.id; });
+    // Kept in place: the bridges whose first primary stayed owned here (and did not arrive).
+    std::vector<SinterBridge> state;
+    std::vector<BridgeStiffness> stiffness;
+    std::vector<std::uint32_t> bperm;
+    const std::size_t old_bridges = d_.bridges.state.size();
+    state.reserve(old_bridges + extra.size());
+    stiffness.reserve(old_bridges + extra.size());
+    bperm.reserve(old_bridges + extra.size());
+    auto keep = [&](SinterBridge b, std::size_t i, std::size_t j, std::uint32_t id,
+                    const BridgeStiffness* k) {
+      if (j == IndexMaps::npos || j == none) {
         // Its partner must be held here: it is, unless the bridge outgrew the ghost layer (a
         // broken one is kept aside in film indices: it only waits for the output).
-        if (x.bridge.status != BridgeStatus::intact) {
-          d_.bridges.detached.push_back({x.id, x.bridge});
-          continue;
+        if (b.status != BridgeStatus::intact) {
+          d_.bridges.detached.push_back({id, b});
+          return;
         }
         throw DataError("step " + std::to_string(d_.step) + ": the bridge between particles " +
-                        std::to_string(x.bridge.i) + " and " + std::to_string(x.bridge.j) +
+                        std::to_string(b.i) + " and " + std::to_string(b.j) +
                         " is longer than the ghost layer (" +
                         std::to_string(decomp_.ghost_width() * 1e9) +
                         " nm; on several ranks a bridge may reach 1.25 times the longest rest "
                         "length plus the skin)");
       }
-      SinterBridge b = x.bridge;
       b.i = static_cast<std::int64_t>(i);
       b.j = static_cast<std::int64_t>(j);
-      d_.bridges.state.push_back(b);
-      d_.maps.bperm.push_back(x.id);
+      state.push_back(b);
+      stiffness.push_back(k ? *k
+                            : bridge_stiffness(d_.scene.bridge, b.bridge_radius, b.rest_length));
+      bperm.push_back(id);
+    };
+    std::size_t e = 0;
+    for (std::size_t b = 0; b <= old_bridges; ++b) {
+      const std::uint32_t id =
+          b < old_bridges ? static_cast<std::uint32_t>(d_.maps.bridge_film_index(b)) : 0xffffffffu;
+      for (; e < extra.size() && extra[e].id < id; ++e) {
+        const FilmBridge& x = extra[e];
+        keep(x.bridge, d_.maps.engine_index(static_cast<std::size_t>(x.bridge.i)),
+             d_.maps.engine_index(static_cast<std::size_t>(x.bridge.j)), x.id, nullptr);
+      }
+      if (b == old_bridges) break;
+      const SinterBridge& br = d_.bridges.state[b];
+      const auto i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
+      if (i >= old_rows || old_to_new[i] == none || !p.owned[old_to_new[i]] ||
+          arrival_of_row[i] != none)
+        continue;  // not an owned primary's, or it came in with its arrival
+      SinterBridge x = br;
+      if (old_to_new[j] == none) {  // partner no longer held: in film indices
+        x.i = film_of[i];
+        x.j = film_of[j];
+      }
+      keep(x, old_to_new[i], old_to_new[j], id,
+           d_.bridges.stiffness.size() == old_bridges ? &d_.bridges.stiffness[b] : nullptr);
     }
     std::sort(d_.bridges.detached.begin(), d_.bridges.detached.end(),
               [](const FilmBridge& a, const FilmBridge& b) {
                 return std::make_pair(a.bridge.i, a.id) < std::make_pair(b.bridge.i, b.id);
               });
-    d_.bridges.prepare(d_.scene.bridge, n);
+    d_.bridges.state = std::move(state);
+    d_.bridges.stiffness = std::move(stiffness);
+    d_.maps.bperm = std::move(bperm);
+    d_.bridges.build_incidence(d_.n);
+    d_.bridges.force.assign(d_.bridges.state.size(), Vec3::Zero());
+    d_.bridges.torque_i.assign(d_.bridges.state.size(), Vec3::Zero());
+    d_.bridges.torque_j.assign(d_.bridges.state.size(), Vec3::Zero());
     d_.bridges.release_excess();
-    if (d_.maps.bperm.capacity() > 2 * d_.maps.bperm.size() + 4096) d_.maps.bperm.shrink_to_fit();
   }
 }
 

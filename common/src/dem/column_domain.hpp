@@ -107,6 +107,7 @@ class ColumnDomain final : public Domain {
   // Rank 0: the film gathered for output (state and output arrays in film order) and its
   // bridges; the bridges of a scene without the bridges effect, which no step changes.
   ParticleStore gathered_;
+  ParticleStore incoming_;  // a build's primaries that were not held here: arrivals, new ghosts
   std::vector<SinterBridge> gathered_bridges_, inert_bridges_;
   double rebalance_threshold_ = 1.1;
   bool rebalance_by_time_ = false;

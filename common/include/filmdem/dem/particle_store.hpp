@@ -98,7 +98,7 @@ struct ParticleStore {
   // to put(element) / from get(element&): one message layout for both sides. Empty arrays are
   // skipped on both.
   template <class Put>
-  void pack(std::size_t i, unsigned roles, Put&& put) {
+  void pack(std::size_t i, unsigned roles, Put&& put) const {
     const std::size_t n = position.size();
     for_each([&](auto& a, const ParticleField& f) {
       if ((roles & bit(f.role)) && holds_every(a, n)) put(a[i]);
@@ -142,6 +142,36 @@ struct ParticleStore {
       // A target far larger than the rows (a distributed run's first build, from the whole film
       // to the rows held) is let go.
       if (out.capacity() > 2 * n + 4096) V().swap(out);
+    });
+  }
+
+  // Into from.size() rows from two stores: element k from this store's row from[k], or (with
+  // `other_bit` set in from[k]) from `other`'s row from[k] without it. `other` holds the same
+  // arrays (sized alike, walls or not).
+  void remap(const std::vector<std::uint32_t>& from, const ParticleStore& other,
+             std::uint32_t other_bit) {
+    std::vector<const void*> theirs;
+    other.for_each([&](const auto& a, const ParticleField&) { theirs.push_back(&a); });
+    const std::size_t rows = position.size(), n = from.size();
+    std::size_t f = 0;
+    for_each([&](auto& a, const ParticleField&) {
+      using V = std::decay_t<decltype(a)>;
+      const V& b = *static_cast<const V*>(theirs[f++]);  // the same member: the same type
+      if (!holds_every(a, rows)) return;
+      auto& out = std::get<V>(scratch_);
+      out.resize(n);
+      for (std::size_t k = 0; k < n; ++k)
+        out[k] = from[k] & other_bit ? b[from[k] & ~other_bit] : a[from[k]];
+      a.swap(out);
+      if (out.capacity() > 2 * n + 4096) V().swap(out);
+    });
+  }
+
+  // One zeroed row more in every array the scene holds (walls-only arrays only with walls).
+  void append_row(bool walls) {
+    for_each([&](auto& a, const ParticleField& f) {
+      using T = typename std::decay_t<decltype(a)>::value_type;
+      if (!f.walls_only || walls) a.push_back(zero<T>());
     });
   }
 
