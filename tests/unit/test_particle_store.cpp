@@ -116,6 +116,39 @@ TEST(permute_and_its_inverse_restore_every_array) {
   CHECK(same_arrays(s, copy, all_roles));
 }
 
+TEST(remap_from_two_stores_takes_each_row_from_where_it_is_told_in_every_array) {
+  // A distributed run's list build: rows that stay (some dropped), and rows that come in from a
+  // second store (arrivals, new ghosts), in a new order; every array, walls or not.
+  for (bool walls : {false, true}) {
+    ParticleStore s = numbered(6, walls), in = numbered(4, walls);
+    for (auto& r : in.radius) r += 100;  // rows told apart from the first store's
+    constexpr std::uint32_t other = 0x80000000u;
+    const std::vector<std::uint32_t> from{0, 2 | other, 3, 5, 0 | other};
+    const ParticleStore s0 = s, in0 = in;
+    s.remap(from, in, other);
+    CHECK_EQ(s.position.size(), from.size());
+    for (std::size_t k = 0; k < from.size(); ++k) {
+      ParticleStore a = (from[k] & other) ? in0 : s0, b = s;
+      CHECK(packed(b, k, all_roles) == packed(a, from[k] & ~other, all_roles));
+    }
+    CHECK_EQ(s.radius[1], in0.radius[2]);
+    CHECK_EQ(s.wall_force_upper.size(), walls ? from.size() : std::size_t{0});
+  }
+}
+
+TEST(append_row_adds_a_zeroed_row_to_the_arrays_the_scene_holds) {
+  for (bool walls : {false, true}) {
+    ParticleStore s;
+    s.size_for(2, walls);
+    s.append_row(walls);
+    s.for_each([&](const auto& a, const ParticleField& f) {
+      CHECK_EQ(a.size(), f.walls_only && !walls ? std::size_t{0} : std::size_t{3});
+    });
+    s.mass[2] = 1;  // the row is there and writable
+    CHECK_EQ(s.mass[2], 1.0);
+  }
+}
+
 TEST(an_array_of_the_wrong_size_is_refused_not_skipped) {
   ParticleStore s = numbered(5, false);
   s.kick_per_force.pop_back();  // a forgotten resize

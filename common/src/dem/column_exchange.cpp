@@ -49,7 +49,7 @@ std::vector<double> ColumnDomain::sums_in_film_order(const std::vector<double>& 
 
 void ColumnDomain::setup_cross_forces() {
   const int P = comm_->size(), me = comm_->rank();
-  std::vector<int> owner(d_.n, me);  // of each held primary (held ones come first)
+  std::vector<int> owner(d_.n, me);  // of each held primary
   for (int r = 0; r < P; ++r)
     for (std::uint32_t i : ghost_recv_[r]) owner[i] = r;
   cross_pair_send_.assign(P, {});

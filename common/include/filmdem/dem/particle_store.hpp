@@ -1,6 +1,6 @@
 #pragma once
-// Every per-particle array of the DEM engine, in the engine's order (in a distributed run the
-// primaries held on the rank come first, see engine.hpp). Each array is named once, in
+// Every per-particle array of the DEM engine, in the engine's order (in a distributed run only the
+// primaries held on the rank, in film order, see engine.hpp). Each array is named once, in
 // for_each(), with its field (name, unit, role, whether only scenes with walls hold it, whether
 // checkpoints carry it); sizing, checkpoints and their restore, the reorder of distributed runs,
 // migration to another rank and the gather to rank 0 all go through that list, so that a new
