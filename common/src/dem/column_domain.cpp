@@ -258,35 +258,40 @@ void ColumnDomain::relayout() {
   struct Arrival {
     std::uint32_t row, incoming, first_bridge, end_bridge;
   };
+  // take(rank, message, film index, current row or `none`) for every primary received.
+  auto each_received = [&](auto&& take) {
+    for (int r = 0; r < P; ++r) {
+      if (in[r].empty()) continue;
+      Unpacker up{in[r]};
+      const auto count = up.get<std::uint32_t>();
+      for (std::uint32_t c = 0; c < count; ++c) {
+        const auto g = up.get<std::uint32_t>();
+        take(r, up, g, old_row_of(g));
+      }
+    }
+  };
   std::vector<Arrival> arrivals;
   arrivals.reserve(arriving);
-  for (int r = 0; r < P; ++r) {
-    if (in[r].empty()) continue;
-    Unpacker up{in[r]};
-    const auto count = up.get<std::uint32_t>();
-    for (std::uint32_t c = 0; c < count; ++c) {
-      const auto g = up.get<std::uint32_t>();
-      const std::uint32_t row = old_row_of(g);
-      Arrival a{row, none, static_cast<std::uint32_t>(extra.size()), 0};
-      if (row != none) {
-        p.unpack(row, carried, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
-        p.owned[row] = 1;
-      } else {
-        a.incoming = static_cast<std::uint32_t>(incoming_film.size());
-        incoming.append_row(walls);
-        incoming.unpack(a.incoming, carried,
-                        [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
-        incoming.owned[a.incoming] = 1;
-        incoming_film.push_back(g);
-      }
-      const auto nrows = up.get<std::uint32_t>();
-      for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
-      const auto nb = up.get<std::uint32_t>();
-      for (std::uint32_t k = 0; k < nb; ++k) extra.push_back(up.get<FilmBridge>());
-      a.end_bridge = static_cast<std::uint32_t>(extra.size());
-      arrivals.push_back(a);
+  each_received([&](int, Unpacker& up, std::uint32_t g, std::uint32_t row) {
+    Arrival a{row, none, static_cast<std::uint32_t>(extra.size()), 0};
+    if (row != none) {
+      p.unpack(row, carried, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+      p.owned[row] = 1;
+    } else {
+      a.incoming = static_cast<std::uint32_t>(incoming_film.size());
+      incoming.append_row(walls);
+      incoming.unpack(a.incoming, carried,
+                      [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+      incoming.owned[a.incoming] = 1;
+      incoming_film.push_back(g);
     }
-  }
+    const auto nrows = up.get<std::uint32_t>();
+    for (std::uint32_t k = 0; k < nrows; ++k) pending_rows_.push_back(up.get<double>());
+    const auto nb = up.get<std::uint32_t>();
+    for (std::uint32_t k = 0; k < nb; ++k) extra.push_back(up.get<FilmBridge>());
+    a.end_bridge = static_cast<std::uint32_t>(extra.size());
+    arrivals.push_back(a);
+  });
   // Ghosts: every owned primary within the ghost width of another column is sent there with its
   // state, its properties and its bridges (the receiver keeps those whose second primary it
   // owns: their forces are computed here and sent there every step).
@@ -355,40 +360,30 @@ void ColumnDomain::relayout() {
   std::vector<std::uint8_t> ghost_now(old_rows, 0);
   std::vector<FilmBridge> ghost_bridges;  // kept below if their second primary is owned here
   std::vector<std::vector<std::uint32_t>> received(P);
-  {
-    for (int r = 0; r < P; ++r) {
-      if (in[r].empty()) continue;
-      Unpacker up{in[r]};
-      const auto count = up.get<std::uint32_t>();
-      for (std::uint32_t c = 0; c < count; ++c) {
-        const auto g = up.get<std::uint32_t>();
-        const std::uint32_t row = old_row_of(g);
-        std::uint32_t tag;
-        if (row != none) {
-          p.position[row] = up.get<Vec3>();
-          p.velocity[row] = up.get<Vec3>();
-          p.angular_velocity[row] = up.get<Vec3>();
-          p.unpack(row, ghost_roles, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
-          ghost_now[row] = 1;
-          tag = row;
-        } else {
-          const auto k = static_cast<std::uint32_t>(incoming_film.size());
-          incoming.append_row(walls);
-          incoming_film.push_back(g);
-          incoming.position[k] = up.get<Vec3>();
-          incoming.velocity[k] = up.get<Vec3>();
-          incoming.angular_velocity[k] = up.get<Vec3>();
-          incoming.unpack(k, ghost_roles,
-                          [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
-          incoming.owned[k] = 0;
-          tag = k | incoming_bit;
-        }
-        received[r].push_back(tag);
-        const auto nb = up.get<std::uint32_t>();
-        for (std::uint32_t k = 0; k < nb; ++k) ghost_bridges.push_back(up.get<FilmBridge>());
-      }
+  each_received([&](int r, Unpacker& up, std::uint32_t g, std::uint32_t row) {
+    std::uint32_t tag;
+    if (row != none) {
+      p.position[row] = up.get<Vec3>();
+      p.velocity[row] = up.get<Vec3>();
+      p.angular_velocity[row] = up.get<Vec3>();
+      p.unpack(row, ghost_roles, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+      ghost_now[row] = 1;
+      tag = row;
+    } else {
+      const auto k = static_cast<std::uint32_t>(incoming_film.size());
+      incoming.append_row(walls);
+      incoming_film.push_back(g);
+      incoming.position[k] = up.get<Vec3>();
+      incoming.velocity[k] = up.get<Vec3>();
+      incoming.angular_velocity[k] = up.get<Vec3>();
+      incoming.unpack(k, ghost_roles, [&](auto& v) { v = up.get<std::decay_t<decltype(v)>>(); });
+      incoming.owned[k] = 0;
+      tag = k | incoming_bit;
     }
-  }
+    received[r].push_back(tag);
+    const auto nb = up.get<std::uint32_t>();
+    for (std::uint32_t k = 0; k < nb; ++k) ghost_bridges.push_back(up.get<FilmBridge>());
+  });
   // The held rows in film order: the current rows still owned or still ghosts, merged with the
   // incoming ones (sorted by film index).
   std::vector<std::uint32_t> incoming_order(incoming_film.size());
