@@ -5,7 +5,7 @@
 # rate (particle-steps/s, the stage's own timing, setup excluded) with its range, the time per
 # step, and on 2 ranks the time per list build spent in redistribution (the run's report); then
 # the new build's rate over the old one's, each run against the old run of its own round.
-#   bench/mpi_paired.sh OLD_BUILD NEW_BUILD [STEPS] [REPEATS]
+#   bench/mpi_paired.sh OLD_BUILD NEW_BUILD [STEPS] [REPEATS]   (RANKS="1 2" by default)
 set -euo pipefail
 OLD=$1
 NEW=$2
@@ -23,7 +23,7 @@ for r in $(seq "$REPEATS"); do
   for b in old new; do
     B=$OLD
     [ $b = new ] && B=$NEW
-    for ranks in 1 2; do
+    for ranks in ${RANKS:-1 2}; do
       if [ $ranks = 1 ]; then
         out=$("$B/dem-run" run "$FILM" --steps "$STEPS" -o "$T/o.h5" 2>&1)
       else
@@ -40,7 +40,7 @@ done
 echo "| build | ranks | particle-steps/s (median, range; $REPEATS runs) | ms per step | ms per build in redistribution (median, range) |"
 echo "|---|---|---|---|---|"
 for b in old new; do
-  for ranks in 1 2; do
+  for ranks in ${RANKS:-1 2}; do
     m=$(median < "$T/rate_${b}_$ranks")
     build="-"
     [ -s "$T/build_${b}_$ranks" ] && build="$(median < "$T/build_${b}_$ranks") ($(range < "$T/build_${b}_$ranks"))"
@@ -48,10 +48,12 @@ for b in old new; do
       'BEGIN{printf "| %s | %d | %.3g (%s) | %.2f | %s |\n", b, r, m, rg, 1e5 / m * 1e3, bu}'
   done
 done
-for ranks in 1 2; do
+for ranks in ${RANKS:-1 2}; do
   paste "$T/rate_new_$ranks" "$T/rate_old_$ranks" | awk '{print $1/$2}' > "$T/ratio_$ranks"
   echo "new / old, $ranks rank(s): median $(median < "$T/ratio_$ranks") (range $(range < "$T/ratio_$ranks"))"
 done
-m1=$(median < "$T/rate_new_1")
-m2=$(median < "$T/rate_new_2")
-awk -v a="$m2" -v b="$m1" 'BEGIN{printf "new build, 2 ranks against 1: efficiency %.0f%%\n", 50 * a / b}'
+if [ -s "$T/rate_new_1" ] && [ -s "$T/rate_new_2" ]; then
+  m1=$(median < "$T/rate_new_1")
+  m2=$(median < "$T/rate_new_2")
+  awk -v a="$m2" -v b="$m1" 'BEGIN{printf "new build, 2 ranks against 1: efficiency %.0f%%\n", 50 * a / b}'
+fi

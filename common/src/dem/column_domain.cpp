@@ -420,7 +420,10 @@ void ColumnDomain::relayout() {
     // The last list in the new rows (rows and entries of primaries still held; both stay in
     // film order, so the rows stay sorted), for the history carried over at this build.
     if (d_.list.start.size() == old_rows + 1) {
-      std::vector<std::uint32_t> start(n + 1, 0), nl, slot;
+      auto &start = scratch_.start, &nl = scratch_.partner, &slot = scratch_.slot;
+      start.assign(n + 1, 0);
+      nl.clear();
+      slot.clear();
       nl.reserve(d_.list.partner.size());
       slot.reserve(d_.list.partner.size());
       for (std::size_t k = 0; k < n; ++k) {
@@ -434,9 +437,9 @@ void ColumnDomain::relayout() {
           }
         start[k + 1] = static_cast<std::uint32_t>(nl.size());
       }
-      d_.list.start = std::move(start);
-      d_.list.partner = std::move(nl);
-      d_.list.slot = std::move(slot);
+      d_.list.start.swap(start);
+      d_.list.partner.swap(nl);
+      d_.list.slot.swap(slot);
     }
     d_.list.transposed_start.assign(n + 1, 0);  // rebuilt at the build that follows
     d_.list.transposed.clear();
@@ -471,9 +474,14 @@ void ColumnDomain::relayout() {
     std::sort(extra.begin(), extra.end(),
               [](const FilmBridge& a, const FilmBridge& b) { return a.id < b.id; });
     // Kept in place: the bridges whose first primary stayed owned here (and did not arrive).
-    std::vector<SinterBridge> state;
-    std::vector<BridgeStiffness> stiffness;
-    std::vector<std::uint32_t> bperm;
+    // Into the kept buffers of the last build (swapped below): a build then neither allocates
+    // nor page-faults (fresh buffers of this size cost 30 ms a build in page faults here).
+    auto& state = scratch_.bridge;
+    auto& stiffness = scratch_.stiffness;
+    auto& bperm = scratch_.bperm;
+    state.clear();
+    stiffness.clear();
+    bperm.clear();
     const std::size_t old_bridges = d_.bridges.state.size();
     state.reserve(old_bridges + extra.size());
     stiffness.reserve(old_bridges + extra.size());
@@ -528,9 +536,9 @@ void ColumnDomain::relayout() {
               [](const FilmBridge& a, const FilmBridge& b) {
                 return std::make_pair(a.bridge.i, a.id) < std::make_pair(b.bridge.i, b.id);
               });
-    d_.bridges.state = std::move(state);
-    d_.bridges.stiffness = std::move(stiffness);
-    d_.maps.bperm = std::move(bperm);
+    d_.bridges.state.swap(state);
+    d_.bridges.stiffness.swap(stiffness);
+    d_.maps.bperm.swap(bperm);
     d_.bridges.build_incidence(d_.n);
     d_.bridges.force.assign(d_.bridges.state.size(), Vec3::Zero());
     d_.bridges.torque_i.assign(d_.bridges.state.size(), Vec3::Zero());

@@ -108,6 +108,12 @@ class ColumnDomain final : public Domain {
   // bridges; the bridges of a scene without the bridges effect, which no step changes.
   ParticleStore gathered_;
   ParticleStore incoming_;  // a build's primaries that were not held here: arrivals, new ghosts
+  // A build's targets for the bridge set and the carried list, kept from the last build.
+  struct Scratch {
+    std::vector<SinterBridge> bridge;
+    std::vector<BridgeStiffness> stiffness;
+    std::vector<std::uint32_t> bperm, start, partner, slot;
+  } scratch_;
   std::vector<SinterBridge> gathered_bridges_, inert_bridges_;
   double rebalance_threshold_ = 1.1;
   bool rebalance_by_time_ = false;
