@@ -7,8 +7,8 @@ stated in the doc. Usage: bench/scaling_model.py [RATE] [US_PER_HELD_PRIMARY_AND
 import math
 import sys
 
-rate = float(sys.argv[1]) if len(sys.argv) > 1 else 4.58e6  # particle-steps/s per core
-build_us = float(sys.argv[2]) if len(sys.argv) > 2 else 0.33  # redistribution per held primary
+rate = float(sys.argv[1]) if len(sys.argv) > 1 else 6.2e6  # particle-steps/s per core
+build_us = float(sys.argv[2]) if len(sys.argv) > 2 else 0.2  # redistribution per held primary
 w = 46.0                                     # ghost layer (nm), radii up to 20 nm
 steps = 1.6e13 / 600_000                     # the paper's run: 2.7e7 steps
 # Per ghost and step: 72 B of state out for the ghosts the lists read, and the forces of the
