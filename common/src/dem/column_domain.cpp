@@ -188,7 +188,7 @@ void ColumnDomain::relayout() {
   ParticleStore& p = d_.particles;
   const bool bridges = (d_.scene.effects & effect::bridges) != 0 && d_.film_bridges > 0;
   const std::size_t old_rows = d_.n;
-  constexpr std::uint32_t none = ParticleStore::fresh;
+  constexpr std::uint32_t none = 0xffffffffu;    // no row
   std::vector<std::uint32_t> film_of(old_rows);  // film index of every current row (increasing)
   for (std::size_t i = 0; i < old_rows; ++i)
     film_of[i] = static_cast<std::uint32_t>(d_.film_index(i));

@@ -124,65 +124,20 @@ struct ParticleStore {
   // Reorders every array: element k gets the one at from[k] (empty arrays stay empty). The
   // targets are kept between calls, one per element type, so that a reorder neither allocates
   // nor page-faults.
-  void permute(const std::vector<std::uint32_t>& from) { remap(from); }
-
-  // The same into from.size() rows, from arrays of any size: an element whose from[k] is `fresh`
-  // is zeroed (a row that arrives from another rank, filled by unpack()).
-  static constexpr std::uint32_t fresh = 0xffffffffu;
-  void remap(const std::vector<std::uint32_t>& from) {
-    const std::size_t rows = position.size(), n = from.size();
-    for_each([&](auto& a, const ParticleField&) {
-      if (!holds_every(a, rows)) return;
-      using V = std::decay_t<decltype(a)>;
-      auto& out = std::get<V>(scratch_);
-      out.resize(n);
-      for (std::size_t k = 0; k < n; ++k)
-        out[k] = from[k] == fresh ? zero<typename V::value_type>() : a[from[k]];
-      a.swap(out);  // `out` now holds the old order: the target of the next array of its type
-      // A target far larger than the rows (a distributed run's first build, from the whole film
-      // to the rows held) is let go.
-      if (out.capacity() > 2 * n + 4096) V().swap(out);
-    });
-  }
+  void permute(const std::vector<std::uint32_t>& from) { reorder(from, nullptr, 0); }
 
   // Into from.size() rows from two stores: element k from this store's row from[k], or (with
   // `other_bit` set in from[k]) from `other`'s row from[k] without it. `other` holds the same
   // arrays (sized alike, walls or not).
   void remap(const std::vector<std::uint32_t>& from, const ParticleStore& other,
              std::uint32_t other_bit) {
-    std::vector<const void*> theirs;
-    other.for_each([&](const auto& a, const ParticleField&) { theirs.push_back(&a); });
-    const std::size_t rows = position.size(), n = from.size();
-    std::size_t f = 0;
-    for_each([&](auto& a, const ParticleField&) {
-      using V = std::decay_t<decltype(a)>;
-      const V& b = *static_cast<const V*>(theirs[f++]);  // the same member: the same type
-      if (!holds_every(a, rows)) return;
-      auto& out = std::get<V>(scratch_);
-      out.resize(n);
-      for (std::size_t k = 0; k < n; ++k)
-        out[k] = from[k] & other_bit ? b[from[k] & ~other_bit] : a[from[k]];
-      a.swap(out);
-      if (out.capacity() > 2 * n + 4096) V().swap(out);
-    });
+    reorder(from, &other, other_bit);
   }
-
   // One zeroed row more in every array the scene holds (walls-only arrays only with walls).
   void append_row(bool walls) {
     for_each([&](auto& a, const ParticleField& f) {
       using T = typename std::decay_t<decltype(a)>::value_type;
       if (!f.walls_only || walls) a.push_back(zero<T>());
-    });
-  }
-
-  // Every array that holds each row grown to n rows, the new ones zeroed.
-  void grow(std::size_t n) {
-    const std::size_t rows = position.size();
-    for_each([&](auto& a, const ParticleField&) {
-      using T = typename std::decay_t<decltype(a)>::value_type;
-      if (!holds_every(a, rows)) return;
-      a.reserve(n);  // exactly: resize alone may double the capacity
-      a.resize(n, zero<T>());
     });
   }
 
@@ -192,6 +147,27 @@ struct ParticleStore {
                              std::vector<std::uint8_t>, std::vector<WallHistory>>;
 
  private:
+  void reorder(const std::vector<std::uint32_t>& from, const ParticleStore* other,
+               std::uint32_t other_bit) {
+    std::vector<const void*> theirs;
+    if (other) other->for_each([&](const auto& a, const ParticleField&) { theirs.push_back(&a); });
+    const std::size_t rows = position.size(), n = from.size();
+    std::size_t f = 0;
+    for_each([&](auto& a, const ParticleField&) {
+      using V = std::decay_t<decltype(a)>;
+      const V* b = other ? static_cast<const V*>(theirs[f++]) : nullptr;  // the same member
+      if (!holds_every(a, rows)) return;
+      auto& out = std::get<V>(scratch_);
+      out.resize(n);
+      for (std::size_t k = 0; k < n; ++k)
+        out[k] = (from[k] & other_bit) ? (*b)[from[k] & ~other_bit] : a[from[k]];
+      a.swap(out);  // `out` now holds the old order: the target of the next array of its type
+      // A target far larger than the rows (a distributed run's first build, from the whole film
+      // to the rows held) is let go.
+      if (out.capacity() > 2 * n + 4096) V().swap(out);
+    });
+  }
+
   template <class Self, class Visit>
   static void each(Self& s, Visit& visit) {
     using R = ParticleRole;
