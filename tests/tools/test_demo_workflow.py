@@ -3,6 +3,7 @@ compaction pressure, the report is written, nothing temporary is left."""
 import json
 import os
 import subprocess
+import sys
 
 import h5py
 
@@ -39,6 +40,25 @@ def tiny_demo_runs_and_its_outputs_make_sense():
                 "| 3.4 MPa | bridges broken | about 1.5% |"]:
         assert row in report, row
     assert not [f for f in os.listdir(D) if ".tmp" in f or "checkpoint" in f]
+
+
+@test
+def the_report_states_what_the_paper_wall_speed_changes():
+    # A wall-speed study (workflows/wall-speed/summary.py --json) in which 20 m/s raised the 4.2
+    # GPa bulk porosity after 0.4 MPa by 0.050 ± 0.001 over 0.5 m/s: the demo's row gives the
+    # change at the paper's speed, -0.050, beyond its error; a row the study lacks says so.
+    study = {"reference": "0.5", "film": "37500_250", "seeds": ["1", "2"], "source": "test",
+             "speeds": {"0.5": {}, "20": {"4.2": {"0.4": {"porosity_bulk": {
+                 "n": 2, "mean": 0.9, "sd": 0.001, "delta": 0.05, "se": 0.001}}}}}}
+    path = os.path.join(D, "study.json")
+    json.dump(study, open(path, "w"))
+    report = subprocess.run([sys.executable, os.path.join(SOURCE, "workflows/demo/summarize.py"), D,
+                             "0.4 3.4", "wall 20 m/s", "20", path], check=True,
+                            capture_output=True, text=True).stdout
+    rows = [ln for ln in report.splitlines() if ln.startswith("| 0.4 MPa | porosity (bulk)")]
+    assert rows and rows[0].endswith("| -0.050 ± 0.001 (beyond its error) |"), rows
+    assert "| 3.4 MPa | bridges broken | about 1.5% |" in report and "not measured |" in report
+    assert "the change at the paper's 0.5 m/s" in report, report[:2000]
 
 
 finish()

@@ -77,6 +77,36 @@ def a_released_film_without_a_bulk_is_analysed_whole_and_marked():
 
 
 @test
+def the_report_states_the_measured_wall_speed_correction_beside_its_rows():
+    # A wall-speed study's summary (workflows/wall-speed/summary.py --json) in which this run's
+    # 20 m/s raised the 15 GPa porosity after 0.4 MPa by 0.050 ± 0.001 over the paper's 0.5 m/s
+    # (beyond its error: the report gives ours minus 0.050 with its verdict) and the one after
+    # 3.4 MPa by 0.001 ± 0.004 (within its error: the correction alone).
+    study = {"reference": "0.5", "film": "37500_250", "seeds": ["1", "2", "3"], "source": "test",
+             "speeds": {"0.5": {}, "20": {"15": {
+                 "0.4": {"porosity_all": {"n": 3, "mean": 0.9, "sd": 0.001, "delta": 0.05, "se": 0.001}},
+                 "3.4": {"porosity_all": {"n": 3, "mean": 0.8, "sd": 0.004, "delta": 0.001, "se": 0.004}}}}}}
+    path = os.path.join(D, "study.json")
+    json.dump(study, open(path, "w"))
+    os.remove(os.path.join(D, "report.md"))
+    subprocess.run(["make", "-s", "-C", os.path.join(SOURCE, "workflows/paper"),
+                    f"BIN={os.path.abspath(BIN)}", f"OUT={D}", "PRIMARIES=400", "BOX=2.5e-7,2.5e-7",
+                    "PRESSURES=" + " ".join(PRESSURES), "WALL_SPEED=20", "PSD_TOL=0.05",
+                    "REGION=bulk", f"WALL_CORRECTIONS={path}"], check=True, stdout=subprocess.DEVNULL)
+    report = open(os.path.join(D, "report.md")).read()
+    phi = json.load(open(os.path.join(D, "release_elastic15_0.4_porosity.json")))["porosity"]
+    rows = {ln.split("|")[1].strip(): [c.strip() for c in ln.strip("|").split("|")]
+            for ln in report.splitlines() if ln.startswith("| porosity after")}
+    low = rows["porosity after 0.4 MPa, elastic bridges, 15 GPa"]
+    verdict = "yes" if abs(phi - 0.05 - 0.83) <= 0.02 else "no"
+    assert low[5] == f"{phi - 0.05:.3f} (-0.050 ± 0.001): {verdict}", low
+    assert rows["porosity after 3.4 MPa, elastic bridges, 15 GPa"][5] == \
+        "-0.001 ± 0.004, within its error", rows
+    assert rows["porosity after 0.4 MPa, rigid aggregates"][5] == "not measured", rows
+    assert "at the paper's 0.5 m/s instead of 20 m/s" in report, report[:3000]
+
+
+@test
 def each_scale_deposits_the_film_the_docs_name():
     # Areal density (primaries per square micrometre), box width and analysed region of each SCALE,
     # as the Makefile's header and docs/accuracy.md's film-size tables name them.

@@ -5,8 +5,9 @@
 # Faster-than-paper settings (small film, fast wall, short windows): see the report and
 # docs/accuracy.md for what they change.
 #   make -C workflows/demo BIN=$PWD/build     # ./quickstart demo: under 10 minutes on 2 cores, build included
-# Two pressures and a wall at 10 m/s keep it there (docs/accuracy.md: 10 m/s leaves the porosity after
-# release about 0.0025 above 0.5 m/s, within the spread between films); PRESSURES="0.4 1.2 3.4" adds one.
+# Two pressures and a wall at 10 m/s keep it there (the report states what the paper's 0.5 m/s
+# changes, measured on films like this one: docs/accuracy.md, "Wall speed on films with a bulk");
+# PRESSURES="0.4 1.2 3.4" adds one.
 BIN ?= ../../build
 OUT ?= out
 # 37,500 primaries per square micrometre: thick enough to have a bulk after compaction.
@@ -83,8 +84,11 @@ $(OUT)/%_psd.json: $(OUT)/%.h5
 $(OUT)/%_fragments.json: $(OUT)/%.h5
 	$(BIN)/fragments $< --json $(Q) > $@.tmp && mv $@.tmp $@
 
+# The wall-speed study's numbers for films of this density and box (workflows/wall-speed): the
+# report states what the paper's 0.5 m/s changes against WALL_SPEED.
+WALL_STUDY ?= ../paper/wall_speed.json
 $(OUT)/report.md: summarize.py $(RELEASED) $(ANALYSES)
-	$(PYTHON) summarize.py $(OUT) "$(PRESSURES)" "wall $(WALL_SPEED) m/s, release $(RELEASE_HEIGHT) m, steady $(STEADY_TIME) s, KE window $(KE_WINDOW) s" > $@.tmp && mv $@.tmp $@
+	$(PYTHON) summarize.py $(OUT) "$(PRESSURES)" "wall $(WALL_SPEED) m/s, release $(RELEASE_HEIGHT) m, steady $(STEADY_TIME) s, KE window $(KE_WINDOW) s" $(WALL_SPEED) $(WALL_STUDY) > $@.tmp && mv $@.tmp $@
 
 clean:
 	rm -rf $(OUT)

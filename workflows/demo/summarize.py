@@ -1,6 +1,9 @@
 """Writes the demo report (Markdown, with PNG figures when matplotlib is there) from OUT.
 
-    python3 summarize.py OUT "0.4 1.2 3.4" "settings text"
+    python3 summarize.py OUT "0.4 1.2 3.4" "settings text" [WALL_SPEED STUDY.json]
+
+STUDY.json: workflows/wall-speed's summary (workflows/paper/wall_speed.json), from which the
+report states what the paper's slower wall changes on films of this density and box.
 """
 import json
 import os
@@ -9,6 +12,25 @@ import sys
 import h5py
 
 out, pressures, settings = sys.argv[1], sys.argv[2].split(), sys.argv[3]
+wall_speed = float(sys.argv[4]) if len(sys.argv) > 4 else None
+study = None
+if len(sys.argv) > 5 and os.path.exists(sys.argv[5]):
+    with open(sys.argv[5]) as f:
+        study = json.load(f)
+# The demo's bridges are the 4.2 GPa ones: the study's rows of that model.
+at_speed = None
+if study and wall_speed is not None and wall_speed != float(study["reference"]):
+    at_speed = {float(k): x for k, x in study["speeds"].items()}.get(wall_speed, {}).get("4.2")
+
+
+def change(p, key, fmt, unit=""):
+    """The study's change at the paper's wall speed against this one (reference minus this
+    speed's mean, ± its standard error), marked where beyond twice that error."""
+    e = (at_speed or {}).get(p, {}).get(key, {})
+    if "delta" not in e:
+        return "fewer than two of the study's seeds at both speeds" if e else "not measured"
+    d, se = -e["delta"], e["se"]
+    return f"{d:+{fmt}}{unit} ± {se:{fmt}}{unit}" + (" (beyond its error)" if abs(d) > 2 * se else "")
 
 
 def load(name):
@@ -35,11 +57,11 @@ print(f"A film of {primaries} primaries in a {edges[0] * 1e9:.0f} x {edges[1] * 
 print(f"Faster than the paper: {settings} (paper: 0.5 m/s, 250 nm, 200 ns, equilibration about "
       "5 us) and a film of a quarter of the paper's areal density (600,000 primaries on 2 x 2 um): thick "
       "enough for a bulk region (where the solid-fraction profile is flat) once compacted, but its "
-      "numbers still depend on the film's size (docs/accuracy.md). "
-      "What the fast wall changes, measured (docs/accuracy.md, small films, 1 MPa): the porosity "
-      "after release comes out about 0.0014 higher at 5 m/s and 0.0025 higher at 10-20 m/s than at "
-      "0.5 m/s, within the spread between films (standard errors 0.001-0.002); the time step, "
-      "skin and table resolution change it by no more than that spread.\n")
+      "numbers still depend on the film's size (docs/accuracy.md)."
+      + (f" What the fast wall changes is measured on films of this density and box with these "
+         f"bridges ({len(study['seeds'])} seeds, docs/accuracy.md, \"Wall speed on films with a "
+         f"bulk\"): the last column of the table beside the paper gives the change at the paper's "
+         f"{float(study['reference']):g} m/s." if at_speed else "") + "\n")
 
 
 def bulk(name):
@@ -83,27 +105,35 @@ if shown:
           "bridges broken, median aggregate and single primaries; this film is far smaller and "
           "its wall faster, so these are orientation, not verdicts; docs/reproduction/report.md "
           "has the study's):\n")
-    print("| after | quantity | paper | this run |\n|---|---|---|---|")
+    print("| after | quantity | paper | this run |" + (" at the paper's wall speed: change |"
+                                                        if at_speed else "")
+          + "\n|---|---|---|---|" + ("---|" if at_speed else ""))
+
+    def beside(p, key, fmt, unit=""):
+        return f" {change(p, key, fmt, unit)} |" if at_speed else ""
+
     for p in shown:
         b, psd, frag = released[p]
         ref = PAPER[p]
         whole = load(f"release-{p}_porosity.json")["porosity"]
         phi = f"no bulk (whole film {whole:.3f})" if b.get("refused") else f"{b['porosity']:.3f}"
-        print(f"| {p} MPa | porosity (bulk) | {ref['porosity']:.2f} | {phi} |")
+        print(f"| {p} MPa | porosity (bulk) | {ref['porosity']:.2f} | {phi} |"
+              + beside(p, "porosity_bulk", ".3f"))
         print(f"| {p} MPa | median pore d50 (Q2 / volume-weighted) | ~{ref['d50']} nm (Q2) | "
-              f"{d50s(psd)} nm |")
+              f"{d50s(psd)} nm |" + beside(p, "d50_nm", ".1f", " nm"))
         if "broken" in ref:
             broken = 100 * (frag["broken_fraction_normal"] + frag["broken_fraction_tangential"])
-            print(f"| {p} MPa | bridges broken | about {ref['broken']}% | {broken:.2f}% |")
+            print(f"| {p} MPa | bridges broken | about {ref['broken']}% | {broken:.2f}% |"
+                  + beside(p, "broken_normal_percent", ".2f", "%"))
         if "median_initial" in ref:
             print(f"| deposited | median aggregate (primaries) | {ref['median_initial']} | "
-                  f"{frag['median_size_initial']:.0f} |")
+                  f"{frag['median_size_initial']:.0f} |" + (" |" if at_speed else ""))
         if "median" in ref:
             print(f"| {p} MPa | median aggregate (primaries) | {ref['median']} | "
-                  f"{frag['median_size']:.0f} |")
+                  f"{frag['median_size']:.0f} |" + beside(p, "median_size", ".1f"))
         if "single" in ref:
             print(f"| {p} MPa | single primaries (of aggregates) | {ref['single']}% | "
-                  f"{100 * frag['single_fraction']:.1f}% |")
+                  f"{100 * frag['single_fraction']:.1f}% |" + beside(p, "single_percent", ".1f", "%"))
 try:
     import matplotlib
 

@@ -21,6 +21,10 @@ ap.add_argument("--variants", required=True)
 ap.add_argument("--pressures", required=True)
 ap.add_argument("--settings", default="")
 ap.add_argument("--region", default="bulk", help="the region the workflow analyses (REGION)")
+ap.add_argument("--wall-speed", type=float, help="the wall speed of the run (m/s)")
+ap.add_argument("--wall-corrections",
+                help="workflows/wall-speed's summary.json: the measured change of each quantity "
+                     "between the paper's wall speed and others, stated beside the rows")
 a = ap.parse_args()
 OUT, VARIANTS, PRESSURES = a.out, a.variants.split(), a.pressures.split()
 LABEL = {"elastic15": "elastic bridges, 15 GPa", "elastic4.2": "elastic bridges, 4.2 GPa",
@@ -57,6 +61,65 @@ def stage_rows(name, key, after):
 
 
 figures = []
+
+# The wall-speed study (workflows/wall-speed, docs/accuracy.md "Wall speed on films with a bulk"):
+# for this run's wall speed, the change of each quantity measured against the paper's speed on
+# films of another size (its film and seeds are named in the text). Each correction is the
+# reference's mean minus this speed's, with the standard error of that difference.
+WALL_MODEL = {"elastic15": "15", "elastic4.2": "4.2", "single": "single"}
+wall = None
+if a.wall_corrections and a.wall_speed is not None:
+    with open(a.wall_corrections) as f:
+        w = json.load(f)
+    ref = float(w["reference"])
+    if a.wall_speed != ref:
+        at = {float(k): x for k, x in w["speeds"].items()}.get(a.wall_speed)
+        wall = {"ref": ref, "at": at, "film": w["film"], "seeds": w["seeds"],
+                "reference": w["speeds"].get(w["reference"], {})}
+
+
+def wall_correction(v, pressure, key):
+    """(correction, standard error) to this quantity at the paper's wall speed, or None where the
+    study has no such row or no difference with two seeds on both sides."""
+    if not wall or not wall["at"] or v not in WALL_MODEL:
+        return None
+    by_p = {float(k): x for k, x in wall["at"].get(WALL_MODEL[v], {}).items() if k != "chain_minutes"}
+    e = by_p.get(float(pressure), {}).get(key, {})
+    return (-e["delta"], e["se"]) if "delta" in e else None
+
+
+def wall_value(v, pressure, key, value):
+    """This value at the paper's wall speed where the measured correction lies beyond twice its
+    standard error, else None."""
+    c = wall_correction(v, pressure, key)
+    return value + c[0] if c is not None and abs(c[0]) > 2 * c[1] else None
+
+
+def wall_cell(v, pressure, key, value, ok, fmt="{:.3f}", unit=""):
+    """The column beside a row: the value at the paper's speed with the measured correction and
+    the verdict there, where the correction lies beyond twice its standard error; else the
+    correction only (the verdict stands)."""
+    c = wall_correction(v, pressure, key)
+    if c is None:
+        if wall and wall["at"] and v in WALL_MODEL:
+            return "fewer than two of the study's seeds have it at both speeds"
+        return "not measured"
+    d, se = c
+    text = f"{d:+{fmt[2:-1]}} ± {fmt.format(se)}{unit}"
+    if abs(d) <= 2 * se:
+        return text + ", within its error"
+    return f"{fmt.format(value + d)}{unit} ({text}): {'yes' if ok(value + d) else 'no'}"
+
+
+def wall_statement(cases, ok):
+    """For a statement on porosities: where any of (variant, pressure, key, value) moves beyond
+    its error at the paper's wall speed, those values and whether the statement holds there."""
+    moved = [wall_value(*c) for c in cases]
+    if all(m is None for m in moved):
+        return ""
+    at = [c[3] if m is None else m for c, m in zip(cases, moved)]
+    return (f"; at the paper's {wall['ref']:g} m/s (measured correction): "
+            + " / ".join(f"{x:.3f}" for x in at) + f", holds: {'yes' if ok(at) else 'no'}")
 
 
 def save(fig, name, caption):
@@ -205,10 +268,10 @@ with open(path("film_porosity.json")) as f:
 print("# Reproduction of the compaction study (Laube et al., Powder Technology 2018)\n")
 print(f"Scale and settings: {a.settings}. The paper: 600,000 primaries, 2 x 2 um, wall 0.5 m/s, "
       "equilibration about 5 us, release 250 nm, 200 ns steady. Reduced settings change the "
-      "numbers; docs/accuracy.md measures by how much for wall speed, time step, skin and tables "
-      "(on small films at 1 MPa: a wall at 5 m/s leaves the porosity after release about 0.0014 "
-      "higher than at 0.5 m/s, 10-20 m/s about 0.0025, both within the spread between films; a "
-      "small film's boundaries matter more).\n")
+      "numbers; docs/accuracy.md measures by how much for wall speed, time step, skin and tables"
+      + (f"; the wall speed's measured change of each quantity stands beside its row below "
+         f"(films with a bulk, {wall['film'].replace('_', ' primaries per um^2, ')} nm box, "
+         f"{len(wall['seeds'])} seeds)" if wall else "") + ".\n")
 print(f"Deposited film: porosity {film['porosity']:.4f} (region {film['region']}, {round(film['zmin'] * 1e9)}-"
       f"{film['zmax'] * 1e9:.0f} nm).\n")
 whole = [f"{LABEL.get(v, v)} at {PRESSURES[k]} MPa" for v in VARIANTS for k in range(len(P))
@@ -225,11 +288,21 @@ def region_mark(v, k):
 
 # Each row beside the paper's value, with the tolerance counted as agreement (the paper gives its
 # numbers without spreads: these are ours, stated in the table).
-print("| quantity | paper | tolerance | ours | within |\n|---|---|---|---|---|")
+if wall:
+    print(f"The last column: at the paper's {wall['ref']:g} m/s instead of {a.wall_speed:g} m/s, the "
+          f"change measured by the wall-speed study (docs/accuracy.md, \"Wall speed on films with a "
+          f"bulk\": {wall['film'].replace('_', ' primaries per um^2 in a ')} nm box, seeds "
+          f"{', '.join(wall['seeds'])}), ± its standard error; where it lies beyond twice that "
+          "error, the value and the verdict it gives. Rigid aggregates were not in that study.\n")
+    print("| quantity | paper | tolerance | ours | within | at the paper's wall speed |\n"
+          "|---|---|---|---|---|---|")
+else:
+    print("| quantity | paper | tolerance | ours | within |\n|---|---|---|---|---|")
 
 
-def row(quantity, paper, tol, ours, ok):
-    print(f"| {quantity} | {paper} | {tol} | {ours} | {'yes' if ok else 'no'} |")
+def row(quantity, paper, tol, ours, ok, at_paper_speed="not measured"):
+    print(f"| {quantity} | {paper} | {tol} | {ours} | {'yes' if ok else 'no'} |"
+          + (f" {at_paper_speed} |" if wall else ""))
 
 
 def broken_total(fr):
@@ -242,9 +315,11 @@ D_EXP = {0.4: 50e-9, 3.4: 30e-9}
 for v in VARIANTS:
     for i in (i0, i1):
         if P[i] in P_EXP:
+            within = lambda x, e=P_EXP[P[i]]: abs(x - e) <= 0.02  # noqa: E731
+            key = "porosity_bulk" if phi_region[v][i] == "bulk" else "porosity_all"
             row(f"porosity after {PRESSURES[i]} MPa, {LABEL.get(v, v)}",
                 f"experiment {P_EXP[P[i]]:.2f}", "± 0.02", f"{phi[v][i]:.3f}{region_mark(v, i)}",
-                abs(phi[v][i] - P_EXP[P[i]]) <= 0.02)
+                within(phi[v][i]), wall_cell(v, P[i], key, phi[v][i], within))
 for v in VARIANTS:
     for i in (i0, i1):
         if P[i] in D_EXP:
@@ -254,28 +329,41 @@ for v in VARIANTS:
             # without it show Q2 alone).
             dv = psd[v][i].get("d50_volume")
             beside = f" (volume-weighted {dv * 1e9:.1f} nm)" if dv else ""
+            within = lambda x, e=D_EXP[P[i]] * 1e9: abs(x - e) <= 5  # noqa: E731
             row(f"median pore d50 (Q2) after {PRESSURES[i]} MPa, {LABEL.get(v, v)}",
                 f"experiment ~{D_EXP[P[i]] * 1e9:.0f} nm (15 GPa: < 3 nm below)", "± 5 nm",
-                f"{d * 1e9:.1f} nm{beside}{region_mark(v, i)}", abs(d - D_EXP[P[i]]) <= 5e-9)
+                f"{d * 1e9:.1f} nm{beside}{region_mark(v, i)}", abs(d - D_EXP[P[i]]) <= 5e-9,
+                wall_cell(v, P[i], "d50_nm", d * 1e9, within, "{:.1f}", " nm"))
 for v in elastic:
     fr = frag[v][i1]
     total = broken_total(fr)
     weak = "4.2" in v
+    broken_ok = (lambda x: abs(x - 1.5) <= 0.5) if weak else (lambda x: x == 0)
+    # The study's broken fraction is the tensile one: at both speeds there every broken bridge
+    # broke in tension.
     row(f"bridges broken at {PRESSURES[i1]} MPa, {LABEL.get(v, v)}",
         "1.5%, almost all normal" if weak else "none", "± 0.5%" if weak else "0",
         f"{100 * total:.2f}% ({100 * fr['broken_fraction_normal']:.2f}% normal)",
-        abs(total - 0.015) <= 0.005 if weak else total == 0)
+        abs(total - 0.015) <= 0.005 if weak else total == 0,
+        wall_cell(v, P[i1], "broken_normal_percent", 100 * total, broken_ok, "{:.2f}", "%"))
     if weak:
         im = min(range(len(P)), key=lambda k: abs(P[k] - 1.1))
         fm = frag[v][im]
         row(f"median aggregate initially / at {PRESSURES[im]} / {PRESSURES[i1]} MPa, "
             f"{LABEL.get(v, v)}", "35 / 31 (1.10 MPa) / 27", "± 3",
             f"{fr['median_size_initial']:.0f} / {fm['median_size']:.0f} / {fr['median_size']:.0f}",
-            abs(fr["median_size_initial"] - 35) <= 3 and abs(fr["median_size"] - 27) <= 3)
+            abs(fr["median_size_initial"] - 35) <= 3 and abs(fr["median_size"] - 27) <= 3,
+            f"at {PRESSURES[i1]} MPa: " + wall_cell(
+                v, P[i1], "median_size", fr["median_size"],
+                lambda x: abs(fr["median_size_initial"] - 35) <= 3 and abs(x - 27) <= 3, "{:.1f}"))
         row(f"single primaries at {PRESSURES[im]} / {PRESSURES[i1]} MPa, {LABEL.get(v, v)}",
             "6% / 10% of aggregates", "± 3%",
             f"{100 * fm['single_fraction']:.1f}% / {100 * fr['single_fraction']:.1f}%",
-            abs(fr["single_fraction"] - 0.10) <= 0.03 and abs(fm["single_fraction"] - 0.06) <= 0.03)
+            abs(fr["single_fraction"] - 0.10) <= 0.03 and abs(fm["single_fraction"] - 0.06) <= 0.03,
+            f"at {PRESSURES[i1]} MPa: " + wall_cell(
+                v, P[i1], "single_percent", 100 * fr["single_fraction"],
+                lambda x: abs(x - 10) <= 3 and abs(fm["single_fraction"] - 0.06) <= 0.03, "{:.1f}",
+                "%"))
 
 print("\nThe paper's trends:\n")
 print("| trend | holds here |\n|---|---|")
@@ -323,9 +411,34 @@ CAUSE = {
              "smallest 2.5% of the pore area (docs/accuracy.md, psd: the cut-off)",
     "breakage": "the bridge rules (f_create 1.05-1.2, lambda 0.40-0.56), the authors' conventions "
                 "and the film size move it within the seeds' spread (docs/accuracy.md, Breakage and "
-                "fragments at 4.2 GPa); the wall speed (ours 5-10 m/s, the paper's 0.5 m/s) is not "
-                "measured yet: unexplained",
+                "fragments at 4.2 GPa)",
 }
+
+
+def study_cell(entry, fmt="{:.2f}"):
+    m = fmt.format(entry["mean"])
+    return f"{m} ± {fmt.format(entry['sd'])}" if "sd" in entry else m
+
+
+# The wall speed's part in the breakage rows, from the study's 4.2 GPa films at the top pressure.
+def breakage_wall_text():
+    if a.wall_speed is not None and wall is None and a.wall_corrections:
+        return "; the wall moves at the paper's speed"
+    if not wall or not wall["at"]:
+        return "; the wall speed's effect is not measured at this speed"
+    hi_p = {float(k): k for k in wall["reference"].get("4.2", {}) if k != "chain_minutes"}
+    k = hi_p.get(float(PRESSURES[-1]))
+    if k is None:
+        return "; the wall speed's effect is not measured at this pressure"
+    r, x = wall["reference"]["4.2"][k], wall["at"]["4.2"][k]
+    return (f"; nor does the wall speed (docs/accuracy.md, Wall speed on films with a bulk, 4.2 GPa "
+            f"after {k} MPa): at {wall['ref']:g} m/s {study_cell(r['broken_normal_percent'])}% "
+            f"broken and a median aggregate of {study_cell(r['median_size'], '{:.1f}')}, at "
+            f"{a.wall_speed:g} m/s {study_cell(x['broken_normal_percent'])}% and "
+            f"{study_cell(x['median_size'], '{:.1f}')}")
+
+
+CAUSE["breakage"] += breakage_wall_text() + ": unexplained"
 print("\nThe paper's statements (sections 3.1-3.4, conclusions), one row each:\n")
 print("| section | the paper says | ours | holds | where not, why |\n|---|---|---|---|---|")
 
@@ -391,14 +504,23 @@ if elastic and {"rigid", "single"} <= set(VARIANTS):
         statement("3.2", "rigid aggregates largely overestimate the porosity at all pressures",
                   f"{phi['rigid'][lo]:.3f} / {phi['rigid'][hi]:.3f} against 0.83 / 0.76",
                   phi["rigid"][lo] > 0.83 + band and phi["rigid"][hi] > 0.76 + band)
+        def key(w, k):
+            return "porosity_bulk" if phi_region[w][k] == "bulk" else "porosity_all"
+
+        def cases(w):
+            return [(w, P[k], key(w, k), phi[w][k]) for k in (lo, hi)]
+
+        single_ok = lambda x: x[0] >= 0.83 - band and x[1] < 0.76 - band  # noqa: E731
         statement("3.2", "single primaries underestimate the porosity except at the smallest pressure",
-                  f"{phi['single'][lo]:.3f} / {phi['single'][hi]:.3f} against 0.83 / 0.76",
-                  phi["single"][lo] >= 0.83 - band and phi["single"][hi] < 0.76 - band)
+                  f"{phi['single'][lo]:.3f} / {phi['single'][hi]:.3f} against 0.83 / 0.76"
+                  + wall_statement(cases("single"), single_ok),
+                  single_ok([phi["single"][lo], phi["single"][hi]]))
         if "elastic15" in VARIANTS:
             f15 = phi["elastic15"]
+            match_ok = lambda x: abs(x[1] - 0.76) <= band and abs(x[0] - 0.83) > band  # noqa: E731
             statement("3.2", "15 GPa: a perfect match at all pressures except the smallest (±0.02 here)",
-                      f"{f15[lo]:.3f} / {f15[hi]:.3f} against 0.83 / 0.76",
-                      abs(f15[hi] - 0.76) <= band and abs(f15[lo] - 0.83) > band)
+                      f"{f15[lo]:.3f} / {f15[hi]:.3f} against 0.83 / 0.76"
+                      + wall_statement(cases("elastic15"), match_ok), match_ok([f15[lo], f15[hi]]))
         if "elastic15" in VARIANTS and "elastic4.2" in VARIANTS:
             d = [phi["elastic15"][k] - phi["elastic4.2"][k] for k in ks]
             statement("4", "4.2 GPa: a slight underestimation of the porosity against 15 GPa",

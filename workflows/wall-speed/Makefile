@@ -33,9 +33,13 @@ $(OUT)/done_%: FORCE
 	  MODELS="$(MODELS)" PSD_MODELS="$(MODELS)" PRESSURES="$(PRESSURES)" \
 	  CHECKPOINT_EVERY=$(CHECKPOINT_EVERY)
 
+# summary.json: the same numbers for workflows/paper (its wall_speed.json is a copy, with the
+# tools' commit in SOURCE).
+SOURCE ?= make -C workflows/wall-speed, tools in $(abspath $(BIN))
 $(OUT)/summary.md: summary.py $(RUNS) FORCE
 	$(PYTHON) summary.py $(OUT) --speeds "$(SPEEDS)" --seeds "$(SEEDS)" --models "$(MODELS)" \
-	  --film $(DENSITY)_$(WIDTH) --pressures "$(PRESSURES)" > $@.tmp && mv $@.tmp $@
+	  --film $(DENSITY)_$(WIDTH) --pressures "$(PRESSURES)" --json $(OUT)/summary.json \
+	  --source "$(SOURCE)" > $@.tmp && mv $@.tmp $@
 
 # The table from whatever has finished so far (no runs started).
 summary:

@@ -8,6 +8,8 @@ difference's standard error, and the time of a chain.
 The same tables compare any folders of film-size results laid out as OUT/SPEED: bench/statcheck.sh
 passes two builds' results as "before" and "after" (--axis, --title) and asks with --check-spread
 whether each quantity's mean moved by more than twice the seeds' spread (exit 1 if one did).
+With --json FILE the same numbers go to FILE as well (workflows/paper reads them to state the
+measured wall-speed correction beside the rows of its report).
 """
 import argparse
 import glob
@@ -34,6 +36,8 @@ ap.add_argument("--title", default="Wall speed on films with a bulk")
 ap.add_argument("--check-spread", action="store_true",
                 help="a verdict per quantity: |Δ| within twice the larger of the two sides' sample "
                      "standard deviations over the seeds; exit 1 if any is beyond")
+ap.add_argument("--json", help="also write the means, spreads and differences to this file")
+ap.add_argument("--source", default="", help="a line for the JSON on what made these films")
 a = ap.parse_args()
 OUT, SPEEDS, SEEDS = a.out, a.speeds.split(), a.seeds.split()
 MODELS, PRESSURES, FILM = a.models.split(), a.pressures.split(), a.film
@@ -67,15 +71,19 @@ def fragments(key, scale=1.0):
     return get
 
 
+# (heading, reader, format, the model it does not apply to, key in the JSON output)
 QUANTITIES = [
-    ("porosity, whole film", porosity("all"), "{:.4f}", None),
-    ("porosity, bulk", porosity("bulk"), "{:.4f}", None),
-    ("d50 of Q2 (nm)", psd("d50"), "{:.1f}", None),
-    ("d50 of volume (nm)", psd("d50_volume"), "{:.1f}", None),
-    ("bridges broken in tension (%)", fragments("broken_fraction_normal", 100), "{:.2f}", "single"),
-    ("bridges broken in shear (%)", fragments("broken_fraction_tangential", 100), "{:.2f}", "single"),
-    ("median aggregate (primaries)", fragments("median_size"), "{:.1f}", "single"),
-    ("single primaries (%)", fragments("single_fraction", 100), "{:.2f}", "single"),
+    ("porosity, whole film", porosity("all"), "{:.4f}", None, "porosity_all"),
+    ("porosity, bulk", porosity("bulk"), "{:.4f}", None, "porosity_bulk"),
+    ("d50 of Q2 (nm)", psd("d50"), "{:.1f}", None, "d50_nm"),
+    ("d50 of volume (nm)", psd("d50_volume"), "{:.1f}", None, "d50_volume_nm"),
+    ("bridges broken in tension (%)", fragments("broken_fraction_normal", 100), "{:.2f}", "single",
+     "broken_normal_percent"),
+    ("bridges broken in shear (%)", fragments("broken_fraction_tangential", 100), "{:.2f}", "single",
+     "broken_tangential_percent"),
+    ("median aggregate (primaries)", fragments("median_size"), "{:.1f}", "single", "median_size"),
+    ("single primaries (%)", fragments("single_fraction", 100), "{:.2f}", "single",
+     "single_percent"),
 ]
 
 
@@ -142,21 +150,32 @@ print(f"Films: {FILM.replace('_', ' primaries per um^2, box ')} nm, seeds {', '.
                    else "") + "\n")
 ref = SPEEDS[0]
 outside = []
+# JSON: per speed, model, pressure and quantity key: mean, sd, n and, against the first row,
+# delta (this speed's mean minus the reference's) and its standard error se.
+record = {"reference": ref, "film": FILM, "seeds": SEEDS, "source": a.source, "speeds": {}}
 for model in MODELS:
     for p in PRESSURES:
-        rows = [(n, g, f) for n, g, f, skip in QUANTITIES if skip != model]
+        rows = [(n, g, f, key) for n, g, f, skip, key in QUANTITIES if skip != model]
         print(f"\n**{LABEL.get(model, model)}, released from {p} MPa**\n")
-        print(f"| {a.axis} | " + " | ".join(n for n, _, _ in rows) + " |")
+        print(f"| {a.axis} | " + " | ".join(n for n, _, _, _ in rows) + " |")
         print("|---" * (len(rows) + 1) + "|")
         for speed in SPEEDS:
             cells = []
-            for name, get, fmt in rows:
+            for name, get, fmt, key in rows:
                 v, present = values(get, speed, model, p)
                 text = cell(v, present, fmt)
                 r, _ = values(get, ref, model, p)
+                entry = {"n": len(v)}
+                if len(v):
+                    entry["mean"] = float(v.mean())
+                if len(v) > 1:
+                    entry["sd"] = float(v.std(ddof=1))
+                record["speeds"].setdefault(speed, {}).setdefault(model, {}).setdefault(
+                    p, {})[key] = entry
                 if speed != ref and len(v) > 1 and len(r) > 1:
                     d = v.mean() - r.mean()
                     se = math.sqrt(v.var(ddof=1) / len(v) + r.var(ddof=1) / len(r))
+                    entry.update(delta=float(d), se=float(se))
                     text += f"; Δ {fmt.format(d)} ± {fmt.format(se)}"
                     if abs(d) > 2 * se:
                         text += " **beyond**"
@@ -177,7 +196,15 @@ for speed in SPEEDS:
     for model in MODELS:
         t = [x for x in (chain_minutes(speed, s, model) for s in SEEDS) if x is not None]
         cells.append(f"{np.median(t):.1f} ({len(t)})" if t else "not run yet")
+        if t:
+            record["speeds"].setdefault(speed, {}).setdefault(model, {})["chain_minutes"] = \
+                float(np.median(t))
     print(f"| {speed} | " + " | ".join(cells) + " |")
+if a.json:
+    with open(a.json + ".tmp", "w") as f:
+        json.dump(record, f, indent=1, sort_keys=True)
+        f.write("\n")
+    os.replace(a.json + ".tmp", a.json)
 if a.check_spread:
     print()
     if outside:
