@@ -506,7 +506,24 @@ void write_header_and_box(h5::Writer& w, const Film& f) {
   w.write(g + "/box/offset", f.box.offset.data(), {3}, "m");
 }
 
+namespace {
+void write_film_to(h5::Writer& w, const std::string& path, const Film& f);
+}
+
 void write_film(const std::string& path, const Film& f) {
+  h5::Writer w(path);
+  write_film_to(w, path, f);
+  w.commit();
+}
+
+std::vector<char> film_image(const Film& f) {
+  h5::Writer w("");
+  write_film_to(w, "<image>", f);
+  return w.commit_to_image();
+}
+
+namespace {
+void write_film_to(h5::Writer& w, const std::string& path, const Film& f) {
   f.validate(path);
   // What the readers check (the file records the box origin): particles inside the box along
   // its open axes, so that no tool rejects the film this one writes.
@@ -521,7 +538,6 @@ void write_film(const std::string& path, const Film& f) {
                           length_text(hi) +
                           "): give a box that holds the film, or make the axis periodic");
       }
-  h5::Writer w(path);
   write_header_and_box(w, f);
   const std::string g = "/particles/all";
   const hsize_t n = f.size();
@@ -594,7 +610,7 @@ void write_film(const std::string& path, const Film& f) {
     std::vector<hsize_t> dims(x.dims.begin(), x.dims.end());
     w.write("/filmdem/" + name, x.values.data(), dims, x.unit.empty() ? "1" : x.unit);
   }
-  w.commit();
 }
+}  // namespace
 
 }  // namespace filmdem

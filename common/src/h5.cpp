@@ -13,6 +13,7 @@
 #include <iterator>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 #include "filmdem/error.hpp"
 #include "filmdem/units.hpp"
@@ -353,8 +354,8 @@ double Reader::unit_scale(const std::string& dataset, const char* expected, int 
 Writer::Writer(const std::string& path) : path_(path) {
   quiet_hdf5_errors();
   hid_t f;
-  if (path == "-") {
-    if (isatty(STDOUT_FILENO))
+  if (path == "-" || path.empty()) {  // empty: an image for commit_to_image()
+    if (!path.empty() && isatty(STDOUT_FILENO))
       throw UsageError(
           "refusing to write binary HDF5 to a terminal; redirect stdout or use -o FILE");
     to_stdout_ = true;
@@ -517,6 +518,18 @@ void Writer::attr(const std::string& object, const std::string& name, double val
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   Handle a = open_or_replace_attr(file_, object, name, H5T_IEEE_F64LE, space);
   H5Awrite(a, H5T_NATIVE_DOUBLE, &value);
+}
+
+std::vector<char> Writer::commit_to_image() {
+  if (!to_stdout_ || committed_) throw std::logic_error("commit_to_image: not an open `-` writer");
+  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw write_failure("<image>", "cannot write");
+  const ssize_t size = H5Fget_file_image(file_, nullptr, 0);
+  if (size < 0) throw write_failure("<image>", "cannot write");
+  std::vector<char> image(static_cast<std::size_t>(size));
+  H5Fget_file_image(file_, image.data(), image.size());
+  file_.reset();
+  committed_ = true;
+  return image;
 }
 
 void Writer::commit() {

@@ -171,6 +171,32 @@ TEST(film_round_trip_keeps_every_dataset) {
   CHECK(b.extras.at("contact_slip").dims == a.extras.at("contact_slip").dims);
 }
 
+TEST(film_image_round_trip_and_the_film_without_particles) {
+  // The bytes film_image gives read back as the file would (a distributed run's rank 0 sends
+  // them); a film of no particles keeps its box, frame, observables, provenance and extras (what
+  // the other ranks take of an input whose primaries rank 0 hands out).
+  const Film a = sample_film();
+  const Film b = read_film_image(film_image(a), "<image>");
+  CHECK(b.size() == a.size() && b.position == a.position && b.radius == a.radius);
+  CHECK(b.bridges.size() == a.bridges.size() && b.bridges[1].j == a.bridges[1].j);
+  Film shell = a;
+  shell.position.clear();
+  shell.radius.clear();
+  shell.aggregate.clear();
+  shell.id.clear();
+  shell.velocity.clear();
+  shell.angular_velocity.clear();
+  shell.orientation.clear();
+  shell.bridges.clear();
+  const Film c = read_film_image(film_image(shell), "<image>");
+  CHECK(c.size() == 0 && c.bridges.empty());
+  CHECK(c.box.edges == a.box.edges && c.box.periodic == a.box.periodic);
+  CHECK(c.step == a.step && c.time == a.time);
+  CHECK(c.observables.at("pressure_upper").value == a.observables.at("pressure_upper").value);
+  CHECK(c.provenance.size() == 1 && c.provenance[0].settings == a.provenance[0].settings);
+  CHECK(c.extras.at("contact_slip").values == a.extras.at("contact_slip").values);
+}
+
 TEST(film_units_attribute_is_honoured) {
   // A file whose positions and radii are stored in nm must read back in metres.
   const std::string path = temp_path("nm.h5");

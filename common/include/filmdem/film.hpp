@@ -79,6 +79,8 @@ Film read_film_image(const std::vector<char>& image, const std::string& name,
 
 // Writes a film file atomically (temporary name, then rename; `-` writes to stdout).
 void write_film(const std::string& path, const Film& film);
+// The bytes of that file (read back with read_film_image).
+std::vector<char> film_image(const Film& film);
 
 namespace h5 {
 class Writer;

@@ -94,7 +94,8 @@ class Reader {
 };
 
 // A file being written. Writes go to an in-memory image or a temporary file; nothing appears at the
-// final path until commit(). `-` writes the image to stdout on commit.
+// final path until commit(). `-` writes the image to stdout on commit; an empty path keeps it for
+// commit_to_image().
 class Writer {
  public:
   explicit Writer(const std::string& path);
@@ -121,6 +122,8 @@ class Writer {
   // Flush, close and move into place (rename, or stdout for `-`). Without commit the output is
   // discarded when the Writer is destroyed.
   void commit();
+  // With an empty path: flush and return the file image (a film sent to other ranks).
+  std::vector<char> commit_to_image();
   // Commit to another path instead, in the same directory (the temporary file is renamed).
   void retarget(const std::string& path) { path_ = path; }
 

@@ -43,37 +43,50 @@ AdhesionTable::AdhesionTable(const ParticleSizes& sz, const CapillaryParams& cap
   tabulate(sz, cap, solv, capillary, solvation);
 }
 
-AdhesionTable::AdhesionTable(const ParticleSizes& sz, const CapillaryParams& cap,
-                             const SolvationParams& solv, const AdhesionTableParams& p,
-                             const std::vector<double>& diameters, bool capillary, bool solvation)
-    : points_(p.points), width_(p.class_width) {
+AdhesionTable::Classes AdhesionTable::classes_of(const AdhesionTableParams& p,
+                                                 const std::vector<double>& diameters) {
   if (diameters.empty()) throw std::invalid_argument("adhesion table: no diameters");
   std::vector<double> d = diameters;
   std::sort(d.begin(), d.end());
-  d_min_ = d.front();
-  d_max_ = d.back();
+  Classes c;
+  c.d_min = d.front();
+  c.d_max = d.back();
   // Diameters within 1e-9 of each other (relative) count as one: text files round.
   std::vector<double> distinct;
   for (double x : d)
     if (distinct.empty() || x - distinct.back() > 1e-9 * x) distinct.push_back(x);
   if (static_cast<int>(distinct.size()) <= p.exact_classes) {
-    distinct_ = distinct;
-    classes_ = static_cast<int>(distinct_.size());
-    diameter_ = distinct_;
-  } else {
-    classes_ = std::max(1, static_cast<int>(std::ceil((d_max_ - d_min_) / width_ + 1e-9)));
-    std::vector<double> sum(classes_, 0.0);
-    std::vector<long> count(classes_, 0);
-    for (double x : d) {
-      const int c = classify(x);
-      sum[c] += x;
-      ++count[c];
-    }
-    diameter_.resize(classes_);
-    for (int c = 0; c < classes_; ++c)
-      diameter_[c] = count[c] > 0 ? sum[c] / static_cast<double>(count[c])
-                                  : std::min(d_min_ + (c + 0.5) * width_, d_max_);
+    c.distinct = distinct;
+    c.diameter = distinct;
+    return c;
   }
+  const double width = p.class_width;
+  const int classes = std::max(1, static_cast<int>(std::ceil((c.d_max - c.d_min) / width + 1e-9)));
+  std::vector<double> sum(classes, 0.0);
+  std::vector<long> count(classes, 0);
+  for (double x : d) {  // classify() of a table of width classes
+    const int k = std::clamp(static_cast<int>((x - c.d_min) / width), 0, classes - 1);
+    sum[k] += x;
+    ++count[k];
+  }
+  c.diameter.resize(classes);
+  for (int k = 0; k < classes; ++k)
+    c.diameter[k] = count[k] > 0 ? sum[k] / static_cast<double>(count[k])
+                                 : std::min(c.d_min + (k + 0.5) * width, c.d_max);
+  return c;
+}
+
+AdhesionTable::AdhesionTable(const ParticleSizes& sz, const CapillaryParams& cap,
+                             const SolvationParams& solv, const AdhesionTableParams& p,
+                             const Classes& c, bool capillary, bool solvation)
+    : points_(p.points),
+      d_min_(c.d_min),
+      d_max_(c.d_max),
+      width_(p.class_width),
+      diameter_(c.diameter),
+      distinct_(c.distinct) {
+  if (c.diameter.empty()) throw std::invalid_argument("adhesion table: no classes");
+  classes_ = static_cast<int>(c.diameter.size());
   s_min_ = p.s_min;
   s_max_ = p.s_max;
   tabulate(sz, cap, solv, capillary, solvation);

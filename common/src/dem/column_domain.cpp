@@ -27,11 +27,15 @@ ColumnDomain::ColumnDomain(EngineData& data, Motion& motion, std::shared_ptr<Com
     if (comm_->root()) inert_bridges_ = d_.bridges.state;
     d_.bridges.state = {};
   }
-  for (std::size_t i = 0; i < d_.n; ++i) {
-    Vec3 p = d_.particles.position[i];
-    d_.wrap(p);
-    d_.particles.owned[i] = decomp_.owner(p) == comm_->rank();
-  }
+  // A rank that holds the whole film (the rigid variant's start) owns its column under the equal
+  // cuts; one given its rows (film_share.hpp) keeps the owners it was given. Either way each
+  // primary has one owner, and the first build's balance counts it once.
+  if (d_.maps.film_order)
+    for (std::size_t i = 0; i < d_.n; ++i) {
+      Vec3 p = d_.particles.position[i];
+      d_.wrap(p);
+      d_.particles.owned[i] = decomp_.owner(p) == comm_->rank();
+    }
 }
 
 double ColumnDomain::ghost_width(double largest_contact_radius, double cut_extra, double skin,
@@ -41,23 +45,31 @@ double ColumnDomain::ghost_width(double largest_contact_radius, double cut_extra
   return std::max(2 * largest_contact_radius + cut_extra + skin, 1.25 * longest_bridge + skin);
 }
 
-InitialRows ColumnDomain::initial_rows(const EngineData& d, const Film& film, int ranks, int rank) {
-  const ColumnDecomposition decomp(film.box, ranks, d.ghost_width);
-  InitialRows held;
+std::vector<InitialRows> ColumnDomain::initial_rows(const EngineData& d,
+                                                    const std::vector<Vec3>& positions, int ranks) {
+  ColumnDecomposition decomp(d.film.box, ranks, d.ghost_width);
+  std::vector<Vec3> wrapped(positions);
+  for (Vec3& p : wrapped) d.wrap(p);
+  // rebalance() at the first build: every primary weighs 1 (no list yet), integer sums whatever
+  // the order, hence the same cuts.
+  std::vector<double> hx(decomp.x_bins(), 0.0);
+  for (const Vec3& p : wrapped) hx[decomp.x_bin(p.x())] += 1.0;
+  decomp.balance_x(hx);
+  const auto yb = static_cast<std::size_t>(decomp.y_bins());
+  std::vector<double> hy(static_cast<std::size_t>(decomp.px()) * yb, 0.0);
+  for (const Vec3& p : wrapped) hy[decomp.slab(p.x()) * yb + decomp.y_bin(p.y())] += 1.0;
+  decomp.balance_y(hy);
+  std::vector<InitialRows> held(static_cast<std::size_t>(ranks));
   std::vector<int> others;
-  for (std::size_t g = 0; g < film.size(); ++g) {
-    Vec3 p = film.position[g];
-    d.wrap(p);
-    const int owner = decomp.owner(p);
-    bool ghost = false;
-    if (owner != rank) {
-      decomp.ghost_ranks(p, owner, others);
-      ghost = std::find(others.begin(), others.end(), rank) != others.end();
-    }
-    if (owner == rank || ghost) {
-      held.film_index.push_back(static_cast<std::uint32_t>(g));
-      held.owned.push_back(owner == rank ? 1 : 0);
-    }
+  for (std::size_t g = 0; g < wrapped.size(); ++g) {
+    const int owner = decomp.owner(wrapped[g]);
+    decomp.ghost_ranks(wrapped[g], owner, others);
+    auto hold = [&](int r, std::uint8_t owned) {
+      held[static_cast<std::size_t>(r)].film_index.push_back(static_cast<std::uint32_t>(g));
+      held[static_cast<std::size_t>(r)].owned.push_back(owned);
+    };
+    hold(owner, 1);
+    for (int r : others) hold(r, 0);
   }
   return held;
 }

@@ -28,7 +28,7 @@
 namespace filmdem::dem {
 
 // The primaries a rank holds at the start of a run (film indices, increasing) and which of them
-// it owns: those of its column under the initial (equal) cuts and their ghosts.
+// it owns: those of its column and their ghosts under the cuts of the first list build.
 struct InitialRows {
   std::vector<std::uint32_t> film_index;
   std::vector<std::uint8_t> owned;
@@ -40,7 +40,12 @@ class ColumnDomain final : public Domain {
   // contact, the skin and the longest bridge.
   static double ghost_width(double largest_contact_radius, double cut_extra, double skin,
                             double longest_bridge);
-  static InitialRows initial_rows(const EngineData& d, const Film& film, int ranks, int rank);
+  // Every rank's, from the whole film's positions at its first list build (rank 0 hands them
+  // out: film_share.hpp). The cuts are those that build makes (its balance of the equal columns
+  // by primary count, before any list exists), so that it moves no primary: the rows each rank
+  // was given are the rows it keeps, with their history.
+  static std::vector<InitialRows> initial_rows(const EngineData& d,
+                                               const std::vector<Vec3>& positions, int ranks);
   // Assigns each primary to the column its centre lies in.
   // The domain of the engine's data; it tells the motion when the held primaries change.
   ColumnDomain(EngineData& data, Motion& motion, std::shared_ptr<Communicator> comm);

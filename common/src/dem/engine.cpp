@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "column_domain.hpp"
+#include "film_share.hpp"
 #include "filmdem/dem/engine_checkpoint_rows.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
@@ -18,6 +19,28 @@
 #include "filmdem/units.hpp"
 
 namespace filmdem::dem {
+
+namespace {
+
+// Whether the film continues a run exactly (its engine_state belongs to its step), and then the
+// positions of its last list build, which the first build of the continuation uses; else the
+// film's positions.
+std::vector<Vec3> build_positions(const Film& film) {
+  EngineContinuation cont;
+  const auto st = film.extras.find(key::engine_state);
+  const auto at = film.extras.find("engine_position_at_build");
+  if (st == film.extras.end() || at == film.extras.end() ||
+      !EngineContinuation::read(st->second.values, cont) || cont.step != film.step ||
+      at->second.values.size() != 3 * film.size())
+    return film.position;
+  std::vector<Vec3> p(film.size());
+  for (std::size_t g = 0; g < p.size(); ++g)
+    p[g] =
+        Vec3(at->second.values[3 * g], at->second.values[3 * g + 1], at->second.values[3 * g + 2]);
+  return p;
+}
+
+}  // namespace
 
 Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicator> comm) : d_() {
   // What the output takes from the input besides the state, which the engine's arrays hold
@@ -34,45 +57,39 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
   if (d_.scene.aggregate_model != AggregateModel::elastic) d_.scene.effects &= ~effect::bridges;
   const bool rigid = d_.scene.aggregate_model == AggregateModel::rigid;
   const bool bridges = (d_.scene.effects & effect::bridges) != 0;
-  d_.film_size = film.size();
-  if (d_.film_size == 0) throw DataError("the film has no particles");
   const Box& box = d_.film.box;
   if (box.periodic[2]) throw DataError("z must not be periodic: films are open in z");
-  // The adhesion table's classes, the contact radii and the ghost layer come from the whole film
-  // (the same on every rank).
-  std::vector<double> diameters(d_.film_size);
-  double rmax = 0, rcmax = 0;
-  for (std::size_t g = 0; g < d_.film_size; ++g) {
-    const double d = 2 * film.radius[g];
-    if (d_.scene.sizes.core_diameter(d) <= 0)
-      throw DataError("particle " + std::to_string(g) + ": diameter " + length_text(d) +
-                      " is below the core offset " + length_text(d_.scene.sizes.core_offset) +
-                      " (the model is valid for TiO2 primaries of 5-20 nm)");
-    diameters[g] = d;
-    rmax = std::max(rmax, film.radius[g]);
-    rcmax = std::max(rcmax, 0.5 * d_.scene.sizes.contact_diameter(d));
-  }
+  // A distributed run of free primaries holds from the start only the primaries of its column
+  // and their ghosts: rank 0 alone read the film (the others have its shell, film_share.hpp) and
+  // hands each rank its share. The rigid variant's bodies are set up from the whole film, which
+  // every rank then has: it starts with every primary and keeps its own at the first list build.
+  const bool distributed = comm && comm->size() > 1;
+  const bool selective = distributed && !rigid;
+  // The adhesion table's classes, the contact radii, the ghost layer and the walls come from the
+  // whole film (the same on every rank).
+  const FilmFacts facts =
+      selective ? share_facts(film, d_.scene, *comm) : film_facts(film, d_.scene);
+  d_.film_size = facts.size;
   const bool adhesion = d_.scene.effects & (effect::capillary | effect::solvation);
   table_ = std::make_unique<AdhesionTable>(
-      d_.scene.sizes, d_.scene.capillary, d_.scene.solvation, d_.scene.table, diameters,
+      d_.scene.sizes, d_.scene.capillary, d_.scene.solvation, d_.scene.table, facts.classes,
       d_.scene.effects & effect::capillary, d_.scene.effects & effect::solvation);
-  diameters = {};
   d_.list_cut_extra = adhesion ? table_->reach() : d_.scene.sizes.contact_offset;
-  // A distributed run of free primaries holds from the start only the primaries of its column
-  // and their ghosts (the rigid variant's bodies are set up from the whole film: it starts with
-  // every primary and keeps its own at the first list build).
-  const bool distributed = comm && comm->size() > 1;
-  InitialRows held;
+  FilmShare share;
   if (distributed) {
     double longest = 0;  // the longest bridge: the film's, or the longest that can be created
-    if (bridges) {
-      for (const auto& b : film.bridges) longest = std::max(longest, b.rest_length);
-      if (film.bridges.empty()) longest = 2 * d_.scene.bridge.create_factor * rmax;
-    }
-    d_.ghost_width = ColumnDomain::ghost_width(rcmax, d_.list_cut_extra, d_.scene.skin, longest);
-    if (!rigid) held = ColumnDomain::initial_rows(d_, film, comm->size(), comm->rank());
+    if (bridges)
+      longest = facts.bridges ? facts.longest_bridge
+                              : 2 * d_.scene.bridge.create_factor * facts.largest_radius;
+    d_.ghost_width = ColumnDomain::ghost_width(facts.largest_contact_radius, d_.list_cut_extra,
+                                               d_.scene.skin, longest);
+    if (selective)
+      share = scatter_shares(
+          film, [&] { return ColumnDomain::initial_rows(d_, build_positions(film), comm->size()); },
+          *comm);
   }
-  const bool selective = distributed && !rigid;
+  // Row k of the input is the engine's row k: the share, or the whole film.
+  const Film& input = selective ? share.rows : film;
   // The per-primary data of the film that the output writes (and the rigid bodies read): rank 0
   // alone writes.
   if (!selective || comm->root()) {
@@ -81,17 +98,16 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
     d_.film.id = film.id;
     d_.film.orientation = film.orientation;
   }
-  d_.n = selective ? held.film_index.size() : d_.film_size;
-  if (selective) d_.maps.set_rows(held.film_index);
-  auto film_of = [&](std::size_t k) { return selective ? held.film_index[k] : k; };
+  d_.n = input.size();
+  if (selective) d_.maps.set_rows(share.held.film_index);
   // Every array of the store, zeroed; then what the film and the scene give.
   d_.particles.size_for(d_.n, d_.scene.effects & effect::walls);
   for (std::size_t k = 0; k < d_.n; ++k) {
-    const std::size_t g = film_of(k);
-    d_.particles.position[k] = film.position[g];
-    if (!film.velocity.empty()) d_.particles.velocity[k] = film.velocity[g];
-    if (!film.angular_velocity.empty()) d_.particles.angular_velocity[k] = film.angular_velocity[g];
-    d_.particles.radius[k] = film.radius[g];
+    d_.particles.position[k] = input.position[k];
+    if (!input.velocity.empty()) d_.particles.velocity[k] = input.velocity[k];
+    if (!input.angular_velocity.empty())
+      d_.particles.angular_velocity[k] = input.angular_velocity[k];
+    d_.particles.radius[k] = input.radius[k];
     const double d = 2 * d_.particles.radius[k];
     d_.particles.contact_radius[k] = 0.5 * d_.scene.sizes.contact_diameter(d);
     d_.particles.mass[k] =
@@ -108,53 +124,65 @@ Engine::Engine(const Film& film, const Scene& scene, std::shared_ptr<Communicato
         hertz_constant(d_.scene.params<HertzRepulsion>(), table_->contact_force(k), d0);
   drag_ = (d_.scene.effects & effect::drag) ? d_.scene.drag_coefficient : 0.0;
   d_.walls.velocity = d_.scene.wall_upper_velocity;
-  if (d_.scene.effects & effect::walls) d_.walls.place(film, d_.scene);
+  if (d_.scene.effects & effect::walls) d_.walls.place(facts.lowest, facts.highest, film, d_.scene);
   d_.step = film.step;
   d_.steps_at_start = d_.step;
   time_ = film.time;
+  d_.film_bridges = facts.bridges;
   // Without the effect the film's bridges are kept for the output unchanged (on several ranks
   // by rank 0 alone).
   if (!bridges) {
     if (!distributed || comm->root()) d_.bridges.state = film.bridges;
-  } else if (film.bridges.empty()) {
-    create_bridges(film, selective ? &held : nullptr, selective ? comm.get() : nullptr);
+  } else if (facts.bridges == 0) {
+    create_bridges(input, facts.largest_radius, selective ? &share.held : nullptr,
+                   selective ? comm.get() : nullptr);
   } else if (!selective) {
     d_.bridges.state = film.bridges;
-    d_.film_bridges = film.bridges.size();
   } else {
     // Those of the owned primaries, with the partner held (else, in film indices, aside: the
     // first list build refuses an intact one that outgrew the ghost layer), and of the ghosts.
-    for (std::size_t id = 0; id < film.bridges.size(); ++id) {
-      SinterBridge b = film.bridges[id];
+    for (std::size_t q = 0; q < input.bridges.size(); ++q) {
+      SinterBridge b = input.bridges[q];
+      const std::uint32_t id = share.bridge_id[q];
       const std::size_t i = d_.engine_index(static_cast<std::size_t>(b.i)),
                         j = d_.engine_index(static_cast<std::size_t>(b.j));
       if (i == IndexMaps::npos) continue;
       if (j == IndexMaps::npos) {
-        if (held.owned[i]) d_.bridges.detached.push_back({static_cast<std::uint32_t>(id), b});
+        if (share.held.owned[i]) d_.bridges.detached.push_back({id, b});
         continue;
       }
       b.i = static_cast<std::int64_t>(i);
       b.j = static_cast<std::int64_t>(j);
       d_.bridges.state.push_back(b);
-      d_.maps.bperm.push_back(static_cast<std::uint32_t>(id));
+      d_.maps.bperm.push_back(id);
     }
     std::sort(d_.bridges.detached.begin(), d_.bridges.detached.end(),
               [](const FilmBridge& a, const FilmBridge& b) {
                 return std::make_pair(a.bridge.i, a.id) < std::make_pair(b.bridge.i, b.id);
               });
-    d_.film_bridges = film.bridges.size();
   }
-  if (!bridges) d_.film_bridges = film.bridges.size();
   if (bridges) d_.bridges.prepare(d_.scene.bridge, d_.n);
   motion_ = make_motion(d_, d_.scene.aggregate_model == AggregateModel::rigid);
-  std::fill(d_.particles.owned.begin(), d_.particles.owned.end(), 1);
+  if (selective)
+    std::copy(share.held.owned.begin(), share.held.owned.end(), d_.particles.owned.begin());
+  else
+    std::fill(d_.particles.owned.begin(), d_.particles.owned.end(), 1);
   std::fill(d_.particles.local.begin(), d_.particles.local.end(), 1);
   domain_ = make_domain(d_, *motion_, std::move(comm));
   motion_->attach(*domain_);
-  if (!restore(film)) {
+  const bool restored = restore(input);
+  if (!restored) {
     motion_->start();
     build_neighbours();
-    load_contact_history(film);
+  }
+  // The input's rows are the engine's until here: the first build kept every rank's rows
+  // (ColumnDomain::initial_rows), which the history rows below and the restore rely on.
+  if (selective && d_.maps.perm != share.held.film_index)
+    throw DataError(
+        "the first list build moved primaries between ranks: is the film's continuation data "
+        "(/filmdem/engine_*) incomplete? Without it the film starts afresh");
+  if (!restored) {
+    load_contact_history(input);
     compute_forces();
   }
   motion_->forces_ready();
@@ -172,7 +200,7 @@ void Engine::load_contact_history(const Film& film) {
 }
 
 bool Engine::restore(const Film& film) {
-  const auto n = static_cast<std::int64_t>(d_.film_size);
+  const auto n = static_cast<std::int64_t>(d_.n);  // the input's rows are the engine's
   auto get = [&](const char* name, std::int64_t rows, std::int64_t cols) -> const Film::Extra* {
     auto it = film.extras.find(name);
     if (it == film.extras.end()) return nullptr;
@@ -202,17 +230,14 @@ bool Engine::restore(const Film& film) {
     if constexpr (std::is_same_v<std::decay_t<decltype(a)>, std::vector<Vec3>>) {
       if (!field.checkpointed) return;
       const auto& v = get((std::string("engine_") + field.name).c_str(), n, 3)->values;
-      for (std::size_t i = 0; i < d_.n; ++i) {
-        const std::size_t g = d_.film_index(i);
-        a[i] = Vec3(v[3 * g], v[3 * g + 1], v[3 * g + 2]);
-      }
+      for (std::size_t i = 0; i < d_.n; ++i) a[i] = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
     }
   });
   // The neighbour list exactly as it was last built (positions then were already wrapped), then
   // the film's positions (the engine's arrays held them until here).
   d_.particles.position = d_.particles.position_at_build;
   build_neighbours();
-  for (std::size_t k = 0; k < d_.n; ++k) d_.particles.position[k] = film.position[d_.film_index(k)];
+  for (std::size_t k = 0; k < d_.n; ++k) d_.particles.position[k] = film.position[k];
   load_contact_history(film);
   if ((d_.scene.effects & effect::walls) && wx)
     Walls::apply_rows(wx->values, d_.particles, d_.maps);

@@ -16,9 +16,8 @@
 
 namespace filmdem::dem {
 
-void Engine::create_bridges(const Film& film, const InitialRows* held, const Communicator* comm) {
-  double rmax = 0;
-  for (double r : film.radius) rmax = std::max(rmax, r);
+void Engine::create_bridges(const Film& input, double rmax, const InitialRows* held,
+                            const Communicator* comm) {
   const double f = d_.scene.bridge.create_factor;
   std::vector<std::vector<SinterBridge>> found(d_.n);
   long long coincident = -1;
@@ -31,8 +30,7 @@ void Engine::create_bridges(const Film& film, const InitialRows* held, const Com
                                     static_cast<long long>(d_.film_index(j));
                      }
                      if (held && !held->owned[i]) return;  // its owner creates it
-                     if (film.aggregate[d_.film_index(i)] != film.aggregate[d_.film_index(j)])
-                       return;
+                     if (input.aggregate[i] != input.aggregate[j]) return;
                      if (r >= f * (d_.particles.radius[i] + d_.particles.radius[j]) ||
                          r < 1e-3 * (d_.particles.radius[i] + d_.particles.radius[j]))
                        return;

@@ -83,16 +83,10 @@ void EngineData::set_bridge_from_film_indices(std::size_t film_bridge, SinterBri
   bridges.state[maps.bridge_engine_index(film_bridge)] = x;
 }
 
-void Walls::place(const Film& film, const Scene& scene) {
+void Walls::place(double lowest, double highest, const Film& film, const Scene& scene) {
   if (scene.wall_lower == 0 && scene.wall_upper == 0) {
-    double lo = 1e300, hi = -1e300;
-    for (std::size_t i = 0; i < film.position.size(); ++i) {
-      const double rc = 0.5 * scene.sizes.contact_diameter(2 * film.radius[i]);
-      lo = std::min(lo, film.position[i].z() - rc);
-      hi = std::max(hi, film.position[i].z() + rc);
-    }
-    lower = lo - scene.wall_gap_margin;
-    upper = hi + scene.wall_gap_margin;
+    lower = lowest - scene.wall_gap_margin;
+    upper = highest + scene.wall_gap_margin;
   } else {
     lower = scene.wall_lower;
     upper = scene.wall_upper;

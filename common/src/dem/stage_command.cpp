@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 
+#include "film_share.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
 #include "filmdem/h5.hpp"
@@ -45,9 +46,12 @@ const std::set<std::string> free_settings = {"resume",
                                              "mpi_ranks",
                                              "min-primaries-per-block"};
 
-// A film read on rank 0 (a file or stdin) and broadcast as its bytes: every rank parses the same
-// film, and a pipe works as in one process.
-Film read_everywhere(const std::string& path, const ReadOptions& opt, const Communicator* comm) {
+// A film read on rank 0 (a file or stdin). In a distributed run of free primaries rank 0 alone
+// keeps it whole: the others get its shell (film_share.hpp), and the engine hands each rank the
+// rows it holds. Rigid aggregates need the whole film on every rank (their bodies span columns):
+// it is broadcast as its bytes and every rank parses it. A pipe works as in one process.
+Film read_input(const std::string& path, const ReadOptions& opt, const Communicator* comm,
+                bool whole_everywhere) {
   if (!comm) return read_film(path, opt);
   std::vector<char> bytes;
   if (comm->root()) {
@@ -59,8 +63,19 @@ Film read_everywhere(const std::string& path, const ReadOptions& opt, const Comm
       bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }
   }
+  const std::string name = path == "-" ? "<stdin>" : path;
+  if (whole_everywhere) {
+    comm->broadcast(bytes);
+    return read_film_image(bytes, name, opt);
+  }
+  Film film;
+  if (comm->root()) {
+    film = read_film_image(bytes, name, opt);
+    bytes = film_image(film_shell(film));
+  }
   comm->broadcast(bytes);
-  return read_film_image(bytes, path == "-" ? "<stdin>" : path, opt);
+  if (!comm->root()) film = read_film_image(bytes, name + " (shell)", opt);
+  return film;
 }
 
 void check_same_settings(const std::string& path, const Film& ck, const ProvenanceEntry& me) {
@@ -285,13 +300,15 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
     h5::remove_stale_temporaries(expand_target(c.output, t.empty() ? 0 : t.back()) +
                                  ".checkpoint.h5");
   }
+  const bool whole_everywhere = c.scene.aggregate_model == AggregateModel::rigid;
   if (!c.resume.empty()) {
-    Film ck = read_everywhere(c.resume, ReadOptions{}, c.comm.get());
+    Film ck = read_input(c.resume, ReadOptions{}, c.comm.get(), whole_everywhere);
     Film::Extra origin;
     if (auto it = ck.extras.find(key::stage_input); it != ck.extras.end()) {
       origin = it->second;
-      if (!c.input.empty()) {
-        const Film in = read_everywhere(c.input, c.read, c.comm.get());
+      // Rank 0 alone holds the films whole (an error there ends every rank).
+      if (!c.input.empty() && (!c.comm || c.comm->root())) {
+        const Film in = read_film(c.input, c.read);
         const Film::Extra now = input_fingerprint(in);
         if (now.values != origin.values)
           throw DataError("--resume " + c.resume + ": the checkpoint belongs to another film (" +
@@ -334,7 +351,7 @@ void run_stage_command(const StageCommand& c, ProvenanceEntry me) {
                               BranchStart::Resume{st, segments, origin}});
     return;
   }
-  Film film = read_everywhere(c.input, c.read, c.comm.get());
+  Film film = read_input(c.input, c.read, c.comm.get(), whole_everywhere);
   auto chain = film.provenance;
   chain.push_back(me);
   const auto& targets = c.protocol.target_pressures;

@@ -111,6 +111,27 @@ class MpiCommunicator final : public Communicator {
       }
     }
   }
+  std::vector<char> scatter(const std::function<std::vector<char>(int)>& make) const override {
+    if (rank_ == 0) {
+      for (int r = 1; r < size_; ++r) {
+        std::vector<char> bytes = make(r);
+        long long n = static_cast<long long>(bytes.size());
+        MPI_Send(&n, 1, MPI_LONG_LONG, r, 5, MPI_COMM_WORLD);
+        if (n > 0)
+          chunked(bytes.data(), bytes.size(),
+                  [r](char* p, int c) { MPI_Send(p, c, MPI_BYTE, r, 6, MPI_COMM_WORLD); });
+      }
+      return make(0);
+    }
+    long long n = 0;
+    MPI_Recv(&n, 1, MPI_LONG_LONG, 0, 5, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    std::vector<char> bytes(static_cast<std::size_t>(n));
+    if (n > 0)
+      chunked(bytes.data(), bytes.size(), [](char* p, int c) {
+        MPI_Recv(p, c, MPI_BYTE, 0, 6, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      });
+    return bytes;
+  }
   double bytes_exchanged() const override { return bytes_; }
   double seconds_waiting() const override { return wait_; }
 

@@ -31,6 +31,14 @@ struct AdhesionTableParams {
 
 class AdhesionTable {
  public:
+  // A film's size classes (the second constructor's): what a distributed run's rank 0 computes
+  // from the whole film's diameters and sends to the others, which hold only some of them.
+  struct Classes {
+    double d_min = 0, d_max = 0;
+    std::vector<double> distinct;  // exact classes: the distinct diameters, ascending
+    std::vector<double> diameter;  // per class, the diameter its table is computed for
+  };
+  static Classes classes_of(const AdhesionTableParams& p, const std::vector<double>& diameters);
   // Tables for diameters in [d_min, d_max]; `capillary`/`solvation` choose the terms applied.
   // contact_force() always holds the full F_cap + F_solv at s = 0 (it sets the Hertz stiffness).
   // Classes of width class_width from d_min, each computed for its centre.
@@ -42,6 +50,10 @@ class AdhesionTable {
   // at the mean diameter of its members.
   AdhesionTable(const ParticleSizes& sizes, const CapillaryParams& cap, const SolvationParams& solv,
                 const AdhesionTableParams& p, const std::vector<double>& diameters, bool capillary,
+                bool solvation)
+      : AdhesionTable(sizes, cap, solv, p, classes_of(p, diameters), capillary, solvation) {}
+  AdhesionTable(const ParticleSizes& sizes, const CapillaryParams& cap, const SolvationParams& solv,
+                const AdhesionTableParams& p, const Classes& classes, bool capillary,
                 bool solvation);
   int classify(double d) const;
   int pair_index(int a, int b) const {

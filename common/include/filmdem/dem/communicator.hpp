@@ -35,6 +35,10 @@ class Communicator {
   virtual void gather_blocks(
       const std::function<bool(std::vector<char>&)>& next,
       const std::function<void(int, const std::vector<char>&)>& take) const = 0;
+  // The reverse: rank 0 makes each rank's bytes with make(rank) and sends them, one rank at a
+  // time (holding one message beside what it keeps), and every rank returns its own (rank 0's
+  // made last). A film read on rank 0 handed out in shares.
+  virtual std::vector<char> scatter(const std::function<std::vector<char>(int)>& make) const = 0;
   // Bytes moved by exchange_known since construction (for the scaling report).
   virtual double bytes_exchanged() const = 0;
   // Seconds spent in exchanges and reductions (waiting for the other ranks included): the time

@@ -154,9 +154,12 @@ class Engine {
   template <bool Conventions>  // any of the authors' bridge conventions on
   void bridge_block(std::size_t lo, std::size_t hi);  // the bridges whose i lies in [lo, hi)
   void build_neighbours();
-  // Bridges from the aggregate labels; with `held` (a distributed run's first rows) only those of
-  // the owned primaries, numbered as in the whole film over the ranks of `comm`.
-  void create_bridges(const Film& film, const InitialRows* held, const Communicator* comm);
+  // Bridges from the aggregate labels of `input` (row k: the engine's row k), between primaries
+  // closer than create_factor x the sum of their radii (rmax: the whole film's largest radius);
+  // with `held` (a distributed run's first rows) only those of the owned primaries, numbered as
+  // in the whole film over the ranks of `comm`.
+  void create_bridges(const Film& input, double rmax, const InitialRows* held,
+                      const Communicator* comm);
   void check_state() const;
   // Every per-particle loop gives thread t first the chunks of its own contiguous block of
   // particles (the blocks balanced by list pairs at each build): what a thread writes in one pass

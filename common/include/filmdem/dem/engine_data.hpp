@@ -85,9 +85,10 @@ struct Walls {
   double lower = 0, upper = 0;  // m
   double velocity = 0;          // of the upper wall, m/s
 
-  // The scene's heights, else a margin below and above the film's primaries (contact radii);
-  // heights an earlier stage recorded in the film's observables win over the margins.
-  void place(const Film& film, const Scene& scene);
+  // The scene's heights, else a margin below the film's lowest contact-sphere bottom and above
+  // its highest top (the whole film's: film_share.hpp); heights an earlier stage recorded in the
+  // film's observables win over the margins.
+  void place(double lowest, double highest, const Film& film, const Scene& scene);
 
   // The primaries touching a wall, or with history left from touching it, as WallHistoryRow rows
   // in film order.
