@@ -1,7 +1,8 @@
 # Regenerates docs/accuracy.md: error against time for every accuracy knob of the analysers
 # (Monte Carlo samples, psd tolerance and cut-off), the engine (table resolution, class width, time step,
-# skin), the protocol (wall speed, time step, skin, table points -> porosity after release) and the
-# film size (areal density, box width). About 75 minutes on 2 cores without the film size, which
+# skin), the protocol (wall speed, time step, skin, table points -> porosity after release), the
+# wall speed on films with a bulk (every quantity of the report) and the film size (areal density,
+# box width). About 75 minutes on 2 cores without the film size, which
 # takes hours more; each table is a target, so an interrupted make resumes.
 #   make -C workflows/accuracy BIN=$PWD/build            # writes out/accuracy.md
 #   make -C workflows/accuracy BIN=$PWD/build install    # ... and copies it to docs/accuracy.md
@@ -38,8 +39,13 @@ FILM_SIZE_ARGS ?=
 $(OUT)/film-size/summary.md:
 	$(MAKE) -C ../film-size BIN=$(abspath $(BIN)) OUT=$(abspath $(OUT))/film-size -j2 $(FILM_SIZE_ARGS)
 
+# Wall speed on films with a bulk (workflows/wall-speed, resumable; the 0.5 m/s chains take the
+# longest).
+$(OUT)/wall-speed/summary.md:
+	$(MAKE) -C ../wall-speed BIN=$(abspath $(BIN)) OUT=$(abspath $(OUT))/wall-speed -j2
+
 $(OUT)/accuracy.md: assemble.py $(OUT)/analysers.md $(OUT)/psd-cutoff.md $(OUT)/engine.md $(OUT)/protocol.md \
-  $(OUT)/film-size/summary.md $(wildcard notes/*.md)
+  $(OUT)/wall-speed/summary.md $(OUT)/film-size/summary.md $(wildcard notes/*.md)
 	$(PYTHON) assemble.py $(OUT) > $@.tmp && mv $@.tmp $@
 
 install: $(OUT)/accuracy.md

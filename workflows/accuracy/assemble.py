@@ -32,6 +32,11 @@ sys.stdout.write(generated("engine.md") + note("30-engine.md"))
 sys.stdout.write("## The protocol: wall speed, time step, skin and table points against the porosity "
                  "after release\n\nCommand: `bench/protocol_accuracy.py build --threads 1 --seeds 3`.\n\n")
 sys.stdout.write(generated("protocol.md") + note("40-protocol.md"))
+wall_speed = generated(os.path.join("wall-speed", "summary.md"))
+wall_speed = wall_speed.split("\n", 1)[1].lstrip()  # its own title gives way to the section's
+sys.stdout.write("## Wall speed on films with a bulk\n\nCommand: `make -C workflows/wall-speed "
+                 "BIN=$PWD/build -j2` (resumable; about 12 hours of one-thread chains, some 6 hours with -j2 on 2 cores).\n\n")
+sys.stdout.write(note("45-wall-speed.md") + wall_speed)
 film_size = generated(os.path.join("film-size", "summary.md"))
 film_size = film_size.split("\n", 1)[1].lstrip()  # its own title gives way to the section's
 sys.stdout.write("## Film size: areal density and box width\n\nCommand: `make -C workflows/film-size "
