@@ -179,7 +179,7 @@ void ColumnDomain::gather_to_root(bool full) {
   // Rank 0 takes them rank by rank into its output store, in film order: no rank builds its
   // whole message.
   enum Kind : std::uint8_t { contact_rows, bridges, primaries, done };
-  constexpr std::size_t block_bytes = std::size_t{4} << 20;
+  constexpr std::size_t block_bytes = std::size_t{1} << 20;
   const unsigned gathered =
       ParticleStore::bit(ParticleRole::state) | ParticleStore::bit(ParticleRole::output);
   std::vector<double> rows;
@@ -188,6 +188,9 @@ void ColumnDomain::gather_to_root(bool full) {
   std::size_t next_row = 0, next_bridge = 0, next_detached = 0, next_primary = 0;
   auto next_block = [&](std::vector<char>& block) {
     block.clear();
+    // A block ends at the first item past block_bytes: room for that, not the doubling of a
+    // growing vector (twice the block on every rank).
+    block.reserve(block_bytes + 4096);
     Packer pk{block};
     while (kind != done && block.size() < block_bytes) {
       pk.put(static_cast<std::uint8_t>(kind));

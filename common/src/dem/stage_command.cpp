@@ -54,6 +54,18 @@ Film read_input(const std::string& path, const ReadOptions& opt, const Communica
                 bool whole_everywhere) {
   if (!comm) return read_film(path, opt);
   std::vector<char> bytes;
+  const std::string name = path == "-" ? "<stdin>" : path;
+  if (!whole_everywhere) {
+    // Rank 0 parses the file (or stdin) as one process does, not its image beside the film.
+    Film film;
+    if (comm->root()) {
+      film = read_film(path, opt);
+      bytes = film_image(film_shell(film));
+    }
+    comm->broadcast(bytes);
+    if (!comm->root()) film = read_film_image(bytes, name + " (shell)", opt);
+    return film;
+  }
   if (comm->root()) {
     if (path == "-") {
       bytes.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
@@ -63,19 +75,8 @@ Film read_input(const std::string& path, const ReadOptions& opt, const Communica
       bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }
   }
-  const std::string name = path == "-" ? "<stdin>" : path;
-  if (whole_everywhere) {
-    comm->broadcast(bytes);
-    return read_film_image(bytes, name, opt);
-  }
-  Film film;
-  if (comm->root()) {
-    film = read_film_image(bytes, name, opt);
-    bytes = film_image(film_shell(film));
-  }
   comm->broadcast(bytes);
-  if (!comm->root()) film = read_film_image(bytes, name + " (shell)", opt);
-  return film;
+  return read_film_image(bytes, name, opt);
 }
 
 void check_same_settings(const std::string& path, const Film& ck, const ProvenanceEntry& me) {
@@ -191,19 +192,19 @@ void run_branch(const StageCommand& c, BranchStart start) {
   so.checkpoint_path = checkpoint;
   so.diagnostic_path = final_output == "-" ? "" : final_output + ".diagnostic.h5";
   const Film::Extra origin = resumed ? resumed->fingerprint : input_fingerprint(film);
-  // Rank 0 alone writes films: the other ranks keep of the input what the stage reads (its
-  // observables, its provenance), not its per-primary data.
-  if (!root) {
-    film.position = {};
-    film.radius = {};
-    film.aggregate = {};
-    film.id = {};
-    film.velocity = {};
-    film.angular_velocity = {};
-    film.orientation = {};
-    film.bridges = {};
-    film.extras = {};
-  }
+  // The engine holds the state and what the output takes from the input: of the input the stage
+  // keeps what it reads (its observables, its provenance), not its per-primary data (in one
+  // process a second copy of the film; on rank 0 of several the whole film beside its share).
+  const std::size_t primaries = film.size();
+  film.position = {};
+  film.radius = {};
+  film.aggregate = {};
+  film.id = {};
+  film.velocity = {};
+  film.angular_velocity = {};
+  film.orientation = {};
+  film.bridges = {};
+  film.extras = {};
   so.add_to_checkpoint = [&](Film& ck) {
     StageState now = st;
     now.wall_velocity = e.wall_velocity();
@@ -266,14 +267,13 @@ void run_branch(const StageCommand& c, BranchStart start) {
     if (!report.empty())
       std::fprintf(stderr, "dem-run %s: %s\n", stage_name(c.kind), report.c_str());
     const long steps = e.step_count() - step0;
-    std::fprintf(
-        stderr,
-        "dem-run %s: %ld steps in %.1f s (%.3g particle-steps/s), t %.4g ns, gap %.4g nm, "
-        "p %.3g MPa, porosity (film) %.4f, bridges broken %ld + %ld\n",
-        stage_name(c.kind), steps, sec,
-        sec > 0 ? static_cast<double>(steps) * static_cast<double>(film.size()) / sec : 0.0,
-        o.time * 1e9, (o.wall_upper - o.wall_lower) * 1e9, o.pressure_upper * 1e-6, o.porosity_film,
-        o.bridges_broken_normal, o.bridges_broken_tangential);
+    std::fprintf(stderr,
+                 "dem-run %s: %ld steps in %.1f s (%.3g particle-steps/s), t %.4g ns, gap %.4g nm, "
+                 "p %.3g MPa, porosity (film) %.4f, bridges broken %ld + %ld\n",
+                 stage_name(c.kind), steps, sec,
+                 sec > 0 ? static_cast<double>(steps) * static_cast<double>(primaries) / sec : 0.0,
+                 o.time * 1e9, (o.wall_upper - o.wall_lower) * 1e9, o.pressure_upper * 1e-6,
+                 o.porosity_film, o.bridges_broken_normal, o.bridges_broken_tangential);
   }
   if (c.kind == StageKind::compact && !st.converged)
     throw DataError("compact: target pressure " + pressure_text(targets[next]) +
