@@ -302,6 +302,19 @@ def bridge_beyond_the_pair_range_matches_one_process():
 
 
 @test
+def a_film_piped_to_rank_0_runs_as_from_a_file():
+    # Rank 0 reads stdin, parses it and hands the others their shares, as it does a file.
+    one, piped = D + "/p1.h5", D + "/p3.h5"
+    dem(["run", "--steps", "300", "--observe-every", "100", FILM, "-o", one])
+    with open(FILM, "rb") as f:
+        p = subprocess.run([MPIEXEC, "--oversubscribe", "-np", "3", tool("dem-run"), "run",
+                            "--steps", "300", "--observe-every", "100", "-", "-o", piped],
+                           stdin=f, capture_output=True, timeout=120)
+    assert p.returncode == 0, p.stderr.decode(errors="replace")
+    compare(one, piped)
+
+
+@test
 def missing_input_fails_cleanly_on_every_rank():
     err = failing_dem(["run", "--steps", "10", D + "/nothing.h5", "-o", D + "/never.h5"])
     assert "nothing.h5" in err and not os.path.exists(D + "/never.h5"), err
