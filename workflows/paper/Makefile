@@ -129,11 +129,12 @@ $(OUT)/%_fragments.h5: $(OUT)/%.h5
 	$(BIN)/fragments $< $(Q) -o $@ > /dev/null
 
 # The wall-speed study's numbers (workflows/wall-speed; docs/accuracy.md): the report states, beside
-# each row it covers, what the paper's 0.5 m/s changes against WALL_SPEED.
+# each row it covers, what the paper's 0.5 m/s changes against WALL_SPEED (WALL_CORRECTIONS=
+# leaves the column out).
 WALL_CORRECTIONS ?= wall_speed.json
 $(OUT)/report.md: report.py $(OUT)/film_porosity.json $(RESULTS) $(WALL_CORRECTIONS)
 	$(PYTHON) report.py $(OUT) --variants "$(VARIANTS)" --pressures "$(PRESSURES)" --region $(REGION) \
-	  --wall-speed $(WALL_SPEED) --wall-corrections $(WALL_CORRECTIONS) \
+	  --wall-speed $(WALL_SPEED) $(if $(WALL_CORRECTIONS),--wall-corrections $(WALL_CORRECTIONS)) \
 	  --settings "$(PRIMARIES) primaries, box $(BOX) m, wall $(WALL_SPEED) m/s, equilibration at most $(EQ_MAX_TIME) s (window $(KE_WINDOW) s), release $(RELEASE_HEIGHT) m, steady $(STEADY_TIME) s within $(POROSITY_TOL)" \
 	  > $@.tmp && mv $@.tmp $@
 
