@@ -358,7 +358,7 @@ Writer::Writer(const std::string& path) : path_(path) {
     if (!path.empty() && isatty(STDOUT_FILENO))
       throw UsageError(
           "refusing to write binary HDF5 to a terminal; redirect stdout or use -o FILE");
-    to_stdout_ = true;
+    in_memory_ = true;
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     H5Pset_fapl_core(fapl, 1 << 22, 0);
     f = H5Fcreate("filmdem-stdout", H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
@@ -520,11 +520,10 @@ void Writer::attr(const std::string& object, const std::string& name, double val
   H5Awrite(a, H5T_NATIVE_DOUBLE, &value);
 }
 
-std::vector<char> Writer::commit_to_image() {
-  if (!to_stdout_ || committed_) throw std::logic_error("commit_to_image: not an open `-` writer");
-  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw write_failure("<image>", "cannot write");
+std::vector<char> Writer::take_image(const std::string& where) {
+  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw write_failure(where, "cannot write");
   const ssize_t size = H5Fget_file_image(file_, nullptr, 0);
-  if (size < 0) throw write_failure("<image>", "cannot write");
+  if (size < 0) throw write_failure(where, "cannot write");
   std::vector<char> image(static_cast<std::size_t>(size));
   H5Fget_file_image(file_, image.data(), image.size());
   file_.reset();
@@ -532,19 +531,23 @@ std::vector<char> Writer::commit_to_image() {
   return image;
 }
 
+std::vector<char> Writer::commit_to_image() {
+  if (!in_memory_ || !path_.empty() || committed_)
+    throw std::logic_error("commit_to_image: not an open image writer (empty path)");
+  return take_image("<image>");
+}
+
 void Writer::commit() {
   if (committed_) return;
-  if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0)
-    throw write_failure(to_stdout_ ? "<stdout>" : path_, "cannot write");
-  if (to_stdout_) {
-    const ssize_t size = H5Fget_file_image(file_, nullptr, 0);
-    std::vector<char> image(static_cast<std::size_t>(size));
-    H5Fget_file_image(file_, image.data(), image.size());
-    file_.reset();
+  if (path_.empty())
+    throw std::logic_error("commit: an image writer's bytes go to commit_to_image");
+  if (in_memory_) {
+    const std::vector<char> image = take_image("<stdout>");
     if (std::fwrite(image.data(), 1, image.size(), stdout) != image.size() ||
         std::fflush(stdout) != 0)
       throw DataError(std::string("<stdout>: write failed: ") + std::strerror(errno));
   } else {
+    if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw write_failure(path_, "cannot write");
     // A close that fails (its last metadata did not fit) leaves an incomplete file: never renamed.
     const hid_t id = file_.release();
     if (H5Fclose(id) < 0) {

@@ -105,7 +105,7 @@ def wall_cell(v, pressure, key, value, ok, fmt="{:.3f}", unit=""):
             return "fewer than two of the study's seeds have it at both speeds"
         return "not measured"
     d, se = c
-    text = f"{d:+{fmt[2:-1]}} ± {fmt.format(se)}{unit}"
+    text = f"{fmt.replace('{:', '{:+').format(d)} ± {fmt.format(se)}{unit}"
     if abs(d) <= 2 * se:
         return text + ", within its error"
     return f"{fmt.format(value + d)}{unit} ({text}): {'yes' if ok(value + d) else 'no'}"

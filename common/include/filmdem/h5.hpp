@@ -130,7 +130,9 @@ class Writer {
  private:
   std::string path_, temp_path_;
   Handle file_;
-  bool to_stdout_ = false, committed_ = false;
+  // Flush, then the in-memory file's bytes (the writer is then done).
+  std::vector<char> take_image(const std::string& where);
+  bool in_memory_ = false, committed_ = false;  // in memory: `-` (stdout) or an image
 };
 
 }  // namespace filmdem::h5

@@ -64,8 +64,8 @@ AdhesionTable::Classes AdhesionTable::classes_of(const AdhesionTableParams& p,
   const int classes = std::max(1, static_cast<int>(std::ceil((c.d_max - c.d_min) / width + 1e-9)));
   std::vector<double> sum(classes, 0.0);
   std::vector<long> count(classes, 0);
-  for (double x : d) {  // classify() of a table of width classes
-    const int k = std::clamp(static_cast<int>((x - c.d_min) / width), 0, classes - 1);
+  for (double x : d) {
+    const int k = width_class(x, c.d_min, width, classes);
     sum[k] += x;
     ++count[k];
   }
@@ -125,7 +125,7 @@ int AdhesionTable::classify(double d) const {
     const auto c = static_cast<int>(it - distinct_.begin());
     return (d - distinct_[c - 1] <= distinct_[c] - d) ? c - 1 : c;
   }
-  return std::clamp(static_cast<int>((d - d_min_) / width_), 0, classes_ - 1);
+  return width_class(d, d_min_, width_, classes_);
 }
 
 }  // namespace filmdem::dem

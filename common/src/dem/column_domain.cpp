@@ -52,13 +52,11 @@ std::vector<InitialRows> ColumnDomain::initial_rows(const EngineData& d,
   for (Vec3& p : wrapped) d.wrap(p);
   // rebalance() at the first build: every primary weighs 1 (no list yet), integer sums whatever
   // the order, hence the same cuts.
-  std::vector<double> hx(decomp.x_bins(), 0.0);
-  for (const Vec3& p : wrapped) hx[decomp.x_bin(p.x())] += 1.0;
-  decomp.balance_x(hx);
-  const auto yb = static_cast<std::size_t>(decomp.y_bins());
-  std::vector<double> hy(static_cast<std::size_t>(decomp.px()) * yb, 0.0);
-  for (const Vec3& p : wrapped) hy[decomp.slab(p.x()) * yb + decomp.y_bin(p.y())] += 1.0;
-  decomp.balance_y(hy);
+  decomp.balance(
+      [&](const auto& add) {
+        for (const Vec3& p : wrapped) add(p, 1.0);
+      },
+      [](std::vector<double>&) {});
   std::vector<InitialRows> held(static_cast<std::size_t>(ranks));
   std::vector<int> others;
   for (std::size_t g = 0; g < wrapped.size(); ++g) {
@@ -104,20 +102,12 @@ void ColumnDomain::refresh_ghosts() {
 void ColumnDomain::rebalance(double weight) {
   // Each primary weighs its list work times its rank's weight (what a unit of work costs there
   // relative to the others; 1 by work): by time the new columns take equal time, not equal pairs.
-  std::vector<double> hx(decomp_.x_bins(), 0.0);
-  for (std::size_t i = 0; i < d_.n; ++i)
-    if (d_.particles.owned[i])
-      hx[decomp_.x_bin(d_.particles.position[i].x())] += weight * d_.particle_work(i);
-  comm_->sum(hx);
-  decomp_.balance_x(hx);
-  const auto yb = static_cast<std::size_t>(decomp_.y_bins());
-  std::vector<double> hy(static_cast<std::size_t>(decomp_.px()) * yb, 0.0);
-  for (std::size_t i = 0; i < d_.n; ++i)
-    if (d_.particles.owned[i])
-      hy[decomp_.slab(d_.particles.position[i].x()) * yb +
-         decomp_.y_bin(d_.particles.position[i].y())] += weight * d_.particle_work(i);
-  comm_->sum(hy);
-  decomp_.balance_y(hy);
+  decomp_.balance(
+      [&](const auto& add) {
+        for (std::size_t i = 0; i < d_.n; ++i)
+          if (d_.particles.owned[i]) add(d_.particles.position[i], weight * d_.particle_work(i));
+      },
+      [&](std::vector<double>& h) { comm_->sum(h); });
 }
 
 void ColumnDomain::redistribute() {

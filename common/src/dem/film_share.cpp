@@ -18,8 +18,8 @@ bool is_primary_rows(const std::string& name, const Film::Extra& x, std::size_t 
          x.dims[0] == static_cast<std::int64_t>(primaries);
 }
 
-bool held_row(const std::vector<std::uint32_t>& held, double film_index) {
-  return std::binary_search(held.begin(), held.end(), static_cast<std::uint32_t>(film_index));
+bool held_row(const std::vector<std::uint32_t>& held, std::uint64_t film_index) {
+  return std::binary_search(held.begin(), held.end(), film_index);
 }
 
 void put_string(Packer& pk, const std::string& s) {
@@ -31,7 +31,7 @@ std::string get_string(Unpacker& up) {
   return std::string(v.begin(), v.end());
 }
 
-// Rank r's share of the film.
+// A rank's share of the film: the rows it holds (`held`), their bridges and history rows.
 std::vector<char> pack_share(const Film& film, const InitialRows& held) {
   const auto& rows = held.film_index;
   std::vector<char> out;
@@ -56,7 +56,7 @@ std::vector<char> pack_share(const Film& film, const InitialRows& held) {
   std::vector<SinterBridge> bridges;
   std::vector<std::uint32_t> ids;
   for (std::size_t b = 0; b < film.bridges.size(); ++b)
-    if (held_row(rows, static_cast<double>(film.bridges[b].i))) {
+    if (held_row(rows, static_cast<std::uint64_t>(film.bridges[b].i))) {
       bridges.push_back(film.bridges[b]);
       ids.push_back(static_cast<std::uint32_t>(b));
     }
@@ -80,7 +80,8 @@ std::vector<char> pack_share(const Film& film, const InitialRows& held) {
       const auto cols = static_cast<std::size_t>(x.dims[1]);
       const bool pair = name == key::contact_history;
       for (std::size_t r = 0; r + cols <= x.values.size(); r += cols)
-        if (held_row(rows, x.values[r]) && (!pair || held_row(rows, x.values[r + 1])))
+        if (held_row(rows, static_cast<std::uint64_t>(x.values[r])) &&
+            (!pair || held_row(rows, static_cast<std::uint64_t>(x.values[r + 1]))))
           part.values.insert(part.values.end(), x.values.begin() + r, x.values.begin() + r + cols);
       part.dims[0] = static_cast<std::int64_t>(part.values.size() / cols);
     } else {

@@ -81,6 +81,10 @@ class AdhesionTable {
                        bool solvation);
 
  private:
+  // The class of diameter d among `classes` of `width` from d_min (the classes not exact).
+  static int width_class(double d, double d_min, double width, int classes) {
+    return std::clamp(static_cast<int>((d - d_min) / width), 0, classes - 1);
+  }
   void tabulate(const ParticleSizes& sizes, const CapillaryParams& cap, const SolvationParams& solv,
                 bool capillary, bool solvation);
   int classes_ = 1, points_ = 2;

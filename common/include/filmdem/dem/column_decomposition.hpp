@@ -32,6 +32,22 @@ class ColumnDecomposition {
   void balance_x(const std::vector<double>& x_weight);
   // New y cuts of each slab from `y_weight`[slab * nbins + bin] (py * bins_per_cut bins each).
   void balance_y(const std::vector<double>& y_weight);
+  // Both: new x cuts, then new y cuts per slab, from the weights of the primaries one process
+  // counts (each(add) calls add(position, weight) for each) with sum(histogram) adding in the
+  // others' (every process then cuts alike). The list builds and rank 0's first cut of the input
+  // both balance through this.
+  template <class Each, class Sum>
+  void balance(Each&& each, Sum&& sum) {
+    std::vector<double> hx(x_bins(), 0.0);
+    each([&](const Vec3& p, double w) { hx[x_bin(p.x())] += w; });
+    sum(hx);
+    balance_x(hx);
+    const auto yb = static_cast<std::size_t>(y_bins());
+    std::vector<double> hy(static_cast<std::size_t>(px_) * yb, 0.0);
+    each([&](const Vec3& p, double w) { hy[slab(p.x()) * yb + y_bin(p.y())] += w; });
+    sum(hy);
+    balance_y(hy);
+  }
   int x_bins() const { return px_ * bins_per_cut; }
   int y_bins() const { return py_ * bins_per_cut; }
   int x_bin(double x) const;
