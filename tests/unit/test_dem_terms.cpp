@@ -1,6 +1,7 @@
 // The physics terms one by one: model check values, tables, derivative of energy, sawtooth,
 // rolling torque, bridge law and breakage.
 #include <cmath>
+#include <cstdint>
 
 #include "check.hpp"
 #include "filmdem/dem/adhesion_table.hpp"
@@ -213,6 +214,62 @@ TEST(break_modes_treat_compression_differently) {
   bridge_stresses(p, b, -5e-8, s3, tau);
   CHECK(s1 > 0 && s2 == 0 && s3 < 0);
   CHECK_NEAR(s1, -s3, 1e-3);
+}
+
+TEST(bridge_break_bound_never_misses_a_break_and_passes_light_bridges) {
+  // bridge_may_break against the exact stresses: random loads from 1% to 300% of either strength,
+  // in every break mode and loads aligned with an axis (where L1 and length agree, the bound is
+  // tightest). A break the exact stresses call for and the bound rejects would be a changed result.
+  SinterBridgeParams p;
+  std::uint64_t state = 12345;
+  auto uniform = [&] {  // xorshift: reproducible, no library dependence
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  auto vec = [&](double length, bool axis) {
+    Eigen::Vector3d v = axis ? Eigen::Vector3d(0, 0, 1)
+                             : Eigen::Vector3d(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+    return Eigen::Vector3d(length * v.normalized());
+  };
+  long exact_breaks = 0, light = 0, light_passed = 0;
+  for (BreakMode mode : {BreakMode::magnitude, BreakMode::tension, BreakMode::signed_tension})
+    for (int t = 0; t < 20000; ++t) {
+      p.break_mode = mode;
+      SinterBridge b;
+      b.bridge_radius = (1 + 4 * uniform()) * 1e-9;
+      const double R = b.bridge_radius, A = M_PI * R * R, I = 0.25 * M_PI * R * R * R * R;
+      const double level = 0.01 + 3 * uniform() * uniform();  // of the strengths, mostly low
+      const bool axis = t % 4 == 0;
+      b.normal_force = vec(level * uniform() * p.tensile_strength * A, axis);
+      b.bend_moment = vec(level * uniform() * p.tensile_strength * I / R, axis);
+      b.shear_force = vec(level * uniform() * p.shear_strength * A, axis);
+      b.twist_moment = vec(level * uniform() * p.shear_strength * 2 * I / R, axis);
+      const double tension = (uniform() - 0.3) * 2 * b.normal_force.norm();
+      double sigma, tau;
+      bridge_stresses(p, b, tension, sigma, tau);
+      const bool breaks = sigma >= p.tensile_strength || tau >= p.shear_strength;
+      const bool may = bridge_may_break(p, b, tension);
+      exact_breaks += breaks;
+      CHECK(!breaks || may);
+      if (level < 0.25) {
+        ++light;
+        light_passed += may;
+      }
+    }
+  // Both outcomes occur, and the bound lets almost no light bridge through (L1 <= sqrt(3) x
+  // length: below 1/(2 sqrt 3) of the strengths, none).
+  CHECK(exact_breaks > 1000);
+  CHECK(light > 10000 && light_passed == 0);
+  // At the strength exactly (an axis-aligned load, L1 = length): the bound says "may".
+  SinterBridge edge;
+  edge.bridge_radius = 2e-9;
+  edge.normal_force = Eigen::Vector3d(p.tensile_strength * M_PI * 4e-18, 0, 0);
+  p.break_mode = BreakMode::magnitude;
+  double sigma, tau;
+  bridge_stresses(p, edge, 0, sigma, tau);
+  CHECK(bridge_may_break(p, edge, 0));
 }
 
 TEST(wall_contact_follows_hertz_and_coulomb) {

@@ -283,7 +283,8 @@ void Engine::build_neighbours() {
                       ": the largest contact diameter, adhesion reach and skin)");
   // Entries (j << 1) | near, near: closer than contact + skin, so the pair may touch before the
   // next rebuild (each particle moves less than half the skin until then).
-  const CellList cells(d_.particles.position, box, cut, domain_->searched());
+  const CellList cells(d_.particles.position, box, cut, domain_->searched(),
+                       d_.particles.contact_radius.data());
   if (d_.chunks.empty()) balance_blocks();  // the first build
   const std::uint32_t* body = motion_->body_of();
   // Ghosts' rows too: they index the pairs whose forces their owners send.
@@ -293,17 +294,15 @@ void Engine::build_neighbours() {
         const std::uint32_t* const body_of = body;
         const std::uint8_t* const owned = d_.particles.owned.data();
         const double* const contact_radius = d_.particles.contact_radius.data();
-        const double cut_extra = d_.list_cut_extra, skin = d_.scene.skin;
-        cells.visit_pairs_of(i, [&](std::size_t, std::size_t j, const Vec3& d) {
+        const double rci = contact_radius[i], cut_extra = d_.list_cut_extra, skin = d_.scene.skin;
+        const bool owned_i = owned[i];
+        cells.visit_in_range_of(i, rci, cut_extra, skin, [&](std::uint32_t j, double r2) {
           // Within a rigid body contacts are internal forces: they would cancel, so they are left
           // out.
           if (body_of && body_of[i] == body_of[j]) return;
-          if (!owned[i] && !owned[j]) return;  // two ghosts: their owners compute the pair
-          const double contact = contact_radius[i] + contact_radius[j];
-          const double range = contact + cut_extra + skin, near = contact + skin;
-          const double r2 = d.squaredNorm();
-          if (r2 < range * range)
-            buf.push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));
+          if (!owned_i && !owned[j]) return;  // two ghosts: their owners compute the pair
+          const double near = rci + contact_radius[j] + skin;
+          buf.push_back(static_cast<std::uint32_t>(j << 1) | (r2 < near * near ? 1u : 0u));
         });
       });
   d_.particles.position_at_build = d_.particles.position;

@@ -135,9 +135,10 @@ void Engine::bridge_block(std::size_t lo, std::size_t hi) {
                           ? Vec3((Ri * spin[i] - Rj * spin[j]) / r)
                           : Vec3(spin[i] - spin[j]);
     sinter_bridge_step(stiffness[b], br, n, r, vn, vt, wrel, dt, update);
-    if (bp.breakable) {
+    const double tension = stiffness[b].normal * (r - br.rest_length);
+    if (bp.breakable && bridge_may_break(bp, br, tension)) {
       double sigma, tau;
-      bridge_stresses(bp, br, stiffness[b].normal * (r - br.rest_length), sigma, tau);
+      bridge_stresses(bp, br, tension, sigma, tau);
       const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
       if (normal || tangential) {
         br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;

@@ -8,7 +8,8 @@
 
 namespace filmdem::dem {
 
-CellList::CellList(const std::vector<Vec3>& x, const Box& box, double cut, const std::uint8_t* mask)
+CellList::CellList(const std::vector<Vec3>& x, const Box& box, double cut, const std::uint8_t* mask,
+                   const double* radius)
     : x_(x), box_(box) {
   const std::size_t n = x.size();
   Vec3 lo = Vec3::Constant(1e300), hi = -lo;
@@ -57,6 +58,10 @@ CellList::CellList(const std::vector<Vec3>& x, const Box& box, double cut, const
   // rather than gathering them across the film.
   sorted_x_.resize(binned);
   for (std::size_t q = 0; q < binned; ++q) sorted_x_[q] = x[items_[q]];
+  if (radius) {
+    sorted_r_.resize(binned);
+    for (std::size_t q = 0; q < binned; ++q) sorted_r_[q] = radius[items_[q]];
+  }
   cut2_ = cut * cut;
 }
 

@@ -249,6 +249,7 @@ void run_branch(const StageCommand& c, BranchStart start) {
     stop = [&](const Observables&) { return st.converged != 0; };
   }
   const long step0 = e.step_count();
+  const long builds0 = e.neighbour_builds();
   const auto t0 = std::chrono::steady_clock::now();
   try {
     run_stage(e, so, film, chain, stop);
@@ -269,11 +270,13 @@ void run_branch(const StageCommand& c, BranchStart start) {
     const long steps = e.step_count() - step0;
     std::fprintf(stderr,
                  "dem-run %s: %ld steps in %.1f s (%.3g particle-steps/s), t %.4g ns, gap %.4g nm, "
-                 "p %.3g MPa, porosity (film) %.4f, bridges broken %ld + %ld\n",
+                 "p %.3g MPa, porosity (film) %.4f, bridges broken %ld + %ld, neighbour-list "
+                 "builds %ld\n",
                  stage_name(c.kind), steps, sec,
                  sec > 0 ? static_cast<double>(steps) * static_cast<double>(primaries) / sec : 0.0,
                  o.time * 1e9, (o.wall_upper - o.wall_lower) * 1e9, o.pressure_upper * 1e-6,
-                 o.porosity_film, o.bridges_broken_normal, o.bridges_broken_tangential);
+                 o.porosity_film, o.bridges_broken_normal, o.bridges_broken_tangential,
+                 e.neighbour_builds() - builds0);
   }
   if (c.kind == StageKind::compact && !st.converged)
     throw DataError("compact: target pressure " + pressure_text(targets[next]) +

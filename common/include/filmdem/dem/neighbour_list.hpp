@@ -20,12 +20,42 @@ namespace filmdem::dem {
 // |d| < cut, d = x_i - x_j (minimum image), in a fixed order for each i.
 class CellList {
  public:
-  // Only the particles with mask[i] set (all without a mask) are binned and visited.
+  // Only the particles with mask[i] set (all without a mask) are binned and visited. With
+  // `radius`, each binned particle's radius is kept in cell order beside its position, for
+  // visit_in_range_of.
   CellList(const std::vector<Vec3>& x, const Box& box, double cut,
-           const std::uint8_t* mask = nullptr);
+           const std::uint8_t* mask = nullptr, const double* radius = nullptr);
+
+  // visit(j, r2) for each j > i with r2 = |d|^2 < range^2, range = (r_i + r_j + beyond) + skin
+  // (the list's pair range, in the engine's order of the sums), d = x_i - x_j (minimum image),
+  // in the order visit_pairs_of gives. The cell list must keep radii. The pair test comes before
+  // anything else is read: candidates out of range (most of the cells' contents) cost only their
+  // distance, and the index test, whose outcome is random, shares its branch with it.
+  template <class Visit>
+  void visit_in_range_of(std::size_t i, double ri, double beyond, double skin,
+                         Visit&& visit) const {
+    const double* const sorted_r = sorted_r_.data();
+    scan_cells(i, [&](std::uint32_t q, std::uint32_t j, const Vec3& d) {
+      const double r2 = d.squaredNorm();
+      const double range = ri + sorted_r[q] + beyond + skin;
+      if ((r2 < range * range) & (j > i)) visit(j, r2);
+    });
+  }
 
   template <class Visit>
   void visit_pairs_of(std::size_t i, Visit&& visit) const {
+    const double cut2 = cut2_;
+    scan_cells(i, [&](std::uint32_t, std::uint32_t j, const Vec3& d) {
+      if (j > i && d.squaredNorm() < cut2) visit(i, j, d);
+    });
+  }
+
+ private:
+  // candidate(q, j, d) for every binned particle j (at q in cell order) of the cells around i's,
+  // d = x_i - x_j (minimum image), the cells in z, y, x order and each cell's particles in index
+  // order.
+  template <class Candidate>
+  void scan_cells(std::size_t i, Candidate&& candidate) const {
     const int c[3] = {cell_of(x_[i], 0), cell_of(x_[i], 1), cell_of(x_[i], 2)};
     int span[3][2];
     for (int k = 0; k < 3; ++k) {
@@ -46,7 +76,6 @@ class CellList {
     // the members as far as the compiler knows, and they would be loaded again per candidate.
     const Vec3 xi = x_[i];
     const PeriodicImage box(box_);
-    const double cut2 = cut2_;
     const int nc[3] = {nc_[0], nc_[1], nc_[2]};
     const std::uint32_t *const cell_start = start_.data(), *const items = items_.data();
     const Vec3* const sorted_x = sorted_x_.data();
@@ -58,18 +87,15 @@ class CellList {
         for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
           const std::size_t cc = row + static_cast<std::size_t>(wrap_cell(ax, nc[0]));
           for (std::uint32_t q = cell_start[cc]; q < cell_start[cc + 1]; ++q) {
-            const std::uint32_t j = items[q];
-            if (j <= i) continue;
             Vec3 d = xi - sorted_x[q];
             minimum_image(d, box);
-            if (d.squaredNorm() < cut2) visit(i, j, d);
+            candidate(q, items[q], d);
           }
         }
       }
     }
   }
 
- private:
   int cell_of(const Vec3& p, int k) const {
     int c = static_cast<int>(std::floor((p[k] - origin_[k]) / h_[k]));
     if (box_.periodic[k]) c = ((c % nc_[k]) + nc_[k]) % nc_[k];
@@ -80,7 +106,8 @@ class CellList {
   int nc_[3] = {1, 1, 1};
   double h_[3] = {0, 0, 0}, origin_[3] = {0, 0, 0}, cut2_ = 0;
   std::vector<std::uint32_t> start_, items_;
-  std::vector<Vec3> sorted_x_;  // x of items_[q]
+  std::vector<Vec3> sorted_x_;    // x of items_[q]
+  std::vector<double> sorted_r_;  // radius of items_[q], where kept
 };
 
 // visit(i, j, d) for every pair closer than cut, each pair once (j > i); rows in parallel.

@@ -90,6 +90,30 @@ inline void bridge_stresses(const SinterBridgeParams& p, const SinterBridge& b, 
   tau = b.shear_force.norm() / A + b.twist_moment.norm() * R / J;
 }
 
+// Whether the bridge's rim stresses may reach a strength: bridge_stresses' two sums with each
+// load's length replaced by its L1 norm (never smaller) and one division for the three section
+// factors (1/A = R / (pi R^3), R/I = 4 / (pi R^3), R/J = 2 / (pi R^3)), plus a margin far above
+// the rounding of either computation. False only where bridge_stresses' exact values lie below
+// both strengths: the break test computes those only for the bridges this lets through (most
+// bridges carry a small part of their strength: the four lengths' square roots and four
+// divisions were a quarter of the bridge loop).
+inline bool bridge_may_break(const SinterBridgeParams& p, const SinterBridge& b, double tension) {
+  auto l1 = [](const Eigen::Vector3d& v) {
+    return std::fabs(v.x()) + std::fabs(v.y()) + std::fabs(v.z());
+  };
+  const double R = b.bridge_radius, inv = 1.0 / (M_PI * R * R * R);
+  const double N = p.break_mode == BreakMode::magnitude ? l1(b.normal_force)
+                   : p.break_mode == BreakMode::tension ? std::max(0.0, tension)
+                                                        : tension;
+  const double n_part = N * (R * inv), bend_part = l1(b.bend_moment) * (4 * inv);
+  const double shear_part = l1(b.shear_force) * (R * inv),
+               twist_part = l1(b.twist_moment) * (2 * inv);
+  constexpr double margin = 1e-9;
+  const double sigma = n_part + bend_part + margin * (std::fabs(n_part) + bend_part);
+  const double tau = (shear_part + twist_part) * (1 + margin);
+  return sigma >= p.tensile_strength || tau >= p.shear_strength;
+}
+
 // Re-projects a stored vector onto the plane normal to n, keeping its length.
 inline void keep_tangential(Eigen::Vector3d& v, const Eigen::Vector3d& n) {
   const double len = v.norm();
