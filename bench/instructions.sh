@@ -25,7 +25,7 @@ parts() {
       else if ($0 ~ /build_neighbours|NeighbourList::build|CellList/) p["build"] += n
       else if ($0 ~ /Engine::step\(|kick_drift|FreeMotion::kick|RigidMotion::kick/) p["step"] += n
       else if ($0 ~ /compute_forces|wall_forces/) p["sums"] += n
-      else if ($0 ~ /bridge_forces/) p["bridges"] += n
+      else if ($0 ~ /bridge_forces|bridge_block/) p["bridges"] += n
     }
     END { printf "%.1f %.1f %.1f %.1f %.1f %.1f\n", p["pair"] / 1e6, p["build"] / 1e6,
           p["step"] / 1e6, p["sums"] / 1e6, p["bridges"] / 1e6, total / 1e6 }'

@@ -1,6 +1,8 @@
 // NeighbourList: rows in increasing partner order, slots for the near pairs only, the transposed
 // index, and contact history carried across rebuilds for the pairs that stay.
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <set>
 #include <utility>
 #include <vector>
@@ -128,4 +130,57 @@ TEST(a_slot_written_as_a_row_and_read_back_is_the_same_history) {
   b.set_from_row(u, old);
   CHECK_EQ(static_cast<int>(b.in_contact[u]), 0);
   CHECK(b.history_of(u)[0] == a.history_of(s)[0]);
+}
+
+TEST(the_cell_search_finds_every_pair_in_range_and_no_other) {
+  // CellList::visit_in_range_of against all pairs: mixed radii (one ten times the smallest),
+  // a periodic box in x and y with primaries on and just inside its edges, some not binned.
+  // Independent expectation: the minimum-image distance of every pair, by brute force.
+  Box box;
+  box.edges = Vec3(60e-9, 45e-9, 80e-9);
+  box.periodic = {true, true, false};
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  std::uint64_t state = 99;
+  auto uniform = [&] {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (int p = 0; p < 600; ++p) {
+    x.emplace_back(uniform() * box.edges.x(), uniform() * box.edges.y(), uniform() * 30e-9);
+    r.push_back(p % 37 == 0 ? 6e-9 : 0.6e-9 + 2.4e-9 * uniform());
+  }
+  x[1].x() = 0;
+  x[2].x() = box.edges.x();  // on the edge: the same place as x = 0
+  x[3].y() = std::nextafter(box.edges.y(), 0.0);
+  x[4] = x[1] + Vec3(0, 0, 1e-9);
+  std::vector<std::uint8_t> binned(x.size(), 1);
+  for (std::size_t p = 5; p < x.size(); p += 7) binned[p] = 0;
+  const double beyond = 1.5e-9, skin = 1e-9;
+  double rmax = 0;
+  for (double v : r) rmax = std::max(rmax, v);
+  const CellList cells(x, box, 2 * rmax + beyond + skin, binned.data(), r.data());
+  const PeriodicImage image(box);
+  long found = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    std::set<std::uint32_t> expected, got;
+    for (std::size_t j = i + 1; j < x.size(); ++j) {
+      if (!binned[j]) continue;
+      Vec3 d = x[i] - x[j];
+      minimum_image(d, image);
+      const double range = r[i] + r[j] + beyond + skin;
+      if (d.squaredNorm() < range * range) expected.insert(static_cast<std::uint32_t>(j));
+    }
+    cells.visit_in_range_of(i, r[i], beyond, skin, [&](std::uint32_t j, double r2) {
+      Vec3 d = x[i] - x[j];
+      minimum_image(d, image);
+      CHECK(r2 == d.squaredNorm());
+      CHECK(got.insert(j).second);  // each pair once
+    });
+    CHECK(got == expected);
+    found += static_cast<long>(expected.size());
+  }
+  CHECK(found > 600);  // the test sees pairs: about 3 a primary
 }
