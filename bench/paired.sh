@@ -6,9 +6,11 @@
 # the best round is the one nearest the binary's own speed).
 # Usage: bench/paired.sh OLD_DEM_RUN NEW_DEM_RUN FILM.h5 [STEPS] [ROUNDS]
 # Environment: SETS (effect sets separated by spaces; default contacts-only, bonded, full),
-# THREADS (default "1 2").
+# THREADS (default "1 2"), NEW_FILM (the film NEW runs on, default FILM: one binary on two orders
+# of a film is bench/film_order.sh).
 set -euo pipefail
 OLD=$1 NEW=$2 FILM=$3
+NEW_FILM=${NEW_FILM:-$FILM}
 STEPS=${4:-1000}
 ROUNDS=${5:-5}
 SETS=${SETS:-hertz,damping,sliding,rolling hertz,damping,sliding,rolling,bridges,walls capillary,solvation,hertz,damping,sliding,rolling,bridges,walls}
@@ -16,10 +18,10 @@ THREADS=${THREADS:-1 2}
 export OMP_WAIT_POLICY=passive
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-rate() { OMP_NUM_THREADS=$2 "$1" run "$FILM" --steps "$STEPS" --observe-every "$STEPS" --effects "$3" -o "$T/o.h5" 2>&1 |
+rate() { OMP_NUM_THREADS=$2 "$1" run "$4" --steps "$STEPS" --observe-every "$STEPS" --effects "$3" -o "$T/o.h5" 2>&1 |
   grep -o '([0-9.e+]* particle-steps/s)' | tr -d '(' | awk '{print $1}'; }
 med() { sort -g | awk '{a[NR]=$1} END{m=(NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2; printf "%.3g", m}'; }
-echo "film: $FILM, $STEPS steps per run, $ROUNDS rounds; $(nproc) cores, $(date -u +%F)"
+echo "film: $FILM$([ "$NEW_FILM" = "$FILM" ] || echo " (after: $NEW_FILM)"), $STEPS steps per run, $ROUNDS rounds; $(nproc) cores, $(date -u +%F)"
 echo
 echo "| effects | threads | before | after | after / before (median, range) | best after / best before |"
 echo "|---|---|---|---|---|---|"
@@ -30,9 +32,9 @@ for set in $SETS; do
       # The order alternates between rounds: the second of two runs in a row was measured up to
       # 2% slower or faster than the first on this machine (the same binary twice).
       if [ $((r % 2)) = 1 ]; then
-        a=$(rate "$OLD" "$th" "$set"); b=$(rate "$NEW" "$th" "$set")
+        a=$(rate "$OLD" "$th" "$set" "$FILM"); b=$(rate "$NEW" "$th" "$set" "$NEW_FILM")
       else
-        b=$(rate "$NEW" "$th" "$set"); a=$(rate "$OLD" "$th" "$set")
+        b=$(rate "$NEW" "$th" "$set" "$NEW_FILM"); a=$(rate "$OLD" "$th" "$set" "$FILM")
       fi
       echo "$a" >> "$T/old"; echo "$b" >> "$T/new"
       awk -v a="$a" -v b="$b" 'BEGIN{printf "%.4f\n", b / a}' >> "$T/ratio"
