@@ -84,12 +84,22 @@ class CellList {
       for (int ay = span[1][0]; ay <= span[1][1]; ++ay) {
         const std::size_t row = (wz * nc[1] + static_cast<std::size_t>(wrap_cell(ay, nc[1]))) *
                                 static_cast<std::size_t>(nc[0]);
-        for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
-          const std::size_t cc = row + static_cast<std::size_t>(wrap_cell(ax, nc[0]));
-          for (std::uint32_t q = cell_start[cc]; q < cell_start[cc + 1]; ++q) {
+        // The cells of a row that need no wrap are consecutive, and so are their particles: one
+        // run of them (a loop per cell, of a few candidates each, cost more than their tests).
+        auto run = [&](std::size_t first_cell, std::size_t end_cell) {
+          for (std::uint32_t q = cell_start[first_cell]; q < cell_start[end_cell]; ++q) {
             Vec3 d = xi - sorted_x[q];
             minimum_image(d, box);
             candidate(q, items[q], d);
+          }
+        };
+        if (span[0][0] >= 0 && span[0][1] < nc[0]) {
+          run(row + static_cast<std::size_t>(span[0][0]),
+              row + static_cast<std::size_t>(span[0][1]) + 1);
+        } else {
+          for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
+            const std::size_t cc = row + static_cast<std::size_t>(wrap_cell(ax, nc[0]));
+            run(cc, cc + 1);
           }
         }
       }
