@@ -93,70 +93,105 @@ void Engine::bridge_block(std::size_t lo, std::size_t hi) {
               *const torque_j = d_.bridges.torque_j.data();
   const std::uint32_t* const of_i = d_.bridges.of_i.data();
   const double now = time_;
-  for (std::uint32_t q = d_.bridges.of_i_start[lo]; q < d_.bridges.of_i_start[hi]; ++q) {
-    const std::uint32_t b = of_i[q];
-    SinterBridge& br = bridges[b];
-    // A bridge without loads this step (broken, or breaking now): zero force and torques, each
-    // written once (the intact ones get theirs at the end).
-    auto unloaded = [&] {
-      force[b].setZero();
-      torque_i[b].setZero();
-      torque_j[b].setZero();
-    };
-    if (br.status != BridgeStatus::intact) {
-      unloaded();
-      continue;
-    }
-    const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
-    Vec3 d = position[i] - position[j];
-    minimum_image(d, box);
-    const double r = d.norm();
-    const Vec3 n = d / r;
-    double Ri = radius[i], Rj = radius[j];
-    double li = r * Ri / (Ri + Rj), lj = r - li;  // contact point divides r by the radii
-    BridgeUpdate update;
-    if constexpr (Conventions) {
-      const double Rci = contact_radius[i], Rcj = contact_radius[j];
-      if (bp.dem_lever_arms) {
-        li = Rci;
-        lj = Rcj;
-      }
-      if (bp.dem_radii_rotation) {
-        Ri = Rci;
-        Rj = Rcj;
-      }
-      if (bp.twist_gap_defect && r > Rci + Rcj) update.axial_scale = r;
-      update.incremental = bp.incremental_loads;
-    }
-    const Vec3 vrel = velocity[i] - velocity[j] - (li * spin[i] + lj * spin[j]).cross(n);
-    const double vn = vrel.dot(n);
-    const Vec3 vt = vrel - vn * n;
-    const Vec3 wrel = bp.rotation == BridgeRotation::authors
-                          ? Vec3((Ri * spin[i] - Rj * spin[j]) / r)
-                          : Vec3(spin[i] - spin[j]);
-    sinter_bridge_step(stiffness[b], br, n, r, vn, vt, wrel, dt, update);
-    const double tension = stiffness[b].normal * (r - br.rest_length);
-    if (bp.breakable && bridge_may_break(bp, br, tension)) {
-      double sigma, tau;
-      bridge_stresses(bp, br, tension, sigma, tau);
-      const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
-      if (normal || tangential) {
-        br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
-        br.break_time = now;
-        Vec3 mid = position[j] + 0.5 * d;
-        br.break_position = mid;
-        br.break_sigma = sigma;
-        br.break_tau = tau;
-        if (!Conventions || !bp.force_on_break_step) {
-          unloaded();
-          continue;
+  // The bridges in batches: first each one's axis and, in our update, its re-projected loads
+  // (sinter_bridge_reproject), then each one's increments, break test and loads. One bridge's
+  // chain of square roots and divisions (its length, axis, and the two re-projections' lengths)
+  // was the loop's time while each bridge ran to its end before the next began (perf annotate:
+  // the samples after sqrtsd and divsd); the first part of a batch gives the core independent
+  // chains to overlap. Within a bridge the operations and their order are sinter_bridge_step's.
+  constexpr std::uint32_t batch = 16;
+  struct Axis {
+    Vec3 d, n;
+    double r, li, lj, Ri, Rj;
+  };
+  Axis axes[batch];
+  const bool reproject_first = !Conventions || !bp.incremental_loads;
+  const std::uint32_t q_end = d_.bridges.of_i_start[hi];
+  for (std::uint32_t q0 = d_.bridges.of_i_start[lo]; q0 < q_end; q0 += batch) {
+    const std::uint32_t count = std::min(batch, q_end - q0);
+    for (std::uint32_t m = 0; m < count; ++m) {
+      const std::uint32_t b = of_i[q0 + m];
+      SinterBridge& br = bridges[b];
+      if (br.status != BridgeStatus::intact) continue;
+      Axis& a = axes[m];
+      const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
+      a.d = position[i] - position[j];
+      minimum_image(a.d, box);
+      a.r = a.d.norm();
+      a.n = a.d / a.r;
+      a.Ri = radius[i];
+      a.Rj = radius[j];
+      a.li = a.r * a.Ri / (a.Ri + a.Rj);  // contact point divides r by the radii
+      a.lj = a.r - a.li;
+      if constexpr (Conventions) {
+        if (bp.dem_lever_arms) {
+          a.li = contact_radius[i];
+          a.lj = contact_radius[j];
+        }
+        if (bp.dem_radii_rotation) {
+          a.Ri = contact_radius[i];
+          a.Rj = contact_radius[j];
         }
       }
+      if (reproject_first) sinter_bridge_reproject(stiffness[b], br, a.n, a.r);
     }
-    force[b] = br.normal_force + br.shear_force;
-    const Vec3 moment = br.twist_moment + br.bend_moment;
-    torque_i[b] = moment + (-li * n).cross(br.shear_force);
-    torque_j[b] = -moment - (lj * n).cross(br.shear_force);
+    for (std::uint32_t m = 0; m < count; ++m) {
+      const std::uint32_t b = of_i[q0 + m];
+      SinterBridge& br = bridges[b];
+      // A bridge without loads this step (broken, or breaking now): zero force and torques, each
+      // written once (the intact ones get theirs at the end).
+      auto unloaded = [&] {
+        force[b].setZero();
+        torque_i[b].setZero();
+        torque_j[b].setZero();
+      };
+      if (br.status != BridgeStatus::intact) {
+        unloaded();
+        continue;
+      }
+      const Axis& a = axes[m];
+      const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
+      const Vec3& n = a.n;
+      const double r = a.r;
+      BridgeUpdate update;
+      if constexpr (Conventions) {
+        if (bp.twist_gap_defect && r > contact_radius[i] + contact_radius[j])
+          update.axial_scale = r;
+        update.incremental = bp.incremental_loads;
+      }
+      const Vec3 vrel = velocity[i] - velocity[j] - (a.li * spin[i] + a.lj * spin[j]).cross(n);
+      const double vn = vrel.dot(n);
+      const Vec3 vt = vrel - vn * n;
+      const Vec3 wrel = bp.rotation == BridgeRotation::authors
+                            ? Vec3((a.Ri * spin[i] - a.Rj * spin[j]) / r)
+                            : Vec3(spin[i] - spin[j]);
+      if (reproject_first)
+        sinter_bridge_increment(stiffness[b], br, n, vt, wrel, dt, update);
+      else
+        sinter_bridge_step(stiffness[b], br, n, r, vn, vt, wrel, dt, update);
+      const double tension = stiffness[b].normal * (r - br.rest_length);
+      if (bp.breakable && bridge_may_break(bp, br, tension)) {
+        double sigma, tau;
+        bridge_stresses(bp, br, tension, sigma, tau);
+        const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
+        if (normal || tangential) {
+          br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
+          br.break_time = now;
+          Vec3 mid = position[j] + 0.5 * a.d;
+          br.break_position = mid;
+          br.break_sigma = sigma;
+          br.break_tau = tau;
+          if (!Conventions || !bp.force_on_break_step) {
+            unloaded();
+            continue;
+          }
+        }
+      }
+      force[b] = br.normal_force + br.shear_force;
+      const Vec3 moment = br.twist_moment + br.bend_moment;
+      torque_i[b] = moment + (-a.li * n).cross(br.shear_force);
+      torque_j[b] = -moment - (a.lj * n).cross(br.shear_force);
+    }
   }
 }
 

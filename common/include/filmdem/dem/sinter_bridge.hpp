@@ -133,6 +133,30 @@ struct BridgeUpdate {
   double axial_scale = 1.0;
 };
 
+// The first part of a step of our update (not `incremental`): the total normal force at the new
+// length and the stored tangential loads re-projected onto the new axis n. It reads no velocity,
+// so the bridge loop takes it for a batch of bridges before their second parts
+// (engine_bridges.cpp).
+inline void sinter_bridge_reproject(const BridgeStiffness& k, SinterBridge& b,
+                                    const Eigen::Vector3d& n, double r) {
+  b.normal_force = k.normal * (b.rest_length - r) * n;
+  keep_tangential(b.shear_force, n);
+  keep_tangential(b.bend_moment, n);
+}
+
+// The second part of a step: the increments of shear force, twist and bending moments from the
+// relative velocities.
+inline void sinter_bridge_increment(const BridgeStiffness& k, SinterBridge& b,
+                                    const Eigen::Vector3d& n, const Eigen::Vector3d& v_t,
+                                    const Eigen::Vector3d& w_rel, double dt,
+                                    const BridgeUpdate& u = {}) {
+  b.shear_force -= k.shear * dt * v_t;
+  const double twist = b.twist_moment.dot(n);
+  const double wn = u.axial_scale * w_rel.dot(n);
+  b.twist_moment = (twist - k.twist * dt * wn) * n;
+  b.bend_moment -= k.bend * dt * (w_rel - wn * n);
+}
+
 // One step of the bridge law. n: unit vector from j to i; r: centre distance; v_n, v_t: normal and
 // tangential relative velocity at the bridge; w_rel: relative angular velocity by the chosen
 // measure. Updates the stored loads of `b` (normal and shear force on i, moments on i).
@@ -145,15 +169,9 @@ inline void sinter_bridge_step(const BridgeStiffness& k, SinterBridge& b, const 
     b.shear_force -= b.shear_force.dot(n) * n;
     b.bend_moment -= b.bend_moment.dot(n) * n;
   } else {
-    b.normal_force = k.normal * (b.rest_length - r) * n;
-    keep_tangential(b.shear_force, n);
-    keep_tangential(b.bend_moment, n);
+    sinter_bridge_reproject(k, b, n, r);
   }
-  b.shear_force -= k.shear * dt * v_t;
-  const double twist = b.twist_moment.dot(n);
-  const double wn = u.axial_scale * w_rel.dot(n);
-  b.twist_moment = (twist - k.twist * dt * wn) * n;
-  b.bend_moment -= k.bend * dt * (w_rel - wn * n);
+  sinter_bridge_increment(k, b, n, v_t, w_rel, dt, u);
 }
 
 }  // namespace filmdem::dem
