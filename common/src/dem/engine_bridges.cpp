@@ -101,8 +101,8 @@ void Engine::bridge_block(std::size_t lo, std::size_t hi) {
   // chains to overlap. Within a bridge the operations and their order are sinter_bridge_step's.
   constexpr std::uint32_t batch = 16;
   struct Axis {
-    Vec3 d, n;
-    double r, li, lj, Ri, Rj;
+    Vec3 d, n, vt, wrel;
+    double r, vn, li, lj;
   };
   Axis axes[batch];
   const bool reproject_first = !Conventions || !bp.incremental_loads;
@@ -119,9 +119,8 @@ void Engine::bridge_block(std::size_t lo, std::size_t hi) {
       minimum_image(a.d, box);
       a.r = a.d.norm();
       a.n = a.d / a.r;
-      a.Ri = radius[i];
-      a.Rj = radius[j];
-      a.li = a.r * a.Ri / (a.Ri + a.Rj);  // contact point divides r by the radii
+      double Ri = radius[i], Rj = radius[j];
+      a.li = a.r * Ri / (Ri + Rj);  // contact point divides r by the radii
       a.lj = a.r - a.li;
       if constexpr (Conventions) {
         if (bp.dem_lever_arms) {
@@ -129,10 +128,15 @@ void Engine::bridge_block(std::size_t lo, std::size_t hi) {
           a.lj = contact_radius[j];
         }
         if (bp.dem_radii_rotation) {
-          a.Ri = contact_radius[i];
-          a.Rj = contact_radius[j];
+          Ri = contact_radius[i];
+          Rj = contact_radius[j];
         }
       }
+      const Vec3 vrel = velocity[i] - velocity[j] - (a.li * spin[i] + a.lj * spin[j]).cross(a.n);
+      a.vn = vrel.dot(a.n);
+      a.vt = vrel - a.vn * a.n;
+      a.wrel = bp.rotation == BridgeRotation::authors ? Vec3((Ri * spin[i] - Rj * spin[j]) / a.r)
+                                                      : Vec3(spin[i] - spin[j]);
       if (reproject_first) sinter_bridge_reproject(stiffness[b], br, a.n, a.r);
     }
     for (std::uint32_t m = 0; m < count; ++m) {
@@ -159,16 +163,10 @@ void Engine::bridge_block(std::size_t lo, std::size_t hi) {
           update.axial_scale = r;
         update.incremental = bp.incremental_loads;
       }
-      const Vec3 vrel = velocity[i] - velocity[j] - (a.li * spin[i] + a.lj * spin[j]).cross(n);
-      const double vn = vrel.dot(n);
-      const Vec3 vt = vrel - vn * n;
-      const Vec3 wrel = bp.rotation == BridgeRotation::authors
-                            ? Vec3((a.Ri * spin[i] - a.Rj * spin[j]) / r)
-                            : Vec3(spin[i] - spin[j]);
       if (reproject_first)
-        sinter_bridge_increment(stiffness[b], br, n, vt, wrel, dt, update);
+        sinter_bridge_increment(stiffness[b], br, n, a.vt, a.wrel, dt, update);
       else
-        sinter_bridge_step(stiffness[b], br, n, r, vn, vt, wrel, dt, update);
+        sinter_bridge_step(stiffness[b], br, n, r, a.vn, a.vt, a.wrel, dt, update);
       const double tension = stiffness[b].normal * (r - br.rest_length);
       if (bp.breakable && bridge_may_break(bp, br, tension)) {
         double sigma, tau;
