@@ -95,11 +95,11 @@ void Engine::bridge_block(std::size_t lo, std::size_t hi) {
   const double now = time_;
   // The bridges in batches: first each one's axis, relative velocities and, in our update, its
   // re-projected loads (sinter_bridge_reproject), then each one's increments, break test and
-  // loads. One bridge's
-  // chain of square roots and divisions (its length, axis, and the two re-projections' lengths)
-  // was the loop's time while each bridge ran to its end before the next began (perf annotate:
-  // the samples after sqrtsd and divsd); the first part of a batch gives the core independent
-  // chains to overlap. Within a bridge the operations and their order are sinter_bridge_step's.
+  // loads. One bridge's chain of square roots and divisions (its length, axis, and the two
+  // re-projections' lengths) was the loop's time while each bridge ran to its end before the
+  // next began (perf annotate: the samples after sqrtsd and divsd); the first part of a batch
+  // gives the core independent chains to overlap. Within a bridge the operations and their
+  // order are sinter_bridge_step's.
   constexpr std::uint32_t batch = 16;
   struct Axis {
     Vec3 d, n, vt, wrel;
