@@ -19,7 +19,7 @@ const ScanGrid& scan_grid() {
   static const ScanGrid grid = [] {
     ScanGrid g;
     for (int k = 0; k <= scan_steps; ++k) {
-      g.b[k] = k == 0 ? scan_top : scan_top - (scan_top - scan_bottom) * k / scan_steps;
+      g.b[k] = scan_top - (scan_top - scan_bottom) * k / scan_steps;  // exactly scan_top at k = 0
       g.cos_b[k] = std::cos(g.b[k]);
       g.sin_b[k] = std::sin(g.b[k]);
     }
