@@ -2,7 +2,15 @@
 # dem-run beside LIGGGHTS (3.8.0) and LAMMPS (GRANULAR) on the same films, cores and minutes.
 # Usage: bench/peers.sh [BUILD_DIR] [ROUNDS]   (needs the built tools and bench/peer_stiffness)
 # Environment: FILMS (default "20k 100k compacted"), THREADS (default "1 2"), WORK (a folder kept
-# between runs for the films; default a temporary one), STEPS_20K, STEPS_100K, STEPS_COMPACTED.
+# between runs for the films; default a temporary one), STEPS_20K, STEPS_100K, STEPS_COMPACTED,
+# DT (the benchmark runs' time step, default 5e-13 s; the check always runs at 5e-13 s).
+#
+# At the default time step the films do not hold together: without adhesion their primaries push
+# apart from their contact overlap, in all three codes alike (the compacted film's coordination
+# falls from 3.17 to 1.75 within 50 steps and to 0.13 within 500), so most of a run's steps have
+# few contacts, and their cost is the lists' rebuilds. DT=5e-15 measures the films as the adhesion
+# and bridges hold them in a compaction: over 1,000 steps the primaries move a hundredth as far,
+# every contact of step 0 lasts the whole run, and no code rebuilds its list.
 #
 # 1. Checks that the peers do what dem-run does: on a film of equal primaries (one size class, so
 #    that one Hertz constant is exactly ours), kinetic energy and coordination after 500 and 1000
@@ -21,6 +29,7 @@ B=$(cd "${1:-$HERE/build}" && pwd)
 ROUNDS=${2:-3}
 FILMS=${FILMS:-20k 100k compacted}
 THREADS=${THREADS:-1 2}
+DT=${DT:-5e-13}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_WAIT_POLICY=passive
 
 missing=()
@@ -61,7 +70,7 @@ neigh_modify delay 0 every 1 check yes"
 # mean coordination every THERMO steps).
 run_and_report() {
   cat <<EOF
-timestep 5e-13
+timestep ${3:-5e-13}
 fix 1 all nve/sphere
 compute cnt all contact/atom
 compute csum all reduce sum c_cnt
@@ -74,7 +83,7 @@ run $1
 EOF
 }
 
-# liggghts_input DATA STEPS YOUNG COR MU MUR THERMO
+# liggghts_input DATA STEPS YOUNG COR MU MUR THERMO [DT]
 liggghts_input() {
   cat <<EOF
 atom_style granular
@@ -93,11 +102,11 @@ fix m4 all property/global coefficientFriction peratomtypepair 1 $5
 fix m5 all property/global coefficientRollingFriction peratomtypepair 1 $6
 pair_style gran model hertz tangential $([ "$5" = 0 ] && echo no_history || echo history) $([ "$6" = 0 ] || echo "rolling_friction epsd2")
 pair_coeff * *
-$(run_and_report "$2" "$7")
+$(run_and_report "$2" "$7" "${8:-5e-13}")
 EOF
 }
 
-# lammps_input DATA STEPS KN ETA TANGENTIAL ROLLING THERMO
+# lammps_input DATA STEPS KN ETA TANGENTIAL ROLLING THERMO [DT]
 lammps_input() {
   cat <<EOF
 units si
@@ -108,7 +117,7 @@ pair_style granular
 pair_coeff * * hertz $3 $4 damping velocity tangential $5 $6
 $NEIGH
 comm_modify vel yes
-$(run_and_report "$2" "$7")
+$(run_and_report "$2" "$7" "${8:-5e-13}")
 EOF
 }
 
@@ -216,8 +225,8 @@ for film in $FILMS; do
   eta=$(awk -v r="$(param "$T/$film.hertz" R_eff)" 'BEGIN{printf "%.9g", 5e6 * 4 * r * r}')
   # Tangential and rolling stiffness of the order of the Hertz force at delta_0 over our slip
   # length (a few N/m); friction 0.3, rolling friction 0.1: their values do not change the cost.
-  liggghts_input "$film.lig.data" "$steps" "$young" 0.5 0.3 0.1 "$steps" > "$T/in.$film.lig"
-  lammps_input "$film.lmp.data" "$steps" "$kn" "$eta" "linear_history 5 0 0.3" "rolling sds 5 0 0.1" "$steps" > "$T/in.$film.lmp"
+  liggghts_input "$film.lig.data" "$steps" "$young" 0.5 0.3 0.1 "$steps" "$DT" > "$T/in.$film.lig"
+  lammps_input "$film.lmp.data" "$steps" "$kn" "$eta" "linear_history 5 0 0.3" "rolling sds 5 0 0.1" "$steps" "$DT" > "$T/in.$film.lmp"
   n=$(awk '/ atoms$/{print $1}' "$T/$film.lmp.data")
   # The same contact pairs at step 0 in all three codes.
   c0=$("$B/dem-run" run "$T/$film.h5" --steps 0 --effects $CONTACTS -q --table - -o "$T/o.h5" 2>&1 | awk 'NR==2{print $4}')
@@ -233,7 +242,7 @@ for film in $FILMS; do
       for set in contacts bonded full; do
         eff=$([ $set = contacts ] && echo $CONTACTS || { [ $set = bonded ] && echo $BONDED || echo $FULL; })
         RATE[$film,$th,$set,$r]=$(OMP_NUM_THREADS=$th "$B/dem-run" run "$T/$film.h5" --steps "$steps" \
-          --observe-every "$steps" --effects "$eff" -o "$T/o.h5" 2>&1 | our_rate)
+          --dt "$DT" --observe-every "$steps" --effects "$eff" -o "$T/o.h5" 2>&1 | our_rate)
       done
       RATE[$film,$th,liggghts,$r]=$(run_peer liggghts "$T/in.$film.lig" "$th" | peer_rate)
       RATE[$film,$th,lammps,$r]=$(run_peer lmp "$T/in.$film.lmp" "$th" | peer_rate)
@@ -243,7 +252,7 @@ for film in $FILMS; do
 done
 
 echo
-echo "Particle-steps per second per core, median of $ROUNDS rounds (each round runs every code once,"
+echo "Time step $DT s. Particle-steps per second per core, median of $ROUNDS rounds (each round runs every code once,"
 echo "one after the other); ratios are the medians of the per-round ratios, with their range."
 echo
 echo "| film | cores | LIGGGHTS | LAMMPS | dem-run contacts | vs LIGGGHTS | vs LAMMPS | + bridges, walls | vs LIGGGHTS | full model | 2-core efficiency (contacts / bonded / full / LIGGGHTS / LAMMPS) |"
