@@ -6,9 +6,9 @@
 # Usage: bench/peer_instructions.sh BUILD_DIR WORK [FILMS]
 #   WORK: a bench/peers.sh WORK folder (its films FILM.h5, their data files and the peer inputs
 #   in.FILM.lig, in.FILM.lmp); FILMS default "compacted 20k". Needs valgrind.
-# Every run takes the peer inputs' time step (bench/peers.sh's DT: `DT=5e-15 bench/peers.sh`
-# leaves inputs whose films hold their contacts). Environment: STEPS, the steps of every run
-# (default: the peer inputs' own), RUNS (default 3).
+# Environment: DT, the time step of every run (default the peer inputs' own: bench/peers.sh's
+# DT; 5e-15 holds the films' contacts over the run), STEPS, the steps of every run (default the
+# peer inputs' own), RUNS (default 3).
 # The step's instructions are those of a run of the input's steps less those of a run of 0 steps
 # (setup, the first list build and output cancel). One run of each under callgrind: the count
 # does not depend on the machine's load; the rates do (run it on an otherwise idle machine).
@@ -30,6 +30,7 @@ effects() { case $1 in contacts) echo $CONTACTS ;; bonded) echo $BONDED ;; full)
 median() { sort -g | awk '{a[NR]=$1} END{print (NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 peer_rate() { sed -n 's/^Loop time of \([0-9.e+-]*\) on [0-9]* procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' | awk '{printf "%.6g\n", $2 * $3 / $1}'; }
 our_rate() { grep -o '([0-9.e+]* particle-steps/s)' | tr -d '(' | awk '{print $1}'; }
+time_step() { echo "${DT:-$(awk '$1 == "timestep" {print $2}' "$WORK/in.$1.lig")}"; }
 # run CODE FILM STEPS [PREFIX...]: one run, its log on stdout
 run() {
   local code=$1 film=$2 steps=$3; shift 3
@@ -37,11 +38,12 @@ run() {
     liggghts | lmp)
       local ext=$([ "$code" = lmp ] && echo lmp || echo lig)
       sed -e "s/^run .*/run $steps/" -e "s/^thermo [0-9].*/thermo $((steps > 0 ? steps : 1))/" \
+        -e "s/^timestep .*/timestep $(time_step "$film")/" \
         -e "s|^read_data |read_data $WORK/|" "$WORK/in.$film.$ext" > "$T/in.$film.$code.$steps"
       (cd "$T" && "$@" "$code" -in "in.$film.$code.$steps" -log none 2>&1) ;;
     *)
       "$@" "$B/dem-run" run "$WORK/$film.h5" --steps "$steps" --observe-every "$((steps > 0 ? steps : 1))" \
-        --dt "$(awk '$1 == "timestep" {print $2}' "$WORK/in.$film.lig")" --effects "$(effects "$code")" \
+        --dt "$(time_step "$film")" --effects "$(effects "$code")" \
         -o "$T/o.$film.$code.$steps.h5" 2>&1 ;;
   esac
 }
@@ -50,13 +52,13 @@ instructions() {  # CODE FILM STEPS -> instructions of the whole run
   run "$1" "$2" "$3" valgrind --tool=callgrind --callgrind-out-file="$out" >/dev/null
   callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1; exit }'
 }
-echo "machine: $CORES cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $(date -u +%F); one core"
+echo "machine: $CORES cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $(date -u +%F); one core; dt $(time_step "${FILMS%% *}") s"
 echo
 echo "| film | code and set | steps | instructions per particle-step | particle-steps/s (median of $RUNS) | instructions per ns |"
 echo "|---|---|---|---|---|---|"
 # The rates first, on the otherwise idle machine; then the callgrind runs, two at a time.
-export -f run instructions effects
-export B WORK T CONTACTS BONDED FULL
+export -f run instructions effects time_step
+export B WORK T CONTACTS BONDED FULL DT
 declare -A RATE
 for film in $FILMS; do
   steps=${STEPS:-$(awk '$1 == "run" {print $2}' "$WORK/in.$film.lig")}
