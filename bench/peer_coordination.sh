@@ -8,6 +8,7 @@
 #   in.FILM.lmp); FILM default compacted. Environment: STEPS (default "20 100 300 1000"), RUNS
 #   (default 3: the median rate), DT (default the peer inputs' time step).
 set -euo pipefail
+. "$(dirname "$0")/peer_common.sh"
 B=$(cd "$1" && pwd)
 WORK=$(cd "$2" && pwd)
 FILM=${3:-compacted}
@@ -17,14 +18,11 @@ CORES=$(nproc)
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-median() { sort -g | awk '{a[NR]=$1} END{print (NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 dt=${DT:-$(awk '$1 == "timestep" {print $2}' "$WORK/in.$FILM.lig")}
 # peer CODE STEPS -> "rate coordination" of one run
 peer() {
   local ext=$([ "$1" = lmp ] && echo lmp || echo lig)
-  sed -e "s/^run .*/run $2/" -e "s/^thermo [0-9].*/thermo $2/" -e "s/^timestep .*/timestep $dt/" \
-    -e "s|^read_data |read_data $WORK/|" \
-    "$WORK/in.$FILM.$ext" > "$T/in"
+  peer_input "$WORK/in.$FILM.$ext" "$2" "$dt" "$WORK" > "$T/in"
   (cd "$T" && "$1" -in in -log none 2>&1) | awk -v s="$2" '
     $1 == s && NF == 3 { c = $3 }
     /^Loop time of/ { r = $9 * $12 / $4 }

@@ -13,6 +13,7 @@
 # (setup, the first list build and output cancel). One run of each under callgrind: the count
 # does not depend on the machine's load; the rates do (run it on an otherwise idle machine).
 set -euo pipefail
+. "$(dirname "$0")/peer_common.sh"
 B=$(cd "$1" && pwd)
 WORK=$(cd "$2" && pwd)
 FILMS=${3:-compacted 20k}
@@ -27,9 +28,6 @@ CONTACTS=hertz,damping,sliding,rolling
 BONDED=$CONTACTS,bridges,walls
 FULL=capillary,solvation,$BONDED
 effects() { case $1 in contacts) echo $CONTACTS ;; bonded) echo $BONDED ;; full) echo $FULL ;; esac; }
-median() { sort -g | awk '{a[NR]=$1} END{print (NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
-peer_rate() { sed -n 's/^Loop time of \([0-9.e+-]*\) on [0-9]* procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' | awk '{printf "%.6g\n", $2 * $3 / $1}'; }
-our_rate() { grep -o '([0-9.e+]* particle-steps/s)' | tr -d '(' | awk '{print $1}'; }
 time_step() { echo "${DT:-$(awk '$1 == "timestep" {print $2}' "$WORK/in.$1.lig")}"; }
 # run CODE FILM STEPS [PREFIX...]: one run, its log on stdout
 run() {
@@ -37,9 +35,7 @@ run() {
   case $code in
     liggghts | lmp)
       local ext=$([ "$code" = lmp ] && echo lmp || echo lig)
-      sed -e "s/^run .*/run $steps/" -e "s/^thermo [0-9].*/thermo $((steps > 0 ? steps : 1))/" \
-        -e "s/^timestep .*/timestep $(time_step "$film")/" \
-        -e "s|^read_data |read_data $WORK/|" "$WORK/in.$film.$ext" > "$T/in.$film.$code.$steps"
+      peer_input "$WORK/in.$film.$ext" "$steps" "$(time_step "$film")" "$WORK" > "$T/in.$film.$code.$steps"
       (cd "$T" && "$@" "$code" -in "in.$film.$code.$steps" -log none 2>&1) ;;
     *)
       "$@" "$B/dem-run" run "$WORK/$film.h5" --steps "$steps" --observe-every "$((steps > 0 ? steps : 1))" \
@@ -57,7 +53,7 @@ echo
 echo "| film | code and set | steps | instructions per particle-step | particle-steps/s (median of $RUNS) | instructions per ns |"
 echo "|---|---|---|---|---|---|"
 # The rates first, on the otherwise idle machine; then the callgrind runs, two at a time.
-export -f run instructions effects time_step
+export -f run instructions effects time_step peer_input
 export B WORK T CONTACTS BONDED FULL DT
 declare -A RATE
 for film in $FILMS; do

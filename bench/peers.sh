@@ -24,6 +24,7 @@
 #    the ratio to each peer per round, with medians. docs/performance.md says what cannot match.
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")/.." && pwd)
+. "$HERE/bench/peer_common.sh"
 mkdir -p "${1:-$HERE/build}"
 B=$(cd "${1:-$HERE/build}" && pwd)
 ROUNDS=${2:-3}
@@ -129,10 +130,6 @@ run_peer() {
 }
 # thermo rows "step ke coord" of a peer log
 thermo_rows() { awk '/^ *Step/{on=1; next} /^Loop time/{on=0} on && NF==3 && $1 ~ /^[0-9]+$/'; }
-# "Loop time of T on P procs for S steps with N atoms": particle-steps/s of all cores together
-peer_rate() { sed -n 's/^Loop time of \([0-9.e+-]*\) on [0-9]* procs for \([0-9]*\) steps with \([0-9]*\) atoms.*/\1 \2 \3/p' | awk '{printf "%.6g\n", $2 * $3 / $1}'; }
-our_rate() { grep -o '([0-9.e+]* particle-steps/s)' | tr -d '(' | awk '{print $1}'; }
-median() { sort -g | awk '{a[NR]=$1} END{print (NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 param() { awk -v k="$2" '$1==k{print $2}' "$1"; }
 # close A B TOL: relative agreement
 close() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN{d=a-b; if(d<0)d=-d; s=(a<0?-a:a); exit !(d<=t*s || d<1e-300)}'; }
