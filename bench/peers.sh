@@ -3,7 +3,8 @@
 # Usage: bench/peers.sh [BUILD_DIR] [ROUNDS]   (needs the built tools and bench/peer_stiffness)
 # Environment: FILMS (default "20k 100k compacted"), THREADS (default "1 2"), WORK (a folder kept
 # between runs for the films; default a temporary one), STEPS_20K, STEPS_100K, STEPS_COMPACTED,
-# DT (the benchmark runs' time step, default 5e-13 s; the check always runs at 5e-13 s).
+# DT (the benchmark runs' time step, default 5e-13 s; the check always runs at 5e-13 s),
+# OMP_WAIT_POLICY (dem-run's threads between passes; default libgomp's own).
 #
 # At the default time step the films do not hold together: without adhesion their primaries push
 # apart from their contact overlap, in all three codes alike (the compacted film's coordination
@@ -31,7 +32,10 @@ ROUNDS=${2:-3}
 FILMS=${FILMS:-20k 100k compacted}
 THREADS=${THREADS:-1 2}
 DT=${DT:-5e-13}
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_WAIT_POLICY=passive
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# dem-run's threads wait between passes as libgomp does by default (a short spin, then sleep),
+# as a run with the cores to itself gets them; the peers' MPI ranks poll while they wait. Set
+# OMP_WAIT_POLICY=passive to measure the workflows' setting (their `make -j` shares the cores).
 
 missing=()
 command -v liggghts >/dev/null || missing+=(liggghts)
