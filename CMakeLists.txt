@@ -9,6 +9,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(FILMDEM_NATIVE "Optimise for the build machine (-march=native)" OFF)
+option(FILMDEM_CPU_DISPATCH
+  "The step's passes compiled for x86-64-v4, v3 and the baseline, chosen at load time" ON)
 option(FILMDEM_WERROR "Treat warnings as errors" OFF)
 set(FILMDEM_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address;undefined")
 option(FILMDEM_BUILD_TESTS "Build the CTest suite" ON)
@@ -27,8 +29,13 @@ endif()
 add_library(filmdem_warnings INTERFACE)
 target_compile_options(filmdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
   -Wno-sign-conversion $<$<BOOL:${FILMDEM_WERROR}>:-Werror>)
+# No fused multiply-adds: every instruction-set level (FILMDEM_CPU_DISPATCH, FILMDEM_NATIVE) gives
+# the baseline's bits (common/include/filmdem/dem/cpu_clones.hpp).
+target_compile_options(filmdem_warnings INTERFACE -ffp-contract=off)
 if(FILMDEM_NATIVE)
   target_compile_options(filmdem_warnings INTERFACE -march=native)
+elseif(FILMDEM_CPU_DISPATCH AND NOT FILMDEM_SANITIZE)
+  target_compile_definitions(filmdem_warnings INTERFACE FILMDEM_CPU_DISPATCH=1)
 endif()
 if(FILMDEM_SANITIZE)
   string(REPLACE ";" "," _san "${FILMDEM_SANITIZE}")

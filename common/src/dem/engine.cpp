@@ -12,6 +12,7 @@
 
 #include "column_domain.hpp"
 #include "film_share.hpp"
+#include "filmdem/dem/cpu_clones.hpp"
 #include "filmdem/dem/engine_checkpoint_rows.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
@@ -289,7 +290,8 @@ void Engine::build_neighbours() {
   const std::uint32_t* body = motion_->body_of();
   // Ghosts' rows too: they index the pairs whose forces their owners send.
   d_.list.build(
-      d_.n, domain_->search_blocks(), [&](std::size_t i, std::vector<std::uint32_t>& buf) {
+      d_.n, domain_->search_blocks(),
+      [&](std::size_t i, std::vector<std::uint32_t>& buf) FILMDEM_CPU_CLONES {
         // Locals, not loaded again after each push_back (CellList::visit_pairs_of says why).
         const std::uint32_t* const body_of = body;
         const std::uint8_t* const owned = d_.particles.owned.data();

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "column_domain.hpp"
+#include "filmdem/dem/cpu_clones.hpp"
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
@@ -75,7 +76,7 @@ void Engine::create_bridges(const Film& input, double rmax, const InitialRows* h
 }
 
 template <bool Conventions>
-void Engine::bridge_block(std::size_t lo, std::size_t hi) {
+FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
   const PeriodicImage box(d_.film.box);
   const double dt = d_.scene.dt;
   const SinterBridgeParams& bp = d_.scene.bridge;

@@ -7,6 +7,7 @@
 #include <numeric>
 #include <utility>
 
+#include "filmdem/dem/cpu_clones.hpp"
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
@@ -21,7 +22,7 @@ void Engine::pair_forces(BridgeBlock bridges) {
   const PairTerms::Params& terms = d_.scene.pair_terms;
   const PairSetup setup{table_.get(), hertz_coef_.data(), d_.scene.dt,
                         d_.scene.params<SlidingFriction>().lever_arm_shift};
-  d_.for_blocks([&, setup](std::size_t lo, std::size_t hi, std::size_t, int) {
+  d_.for_blocks([&, setup](std::size_t lo, std::size_t hi, std::size_t, int) FILMDEM_CPU_CLONES {
     // The arrays and constants the loop reads, as locals: a store through the byte array in_contact
     // may alias any object, so what the loop read through `this` or the closure would be loaded
     // again after each one.
@@ -157,7 +158,9 @@ class WallLoads {
         force_lower_(d.particles.wall_force_lower.data()),
         force_upper_(d.particles.wall_force_upper.data()) {}
 
-  void add(std::size_t i, Vec3& f, Vec3& t) const {
+  // Always inlined (one_wall too), into the sums' pass and its instruction-set clones
+  // (cpu_clones.hpp), which GCC would otherwise call one baseline copy from.
+  [[gnu::always_inline]] inline void add(std::size_t i, Vec3& f, Vec3& t) const {
     const double R = contact_radius_[i], z = position_[i].z();
     one_wall(i, R - (z - lower_), Vec3::UnitZ(), 0.0, history_lower_[i], force_lower_[i], f, t);
     one_wall(i, R - (upper_ - z), -Vec3::UnitZ(), upper_speed_, history_upper_[i], force_upper_[i],
@@ -167,8 +170,9 @@ class WallLoads {
  private:
   // One wall: `depth` the overlap, `nrm` the wall's normal into the film, `speed` the wall's
   // velocity along z. (Subtracting a zero velocity for the fixed wall is exact.)
-  void one_wall(std::size_t i, double depth, const Vec3& nrm, double speed, WallHistory& h,
-                double& fn, Vec3& f, Vec3& t) const {
+  [[gnu::always_inline]] inline void one_wall(std::size_t i, double depth, const Vec3& nrm,
+                                              double speed, WallHistory& h, double& fn, Vec3& f,
+                                              Vec3& t) const {
     if (depth <= 0) {
       // Off the wall: history and force zero. Written only where they are not zero already:
       // most primaries never touch a wall, and clearing every one at every step was most of
@@ -202,7 +206,7 @@ void Engine::compute_forces() {
   domain_->exchange_forces();
   const bool bridge_sums = !d_.bridges.state.empty() && (d_.scene.effects & effect::bridges);
   const bool walls = d_.scene.effects & effect::walls;
-  d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+  d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) FILMDEM_CPU_CLONES {
     const WallLoads wall_loads(d_);
     const std::uint32_t *const by_j_start = d_.list.transposed_start.data(),
                                *const by_j = d_.list.transposed.data(),

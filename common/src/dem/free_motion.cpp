@@ -1,6 +1,7 @@
 // Primaries that move on their own (motion.hpp), and the choice of motion.
 #include <algorithm>
 
+#include "filmdem/dem/cpu_clones.hpp"
 #include "filmdem/dem/engine.hpp"
 #include "filmdem/dem/motion.hpp"
 #include "rigid_motion.hpp"
@@ -17,7 +18,7 @@ class FreeMotion final : public Motion {
     std::fill(d_.thread_moved.begin(), d_.thread_moved.end(), 0.0);
     // The displacement since the last build is measured in the drift pass, which reads the
     // position anyway. Owned primaries only: ghosts get their new state from their owners.
-    d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) {
+    d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int t) FILMDEM_CPU_CLONES {
       const Arrays a(p);
       const Vec3* const at_build = p.position_at_build.data();
       const PeriodicImage box(d_.film.box);
@@ -34,7 +35,7 @@ class FreeMotion final : public Motion {
 
   void kick(double) override {
     ParticleStore& p = d_.particles;
-    d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) {
+    d_.for_blocks([&](std::size_t lo, std::size_t hi, std::size_t, int) FILMDEM_CPU_CLONES {
       const Arrays a(p);
       for (std::size_t i = lo; i < hi; ++i) {
         a.half_kick(i);

@@ -32,8 +32,8 @@ class CellList {
   // anything else is read: candidates out of range (most of the cells' contents) cost only their
   // distance, and the index test, whose outcome is random, shares its branch with it.
   template <class Visit>
-  void visit_in_range_of(std::size_t i, double ri, double beyond, double skin,
-                         Visit&& visit) const {
+  [[gnu::always_inline]] inline void visit_in_range_of(std::size_t i, double ri, double beyond,
+                                                       double skin, Visit&& visit) const {
     const double* const sorted_r = sorted_r_.data();
     scan_cells(i, [&](std::uint32_t q, std::uint32_t j, const Vec3& d) {
       const double r2 = d.squaredNorm();
@@ -53,9 +53,10 @@ class CellList {
  private:
   // candidate(q, j, d) for every binned particle j (at q in cell order) of the cells around i's,
   // d = x_i - x_j (minimum image), the cells in z, y, x order and each cell's particles in index
-  // order.
+  // order. Always inlined (visit_in_range_of too): into the search's row function, whose
+  // instruction-set clones (cpu_clones.hpp) GCC would otherwise call one baseline copy from.
   template <class Candidate>
-  void scan_cells(std::size_t i, Candidate&& candidate) const {
+  [[gnu::always_inline]] inline void scan_cells(std::size_t i, Candidate&& candidate) const {
     const int c[3] = {cell_of(x_[i], 0), cell_of(x_[i], 1), cell_of(x_[i], 2)};
     int span[3][2];
     for (int k = 0; k < 3; ++k) {
