@@ -7,7 +7,7 @@
 // -ffp-contract=off, so no level fuses a multiplication and an addition into an FMA, and without
 // -ffast-math the compiler neither reorders a sum nor vectorises a reduction (bench/bitcheck.sh
 // compares a build's results with the baseline's). The wider registers and three-operand forms
-// execute 13-16% fewer instructions (docs/performance.md, Levers).
+// execute 5-17% fewer instructions per pass (docs/performance.md, Levers).
 // FILMDEM_CPU_DISPATCH is defined by the build (CMake option of the same name); a build for the
 // machine's own instruction set (FILMDEM_NATIVE) or with sanitizers compiles one version.
 #if defined(FILMDEM_CPU_DISPATCH) && defined(__GNUC__) && !defined(__clang__) && \
