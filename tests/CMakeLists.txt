@@ -8,6 +8,10 @@ foreach(src ${FILMDEM_UNIT_TESTS})
   add_test(NAME unit.${name} COMMAND ${name})
   set_tests_properties(unit.${name} PROPERTIES LABELS unit ENVIRONMENT "OMP_NUM_THREADS=2")
 endforeach()
+# The bridge lanes compiled as the engine compiles them (common/CMakeLists.txt), so that the test
+# runs their vector clone.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/unit/test_bridge_lanes.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
 # Tool tests: shell and Python scripts in tools/ that drive the built executables.
 find_program(FILMDEM_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

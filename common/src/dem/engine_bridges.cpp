@@ -10,6 +10,7 @@
 #include "column_domain.hpp"
 #include "filmdem/dem/cpu_clones.hpp"
 #include "filmdem/dem/engine.hpp"
+#include "filmdem/dem/sinter_bridge_lanes.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
 #include "filmdem/memory_limit.hpp"
@@ -75,8 +76,9 @@ void Engine::create_bridges(const Film& input, double rmax, const InitialRows* h
   }
 }
 
-template <bool Conventions>
-FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
+// The bridge loop under any of the authors' conventions (authors_conventions.hpp), one bridge at a
+// time in batches of scalar passes.
+FILMDEM_CPU_CLONES void Engine::bridge_block_conventions(std::size_t lo, std::size_t hi) {
   const PeriodicImage box(d_.film.box);
   const double dt = d_.scene.dt;
   const SinterBridgeParams& bp = d_.scene.bridge;
@@ -107,7 +109,7 @@ FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
     double r, vn, li, lj;
   };
   Axis axes[batch];
-  const bool reproject_first = !Conventions || !bp.incremental_loads;
+  const bool reproject_first = !bp.incremental_loads;
   const std::uint32_t q_end = d_.bridges.of_i_start[hi];
   for (std::uint32_t q0 = d_.bridges.of_i_start[lo]; q0 < q_end; q0 += batch) {
     const std::uint32_t count = std::min(batch, q_end - q0);
@@ -124,15 +126,13 @@ FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
       double Ri = radius[i], Rj = radius[j];
       a.li = a.r * Ri / (Ri + Rj);  // contact point divides r by the radii
       a.lj = a.r - a.li;
-      if constexpr (Conventions) {
-        if (bp.dem_lever_arms) {
-          a.li = contact_radius[i];
-          a.lj = contact_radius[j];
-        }
-        if (bp.dem_radii_rotation) {
-          Ri = contact_radius[i];
-          Rj = contact_radius[j];
-        }
+      if (bp.dem_lever_arms) {
+        a.li = contact_radius[i];
+        a.lj = contact_radius[j];
+      }
+      if (bp.dem_radii_rotation) {
+        Ri = contact_radius[i];
+        Rj = contact_radius[j];
       }
       const Vec3 vrel = velocity[i] - velocity[j] - (a.li * spin[i] + a.lj * spin[j]).cross(a.n);
       a.vn = vrel.dot(a.n);
@@ -160,11 +160,8 @@ FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
       const Vec3& n = a.n;
       const double r = a.r;
       BridgeUpdate update;
-      if constexpr (Conventions) {
-        if (bp.twist_gap_defect && r > contact_radius[i] + contact_radius[j])
-          update.axial_scale = r;
-        update.incremental = bp.incremental_loads;
-      }
+      if (bp.twist_gap_defect && r > contact_radius[i] + contact_radius[j]) update.axial_scale = r;
+      update.incremental = bp.incremental_loads;
       if (reproject_first)
         sinter_bridge_increment(stiffness[b], br, n, a.vt, a.wrel, dt, update);
       else
@@ -181,7 +178,7 @@ FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
           br.break_position = mid;
           br.break_sigma = sigma;
           br.break_tau = tau;
-          if (!Conventions || !bp.force_on_break_step) {
+          if (!bp.force_on_break_step) {
             unloaded();
             continue;
           }
@@ -195,13 +192,80 @@ FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
   }
 }
 
+// Our bridge law (no convention of the authors' code): each batch of bridges gathered into
+// SinterBridgeLanes, its step computed lane by lane in vector registers
+// (sinter_bridge_lanes_step), then the loads and the state scattered back. Only the bridges whose
+// bound reaches a strength (rare) take the exact break test here, one by one.
+FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
+  const PeriodicImage box(d_.film.box);
+  const SinterBridgeParams& bp = d_.scene.bridge;
+  const Vec3 *const position = d_.particles.position.data(),
+                    *const velocity = d_.particles.velocity.data(),
+                    *const spin = d_.particles.angular_velocity.data();
+  const double* const radius = d_.particles.radius.data();
+  SinterBridge* const bridges = d_.bridges.state.data();
+  const BridgeStiffness* const stiffness = d_.bridges.stiffness.data();
+  Vec3 *const force = d_.bridges.force.data(), *const torque_i = d_.bridges.torque_i.data(),
+              *const torque_j = d_.bridges.torque_j.data();
+  const std::uint32_t* const of_i = d_.bridges.of_i.data();
+  const double now = time_;
+  using Lanes = SinterBridgeLanes<16>;
+  Lanes lanes;
+  const std::uint32_t q_end = d_.bridges.of_i_start[hi];
+  for (std::uint32_t q0 = d_.bridges.of_i_start[lo]; q0 < q_end; q0 += Lanes::size) {
+    const std::uint32_t count = std::min<std::uint32_t>(Lanes::size, q_end - q0);
+    for (std::uint32_t m = 0; m < Lanes::size; ++m) {
+      if (m >= count || bridges[of_i[q0 + m]].status != BridgeStatus::intact) {
+        lanes.pad(m);
+        continue;
+      }
+      const std::uint32_t b = of_i[q0 + m];
+      const SinterBridge& br = bridges[b];
+      const std::size_t i = static_cast<std::size_t>(br.i), j = static_cast<std::size_t>(br.j);
+      Vec3 d = position[i] - position[j];
+      minimum_image(d, box);
+      lanes.set_motion(m, d, velocity[i] - velocity[j], spin[i], spin[j], radius[i], radius[j]);
+      lanes.load(m, br, stiffness[b]);
+    }
+    sinter_bridge_lanes_step(bp, lanes, d_.scene.dt);
+    for (std::uint32_t m = 0; m < count; ++m) {
+      const std::uint32_t b = of_i[q0 + m];
+      SinterBridge& br = bridges[b];
+      auto unloaded = [&] {
+        force[b].setZero();
+        torque_i[b].setZero();
+        torque_j[b].setZero();
+      };
+      if (br.status != BridgeStatus::intact) {
+        unloaded();
+        continue;
+      }
+      lanes.store(m, br);
+      if (bp.breakable && lanes.may_break[m] != 0) {
+        double sigma, tau;
+        bridge_stresses(bp, br, lanes.tension[m], sigma, tau);
+        const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
+        if (normal || tangential) {
+          br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
+          br.break_time = now;
+          br.break_position = position[static_cast<std::size_t>(br.j)] + 0.5 * lanes.d(m);
+          br.break_sigma = sigma;
+          br.break_tau = tau;
+          unloaded();
+          continue;
+        }
+      }
+      force[b] = lanes.force(m);
+      torque_i[b] = lanes.torque_i(m);
+      torque_j[b] = lanes.torque_j(m);
+    }
+  }
+}
+
 double Engine::bridge_energy() const {
   std::vector<double> v = {d_.bridges.energy(d_.particles.owned)};
   domain_->sum(v);
   return v[0];
 }
-
-template void Engine::bridge_block<false>(std::size_t, std::size_t);
-template void Engine::bridge_block<true>(std::size_t, std::size_t);
 
 }  // namespace filmdem::dem

@@ -200,8 +200,8 @@ class WallLoads {
 void Engine::compute_forces() {
   BridgeBlock bridges = nullptr;
   if (d_.scene.effects & effect::bridges)
-    bridges = d_.scene.bridge.any_convention() ? &Engine::bridge_block<true>
-                                               : &Engine::bridge_block<false>;
+    bridges = d_.scene.bridge.any_convention() ? &Engine::bridge_block_conventions
+                                               : &Engine::bridge_block;
   dispatch_pair_forces(bridges);
   domain_->exchange_forces();
   const bool bridge_sums = !d_.bridges.state.empty() && (d_.scene.effects & effect::bridges);

@@ -150,9 +150,10 @@ class Engine {
   static std::array<void (Engine::*)(BridgeBlock), sizeof...(I)> pair_table(
       std::index_sequence<I...>);
   void dispatch_pair_forces(BridgeBlock bridges);
-  void compute_forces();       // every force and torque at the current state (list assumed fresh)
-  template <bool Conventions>  // any of the authors' bridge conventions on
-  void bridge_block(std::size_t lo, std::size_t hi);  // the bridges whose i lies in [lo, hi)
+  void compute_forces();  // every force and torque at the current state (list assumed fresh)
+  // The bridges whose i lies in [lo, hi): our law, and the law under the authors' conventions.
+  void bridge_block(std::size_t lo, std::size_t hi);
+  void bridge_block_conventions(std::size_t lo, std::size_t hi);
   void build_neighbours();
   // Bridges from the aggregate labels of `input` (row k: the engine's row k), between primaries
   // closer than create_factor x the sum of their radii (rmax: the whole film's largest radius);
