@@ -18,6 +18,15 @@
 
 namespace filmdem::dem {
 
+namespace {
+[[gnu::always_inline]] inline void clear_bridge_loads(Vec3* force, Vec3* torque_i, Vec3* torque_j,
+                                                      std::uint32_t b) {
+  force[b].setZero();
+  torque_i[b].setZero();
+  torque_j[b].setZero();
+}
+}  // namespace
+
 void Engine::create_bridges(const Film& input, double rmax, const InitialRows* held,
                             const Communicator* comm) {
   const double f = d_.scene.bridge.create_factor;
@@ -146,11 +155,7 @@ FILMDEM_CPU_CLONES void Engine::bridge_block_conventions(std::size_t lo, std::si
       SinterBridge& br = bridges[b];
       // A bridge without loads this step (broken, or breaking now): zero force and torques, each
       // written once (the intact ones get theirs at the end).
-      auto unloaded = [&] {
-        force[b].setZero();
-        torque_i[b].setZero();
-        torque_j[b].setZero();
-      };
+      auto unloaded = [&] { clear_bridge_loads(force, torque_i, torque_j, b); };
       if (br.status != BridgeStatus::intact) {
         unloaded();
         continue;
@@ -231,33 +236,30 @@ FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
     for (std::uint32_t m = 0; m < count; ++m) {
       const std::uint32_t b = of_i[q0 + m];
       SinterBridge& br = bridges[b];
-      auto unloaded = [&] {
-        force[b].setZero();
-        torque_i[b].setZero();
-        torque_j[b].setZero();
-      };
-      if (br.status != BridgeStatus::intact) {
-        unloaded();
-        continue;
-      }
-      lanes.store(m, br);
-      if (bp.breakable && lanes.may_break[m] != 0) {
-        double sigma, tau;
-        bridge_stresses(bp, br, lanes.tension[m], sigma, tau);
-        const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
-        if (normal || tangential) {
-          br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
-          br.break_time = now;
-          br.break_position = position[static_cast<std::size_t>(br.j)] + 0.5 * lanes.d(m);
-          br.break_sigma = sigma;
-          br.break_tau = tau;
-          unloaded();
-          continue;
+      bool loaded = br.status == BridgeStatus::intact;  // broken ones carry no load
+      if (loaded) {
+        lanes.store(m, br);
+        if (bp.breakable && lanes.may_break[m] != 0) {
+          double sigma, tau;
+          bridge_stresses(bp, br, lanes.tension[m], sigma, tau);
+          const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
+          if (normal || tangential) {  // breaking now: no load from this step on
+            br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
+            br.break_time = now;
+            br.break_position = position[static_cast<std::size_t>(br.j)] + 0.5 * lanes.d(m);
+            br.break_sigma = sigma;
+            br.break_tau = tau;
+            loaded = false;
+          }
         }
       }
-      force[b] = lanes.force(m);
-      torque_i[b] = lanes.torque_i(m);
-      torque_j[b] = lanes.torque_j(m);
+      if (loaded) {
+        force[b] = lanes.force(m);
+        torque_i[b] = lanes.torque_i(m);
+        torque_j[b] = lanes.torque_j(m);
+      } else {
+        clear_bridge_loads(force, torque_i, torque_j, b);
+      }
     }
   }
 }

@@ -81,6 +81,23 @@ struct SinterBridgeLanes {
   Eigen::Vector3d torque_j(std::size_t m) const { return {tjx[m], tjy[m], tjz[m]}; }
 };
 
+// keep_tangential (sinter_bridge.hpp) in one lane: unchanged where zero, else the projection
+// onto the plane normal to n times len / now (where now > 0). A factor of 1 is exact, and
+// single-level selects are what the compiler turns into vector blends.
+[[gnu::always_inline]] inline void keep_tangential_lane(double& vx, double& vy, double& vz,
+                                                        double nx, double ny, double nz) {
+  const double len = std::sqrt(vx * vx + vy * vy + vz * vz);
+  const double along = vx * nx + vy * ny + vz * nz;
+  const double ux = vx - along * nx, uy = vy - along * ny, uz = vz - along * nz;
+  const double now = std::sqrt(ux * ux + uy * uy + uz * uz);
+  const bool keep = len == 0;
+  const double ratio = len / now;
+  const double s = !keep & (now > 0) ? ratio : 1.0;
+  vx = (keep ? vx : ux) * s;
+  vy = (keep ? vy : uy) * s;
+  vz = (keep ? vz : uz) * s;
+}
+
 // One step of every lane: the bond axis and relative velocities as the bridge loop takes them
 // (contact point dividing r by the radii; w_rel = (R_i w_i - R_j w_j) / r under the authors'
 // rotation measure, w_i - w_j under Potyondy & Cundall's), sinter_bridge_reproject and
@@ -120,37 +137,9 @@ template <std::size_t Lanes, bool authors_rotation, BreakMode mode>
     const double fn_scale = kn * (L0 - r);
     const double fnx = fn_scale * nx, fny = fn_scale * ny, fnz = fn_scale * nz;
     double fsx = x.fsx[m], fsy = x.fsy[m], fsz = x.fsz[m];
-    {
-      const double len = std::sqrt(fsx * fsx + fsy * fsy + fsz * fsz);
-      const double along = fsx * nx + fsy * ny + fsz * nz;
-      const double ux = fsx - along * nx, uy = fsy - along * ny, uz = fsz - along * nz;
-      const double now = std::sqrt(ux * ux + uy * uy + uz * uz);
-      // keep_tangential: unchanged where zero, else the projection times len / now (where
-      // now > 0); a factor of 1 is exact, and single-level selects are what the compiler turns
-      // into vector blends.
-      const bool keep = len == 0;
-      const double ratio = len / now;
-      const double s = !keep & (now > 0) ? ratio : 1.0;
-      fsx = (keep ? fsx : ux) * s;
-      fsy = (keep ? fsy : uy) * s;
-      fsz = (keep ? fsz : uz) * s;
-    }
     double mbx = x.mbx[m], mby = x.mby[m], mbz = x.mbz[m];
-    {
-      const double len = std::sqrt(mbx * mbx + mby * mby + mbz * mbz);
-      const double along = mbx * nx + mby * ny + mbz * nz;
-      const double ux = mbx - along * nx, uy = mby - along * ny, uz = mbz - along * nz;
-      const double now = std::sqrt(ux * ux + uy * uy + uz * uz);
-      // keep_tangential: unchanged where zero, else the projection times len / now (where
-      // now > 0); a factor of 1 is exact, and single-level selects are what the compiler turns
-      // into vector blends.
-      const bool keep = len == 0;
-      const double ratio = len / now;
-      const double s = !keep & (now > 0) ? ratio : 1.0;
-      mbx = (keep ? mbx : ux) * s;
-      mby = (keep ? mby : uy) * s;
-      mbz = (keep ? mbz : uz) * s;
-    }
+    keep_tangential_lane(fsx, fsy, fsz, nx, ny, nz);
+    keep_tangential_lane(mbx, mby, mbz, nx, ny, nz);
     // sinter_bridge_increment (axial scale 1)
     const double ks_dt = x.k_shear[m] * dt;
     fsx -= ks_dt * vtx;
