@@ -7,10 +7,11 @@ else()
   list(APPEND FILMDEM_COMMON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/parallel/serial.cpp)
 endif()
 add_library(filmdem_common STATIC ${FILMDEM_COMMON_SOURCES})
-# The pair and bridge loops: sqrt inline, without the branch to the library call that sets errno
-# (nothing reads errno after a math function; the results are the same bits).
+# The pair loop: sqrt inline, without the branch to the library call that sets errno (nothing reads
+# errno after a math function; the results are the same bits), and its lanes (pair_lanes.hpp)
+# vectorised as one loop without branches (-fno-trapping-math, as for the bridges below).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/dem/engine_forces.cpp PROPERTIES
-  COMPILE_OPTIONS -fno-math-errno)
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 # The bridge lanes (sinter_bridge_lanes.hpp) vectorise only as one loop without branches: the
 # compiler may then compute a division or product of a lane whose result a select discards, which
 # -fno-trapping-math allows (nothing here unmasks floating-point traps or reads the exception

@@ -10,7 +10,8 @@ foreach(src ${FILMDEM_UNIT_TESTS})
 endforeach()
 # The bridge lanes compiled as the engine compiles them (common/CMakeLists.txt), so that the test
 # runs their vector clone.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/unit/test_bridge_lanes.cpp PROPERTIES
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/unit/test_bridge_lanes.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_pair_lanes.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
 # Tool tests: shell and Python scripts in tools/ that drive the built executables.

@@ -9,6 +9,7 @@
 
 #include "filmdem/dem/cpu_clones.hpp"
 #include "filmdem/dem/engine.hpp"
+#include "filmdem/dem/pair_lanes.hpp"
 #include "filmdem/error.hpp"
 #include "filmdem/film_keys.hpp"
 #include "filmdem/memory_limit.hpp"
@@ -44,71 +45,108 @@ void Engine::pair_forces(BridgeBlock bridges) {
                 *const force = d_.particles.force.data(),
                 *const torque = d_.particles.torque.data();
     std::uint8_t* const in_contact = d_.list.in_contact.data();
-    for (std::size_t i = lo; i < hi; ++i) {
-      const Vec3 xi = position[i];
-      const double ri = radius[i], rci = contact_radius[i];
-      // Row i's share of f_i and t_i, summed here in row order (the order compute_forces adds the
-      // other rows' shares after it): the same bits as summing stored values later, without the
-      // per-slot torque on i.
-      Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
-      for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
+    // The chunk's list entries in batches of lanes (pair_lanes.hpp): each batch gathered (the
+    // entries of consecutive rows), evaluated in vector lanes, then applied in list order: each
+    // row's share of f_i and t_i summed in row order (the order compute_forces adds the other
+    // rows' shares after it), each entry's force and each slot's torque on j and history stored.
+    using Lanes = PairLanes<16>;
+    Lanes lanes;
+    const AdhesionTable::Lookup lookup = table.lookup();
+    const double* const hertz_constant = setup.hertz_constant;
+    constexpr bool motion = (E & (effect::damping | effect::sliding | effect::rolling)) != 0;
+    constexpr bool slip = (E & effect::sliding) != 0;
+    constexpr std::size_t slip_at = PairTerms::history_offset<SlidingFriction>();
+    const std::uint32_t k_end = start[hi];
+    std::size_t row_in = lo, row_out = lo;
+    Vec3 f_row = Vec3::Zero(), t_row = Vec3::Zero();
+    auto finish_row = [&] {
+      force[row_out] = f_row;
+      torque[row_out] = t_row;
+      f_row.setZero();
+      t_row.setZero();
+      ++row_out;
+    };
+    // Only the entries within range go into the lanes: one beyond it gets no load (its force
+    // zero, its slot's torque zero and history forgotten) here, and adds nothing to its row's sums
+    // (adding +0 to a sum that started at +0 changes no bit).
+    std::uint32_t lane_entry[Lanes::size];
+    std::uint32_t k = start[lo];
+    while (k < k_end) {
+      std::uint32_t count = 0;
+      for (; k < k_end && count < Lanes::size; ++k) {
+        while (k >= start[row_in + 1]) ++row_in;
+        const std::size_t i = row_in;
         const std::uint32_t j = partner[k], s = slot[k];
-        Vec3 d = xi - position[j];
+        Vec3 d = position[i] - position[j];
         minimum_image(d, box);
-        const double r2 = d.squaredNorm();
-        const double rcj = contact_radius[j];
-        const double contact = rci + rcj;
-        const double range = std::max(radius[j] + ri + cut_extra, contact);
-        PairLoad load;
-        bool touching = false;
-        if (r2 < range * range) {
-          PairGeometry g;
-          g.r = std::sqrt(r2);
-          if (g.r < 1e-3 * contact) {  // reported after the loop: no exceptions inside OpenMP
-#pragma omp critical
-            bad_pair_ = (static_cast<long long>(d_.film_index(i)) << 32) | d_.film_index(j);
-            continue;
-          }
-          g.n = d / g.r;
-          g.pair = table.pair_index(size_class[i], size_class[j]);
-          g.gap = g.r - ri - radius[j];
-          g.overlap = contact - g.r;
-          g.rci = rci;
-          g.rcj = rcj;
-          // PairTerms::evaluate's two parts, with the check of the slot between them (the
-          // composition as one call costs 1.5-4% more instructions here: the slot view and the
-          // bodies made for every pair in range, touching or not).
-          PairTerms::evaluate_range<E>(terms, setup, g, load);
-          if (g.overlap > 0) {
-            if (s == no_slot) {  // cannot happen while the list is rebuilt in time
-#pragma omp critical
-              bad_slot_ = (static_cast<long long>(d_.film_index(i)) << 32) | d_.film_index(j);
-              continue;
+        const double contact = contact_radius[i] + contact_radius[j];
+        const double range = std::max(radius[j] + radius[i] + cut_extra, contact);
+        if (!(d.squaredNorm() < range * range)) {
+          pair_force[k].setZero();
+          if (s != no_slot) {
+            if constexpr (slip) {
+              double* const h = history + std::size_t{s} * width + slip_at;
+              h[0] = h[1] = h[2] = 0.0;
             }
-            const PairBodies bodies{velocity[i], velocity[j], spin[i], spin[j]};
-            ContactHistory h{history + std::size_t{s} * width};
-            PairTerms::evaluate_contact<E>(terms, setup, g, bodies, h, load);
-            touching = true;
-          } else if (s != no_slot) {
-            ContactHistory h{history + std::size_t{s} * width};
-            PairTerms::open<E>(h);
+            torque_on_j[s].setZero();
+            in_contact[s] = 0;
           }
-          load.force += load.fn * g.n;
-        } else if (s != no_slot) {  // the slot's history, looked up only where a term reads it
-          ContactHistory h{history + std::size_t{s} * width};
-          PairTerms::open<E>(h);
+          continue;
         }
-        pair_force[k] = load.force;
-        f_row += load.force;
+        const std::uint32_t m = count++;
+        lane_entry[m] = k;
+        const int pair = table.pair_index(size_class[i], size_class[j]);
+        lanes.set_pair(m, d, radius[i], radius[j], contact_radius[i], contact_radius[j],
+                       hertz_constant[pair], static_cast<std::int64_t>(pair) * lookup.points);
+        if constexpr (motion) {
+          if (s != no_slot)
+            lanes.set_motion(m, velocity[i] - velocity[j], spin[i], spin[j]);
+          else
+            lanes.clear_motion(m);
+        }
+        if constexpr (slip) {
+          if (s != no_slot)
+            lanes.set_slip(m, history + std::size_t{s} * width + slip_at);
+          else
+            lanes.clear_slip(m);
+        }
+      }
+      if (count == 0) break;
+      for (std::uint32_t m = count; m < Lanes::size; ++m) lanes.pad(m);
+      pair_lanes_step<E>(terms, setup, lookup, cut_extra, lanes);
+      for (std::uint32_t m = 0; m < count; ++m) {
+        const std::uint32_t e = lane_entry[m];
+        while (e >= start[row_out + 1]) finish_row();
+        const std::size_t i = row_out;
+        const std::uint32_t j = partner[e], s = slot[e];
+        const bool touching = lanes.touching[m] != 0;
+        if (lanes.r[m] < 1e-3 * (contact_radius[i] + contact_radius[j])) {
+#pragma omp critical
+          bad_pair_ = (static_cast<long long>(d_.film_index(i)) << 32) | d_.film_index(j);
+          continue;
+        }
+        if (touching && s == no_slot) {  // cannot happen while the list is rebuilt in time
+#pragma omp critical
+          bad_slot_ = (static_cast<long long>(d_.film_index(i)) << 32) | d_.film_index(j);
+          continue;
+        }
+        if constexpr (slip) {
+          if (s != no_slot) {
+            double* const h = history + std::size_t{s} * width + slip_at;
+            h[0] = lanes.slipx[m], h[1] = lanes.slipy[m], h[2] = lanes.slipz[m];
+          }
+        }
+        const Vec3 f = lanes.force(m);
+        pair_force[e] = f;
+        f_row += f;
         if (s != no_slot) {
-          t_row += load.ti;
-          torque_on_j[s] = load.tj;
+          t_row += lanes.torque_i(m);
+          torque_on_j[s] = lanes.torque_j(m);
           in_contact[s] = touching;
         }
       }
-      force[i] = f_row;
-      torque[i] = t_row;
     }
+    while (row_out < hi) finish_row();
     if (bridges) (this->*bridges)(lo, hi);
   });
 }

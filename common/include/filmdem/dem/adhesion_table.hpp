@@ -70,6 +70,13 @@ class AdhesionTable {
     return row[k] + t * (row[k + 1] - row[k]);
   }
   double contact_force(int pair) const { return contact_[pair]; }
+  // The table as the pair lanes read it (pair_lanes.hpp: force()'s arithmetic in vector lanes).
+  struct Lookup {
+    const double* values;
+    double s_min, inv_ds;
+    int points;
+  };
+  Lookup lookup() const { return {values_.data(), s_min_, inv_ds_, points_}; }
   double reach() const { return s_max_; }  // largest separation with a force
   int classes() const { return classes_; }
   // The diameter a class's table is computed for.
