@@ -5,12 +5,13 @@
 // run in the processor's vector clone here (FILMDEM_CPU_CLONES), so the test also compares vector
 // lanes with scalar arithmetic.
 #include <cstdint>
-#include <cstring>
 
+#include "cases.hpp"
 #include "check.hpp"
 #include "filmdem/dem/cpu_clones.hpp"
 #include "filmdem/dem/sinter_bridge_lanes.hpp"
 
+using check::same_bits;
 using namespace filmdem;
 using namespace filmdem::dem;
 using Vec3 = Eigen::Vector3d;
@@ -60,26 +61,11 @@ Outcome scalar_step(const SinterBridgeParams& p, Case c, double dt) {
   return o;
 }
 
-bool same(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
-bool same(const Vec3& a, const Vec3& b) {
-  return same(a.x(), b.x()) && same(a.y(), b.y()) && same(a.z(), b.z());
-}
-
 }  // namespace
 
 TEST(bridge_lanes_give_the_scalar_laws_bits) {
-  std::uint64_t state = 2024;
-  auto uniform = [&] {  // xorshift
-    state ^= state << 13;
-    state ^= state >> 7;
-    state ^= state << 17;
-    return static_cast<double>(state >> 11) / 9007199254740992.0;
-  };
-  auto direction = [&] {
-    return Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5).normalized();
-  };
+  check::Xorshift uniform(2024);
+  auto direction = [&] { return uniform.direction(); };
   const double dt = 5e-13;
   long compared = 0, differing = 0, may = 0, kept_zero = 0, along_axis = 0;
   for (BridgeRotation rotation : {BridgeRotation::authors, BridgeRotation::potyondy_cundall})
@@ -126,13 +112,13 @@ TEST(bridge_lanes_give_the_scalar_laws_bits) {
           const Outcome o = scalar_step(p, cases[m], dt);
           SinterBridge stored = cases[m].b;
           x.store(m, stored);
-          const bool equal = same(stored.normal_force, o.b.normal_force) &&
-                             same(stored.shear_force, o.b.shear_force) &&
-                             same(stored.twist_moment, o.b.twist_moment) &&
-                             same(stored.bend_moment, o.b.bend_moment) &&
-                             same(x.force(m), o.force) && same(x.torque_i(m), o.torque_i) &&
-                             same(x.torque_j(m), o.torque_j) && same(x.tension[m], o.tension) &&
-                             (x.may_break[m] != 0) == o.may_break;
+          const bool equal =
+              same_bits(stored.normal_force, o.b.normal_force) &&
+              same_bits(stored.shear_force, o.b.shear_force) &&
+              same_bits(stored.twist_moment, o.b.twist_moment) &&
+              same_bits(stored.bend_moment, o.b.bend_moment) && same_bits(x.force(m), o.force) &&
+              same_bits(x.torque_i(m), o.torque_i) && same_bits(x.torque_j(m), o.torque_j) &&
+              same_bits(x.tension[m], o.tension) && (x.may_break[m] != 0) == o.may_break;
           ++compared;
           differing += !equal;
           may += o.may_break;

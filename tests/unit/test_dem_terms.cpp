@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "cases.hpp"
 #include "check.hpp"
 #include "filmdem/dem/adhesion_table.hpp"
 #include "filmdem/dem/hertz_repulsion.hpp"
@@ -221,13 +222,7 @@ TEST(bridge_break_bound_never_misses_a_break_and_passes_light_bridges) {
   // in every break mode and loads aligned with an axis (where L1 and length agree, the bound is
   // tightest). A break the exact stresses call for and the bound rejects would be a changed result.
   SinterBridgeParams p;
-  std::uint64_t state = 12345;
-  auto uniform = [&] {  // xorshift: reproducible, no library dependence
-    state ^= state << 13;
-    state ^= state >> 7;
-    state ^= state << 17;
-    return static_cast<double>(state >> 11) / 9007199254740992.0;
-  };
+  check::Xorshift uniform(12345);  // reproducible, no library dependence
   auto vec = [&](double length, bool axis) {
     Eigen::Vector3d v = axis ? Eigen::Vector3d(0, 0, 1)
                              : Eigen::Vector3d(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);

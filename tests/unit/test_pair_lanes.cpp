@@ -4,14 +4,15 @@
 // for subsets of the terms, with and without the authors' lever-arm shift. The lanes run in the
 // processor's vector clone here (FILMDEM_CPU_CLONES), as in the engine.
 #include <cstdint>
-#include <cstring>
 #include <vector>
 
+#include "cases.hpp"
 #include "check.hpp"
 #include "filmdem/dem/cpu_clones.hpp"
 #include "filmdem/dem/pair_lanes.hpp"
 #include "filmdem/dem/scene.hpp"
 
+using check::same_bits;
 using namespace filmdem;
 using namespace filmdem::dem;
 using Vec3 = Eigen::Vector3d;
@@ -73,13 +74,6 @@ Outcome scalar_entry(const PairTerms::Params& p, const PairSetup& s, double cut_
   return o;
 }
 
-bool same(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
-bool same(const Vec3& a, const Vec3& b) {
-  return same(a.x(), b.x()) && same(a.y(), b.y()) && same(a.z(), b.z());
-}
-
 struct Counts {
   long compared = 0, differing = 0, touching = 0, in_range = 0, out = 0, slipping = 0;
 };
@@ -87,16 +81,8 @@ struct Counts {
 template <unsigned E>
 void compare(const Scene& scene, const AdhesionTable& table, const std::vector<double>& constants,
              double shift, Counts& c) {
-  std::uint64_t state = 77 + E;
-  auto uniform = [&] {  // xorshift
-    state ^= state << 13;
-    state ^= state >> 7;
-    state ^= state << 17;
-    return static_cast<double>(state >> 11) / 9007199254740992.0;
-  };
-  auto direction = [&] {
-    return Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5).normalized();
-  };
+  check::Xorshift uniform(77 + E);
+  auto direction = [&] { return uniform.direction(); };
   const double diameters[] = {6e-9, 9e-9, 14e-9};
   const double offset = 0.075e-9, cut_extra = table.reach() + 1e-9;
   const PairSetup setup{&table, constants.data(), 5e-13, shift};
@@ -127,9 +113,9 @@ void compare(const Scene& scene, const AdhesionTable& table, const std::vector<d
       const Outcome o = scalar_entry<E>(scene.pair_terms, setup, cut_extra, entries[m]);
       constexpr bool sliding = (E & effect::sliding) != 0;
       bool equal = (x.in_range[m] != 0) == o.in && (x.touching[m] != 0) == o.touching &&
-                   same(x.force(m), o.load.force) && same(x.torque_i(m), o.load.ti) &&
-                   same(x.torque_j(m), o.load.tj);
-      if (sliding) equal = equal && same(Vec3(x.slipx[m], x.slipy[m], x.slipz[m]), o.slip);
+                   same_bits(x.force(m), o.load.force) && same_bits(x.torque_i(m), o.load.ti) &&
+                   same_bits(x.torque_j(m), o.load.tj);
+      if (sliding) equal = equal && same_bits(Vec3(x.slipx[m], x.slipy[m], x.slipz[m]), o.slip);
       ++c.compared;
       c.differing += !equal;
       c.touching += o.touching;
