@@ -7,7 +7,8 @@
 # Usage: bench/paired.sh OLD_DEM_RUN NEW_DEM_RUN FILM.h5 [STEPS] [ROUNDS]
 # Environment: SETS (effect sets separated by spaces; default contacts-only, bonded, full),
 # THREADS (default "1 2"), NEW_FILM (the film NEW runs on, default FILM: one binary on two orders
-# of a film is bench/film_order.sh).
+# of a film is bench/film_order.sh), DT (the time step, default the film's scene's; 5e-15 s holds
+# the benchmark films together as a compaction does, see bench/peers.sh).
 set -euo pipefail
 OLD=$1 NEW=$2 FILM=$3
 NEW_FILM=${NEW_FILM:-$FILM}
@@ -15,13 +16,15 @@ STEPS=${4:-1000}
 ROUNDS=${5:-5}
 SETS=${SETS:-hertz,damping,sliding,rolling hertz,damping,sliding,rolling,bridges,walls capillary,solvation,hertz,damping,sliding,rolling,bridges,walls}
 THREADS=${THREADS:-1 2}
+DT_ARG=()
+[ -z "${DT:-}" ] || DT_ARG=(--dt "$DT")
 export OMP_WAIT_POLICY=passive
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
-rate() { OMP_NUM_THREADS=$2 "$1" run "$4" --steps "$STEPS" --observe-every "$STEPS" --effects "$3" -o "$T/o.h5" 2>&1 |
+rate() { OMP_NUM_THREADS=$2 "$1" run "$4" --steps "$STEPS" --observe-every "$STEPS" --effects "$3" "${DT_ARG[@]}" -o "$T/o.h5" 2>&1 |
   grep -o '([0-9.e+]* particle-steps/s)' | tr -d '(' | awk '{print $1}'; }
 med() { sort -g | awk '{a[NR]=$1} END{m=(NR%2)? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2; printf "%.3g", m}'; }
-echo "film: $FILM$([ "$NEW_FILM" = "$FILM" ] || echo " (after: $NEW_FILM)"), $STEPS steps per run, $ROUNDS rounds; $(nproc) cores, $(date -u +%F)"
+echo "film: $FILM$([ "$NEW_FILM" = "$FILM" ] || echo " (after: $NEW_FILM)"), $STEPS steps per run${DT:+ at dt $DT s}, $ROUNDS rounds; $(nproc) cores, $(date -u +%F)"
 echo
 echo "| effects | threads | before | after | after / before (median, range) | best after / best before |"
 echo "|---|---|---|---|---|---|"
