@@ -18,8 +18,8 @@ class Xorshift {
     state_ ^= state_ << 17;
     return static_cast<double>(state_ >> 11) / 9007199254740992.0;
   }
-  // A direction uniform in angle's stead: a random point of the cube, normalised (enough for
-  // cases that must cover every orientation, not sample them evenly).
+  // A direction: a random point of the cube [-0.5, 0.5)^3, normalised. It covers every
+  // orientation, not evenly (the cube's corners weigh more): enough for cases, not for sampling.
   Eigen::Vector3d direction() {
     const double x = (*this)() - 0.5, y = (*this)() - 0.5, z = (*this)() - 0.5;
     return Eigen::Vector3d(x, y, z).normalized();
