@@ -4,7 +4,7 @@
 # porosity, pore sizes and fragmentation of every released film; a report with the analogues of
 # the paper's figures.
 #
-# Make variables scale it. The default (12,000 primaries in 400 x 400 nm, bulk region) took 50
+# Make variables scale it. The default (12,000 primaries in 400 x 400 nm, bulk region) took 44
 # min with -j2 on the 2-core development machine (docs/reproduction/report.md); SCALE=medium
 # (6,000 primaries in 400 x 400 nm) 34.5 min, SCALE=small (2,344 primaries in 250 x 250 nm) 16.2
 # min, SCALE=quick (2,000 primaries in 400 x 400 nm, no bulk) 16.4 min; SCALE=paper-density
