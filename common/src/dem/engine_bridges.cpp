@@ -25,6 +25,24 @@ namespace {
   torque_i[b].setZero();
   torque_j[b].setZero();
 }
+
+// The exact break test of a bridge that the bound (bridge_may_break) let through: where a rim
+// stress reaches its strength, the bridge is marked broken at time `now` at `mid` (the middle of
+// its axis) with the stresses that broke it. Returns whether it broke.
+[[gnu::always_inline]] inline bool break_if_strength_reached(const SinterBridgeParams& bp,
+                                                             SinterBridge& br, double tension,
+                                                             double now, const Vec3& mid) {
+  double sigma, tau;
+  bridge_stresses(bp, br, tension, sigma, tau);
+  const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
+  if (!(normal || tangential)) return false;
+  br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
+  br.break_time = now;
+  br.break_position = mid;
+  br.break_sigma = sigma;
+  br.break_tau = tau;
+  return true;
+}
 }  // namespace
 
 void Engine::create_bridges(const Film& input, double rmax, const InitialRows* held,
@@ -172,22 +190,11 @@ FILMDEM_CPU_CLONES void Engine::bridge_block_conventions(std::size_t lo, std::si
       else
         sinter_bridge_step(stiffness[b], br, n, r, a.vn, a.vt, a.wrel, dt, update);
       const double tension = stiffness[b].normal * (r - br.rest_length);
-      if (bp.breakable && bridge_may_break(bp, br, tension)) {
-        double sigma, tau;
-        bridge_stresses(bp, br, tension, sigma, tau);
-        const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
-        if (normal || tangential) {
-          br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
-          br.break_time = now;
-          Vec3 mid = position[j] + 0.5 * a.d;
-          br.break_position = mid;
-          br.break_sigma = sigma;
-          br.break_tau = tau;
-          if (!bp.force_on_break_step) {
-            unloaded();
-            continue;
-          }
-        }
+      if (bp.breakable && bridge_may_break(bp, br, tension) &&
+          break_if_strength_reached(bp, br, tension, now, position[j] + 0.5 * a.d) &&
+          !bp.force_on_break_step) {
+        unloaded();
+        continue;
       }
       force[b] = br.normal_force + br.shear_force;
       const Vec3 moment = br.twist_moment + br.bend_moment;
@@ -239,19 +246,11 @@ FILMDEM_CPU_CLONES void Engine::bridge_block(std::size_t lo, std::size_t hi) {
       bool loaded = br.status == BridgeStatus::intact;  // broken ones carry no load
       if (loaded) {
         lanes.store(m, br);
-        if (bp.breakable && lanes.may_break[m] != 0) {
-          double sigma, tau;
-          bridge_stresses(bp, br, lanes.tension[m], sigma, tau);
-          const bool normal = sigma >= bp.tensile_strength, tangential = tau >= bp.shear_strength;
-          if (normal || tangential) {  // breaking now: no load from this step on
-            br.status = normal ? BridgeStatus::broken_normal : BridgeStatus::broken_tangential;
-            br.break_time = now;
-            br.break_position = position[static_cast<std::size_t>(br.j)] + 0.5 * lanes.d(m);
-            br.break_sigma = sigma;
-            br.break_tau = tau;
-            loaded = false;
-          }
-        }
+        // Breaking now: no load from this step on.
+        if (bp.breakable && lanes.may_break[m] != 0 &&
+            break_if_strength_reached(bp, br, lanes.tension[m], now,
+                                      position[static_cast<std::size_t>(br.j)] + 0.5 * lanes.d(m)))
+          loaded = false;
       }
       if (loaded) {
         force[b] = lanes.force(m);
