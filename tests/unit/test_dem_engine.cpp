@@ -1,5 +1,5 @@
-// The engine against analytic dynamics: Hertz impact, bridge oscillations, a cantilever,
-// periodic images, thread-count independence.
+// The engine against analytic dynamics: Hertz impact, bridge oscillations and breaking, a
+// cantilever, periodic images, thread-count independence.
 #include <omp.h>
 #include <unistd.h>
 
@@ -94,6 +94,52 @@ TEST(bridge_axial_oscillation_has_frequency_sqrt_k_over_m_eff) {
   CHECK(crossings.size() == 7);
   const double period = (crossings[6] - crossings[0]) / 3;
   CHECK_REL(period, 2 * M_PI / omega, 2e-3);
+}
+
+TEST(bridge_pulled_apart_breaks_where_and_when_the_undamped_oscillator_reaches_sigma_area) {
+  // Two bridged spheres flying apart along their axis, with only the bridge acting: the
+  // extension follows x(t) = x_max sin(w t), x_max = v_rel / w, w = sqrt(k / m_eff), and the
+  // bridge breaks in normal mode once k x / A reaches sigma_B, at t_b = asin(x_b / x_max) / w,
+  // x_b = sigma_B A / k. From then on the pair carries no load: the relative speed keeps
+  // sqrt(v_rel^2 - k x_break^2 / m_eff). Both bridge loops: our law (the lanes) and the authors'
+  // incremental normal force (the conventions' loop).
+  for (const bool incremental : {false, true}) {
+    const double dt = 1e-14, sigma_b = 1e9;
+    Scene s = scene_with(effect::bridges, dt);
+    s.bridge.tensile_strength = s.bridge.shear_strength = sigma_b;
+    s.bridge.incremental_loads = incremental;
+    Film f0 =
+        make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0}, {Vec3(100e-9 + d, 100e-9, 100e-9), d, 0}});
+    Engine probe(f0, s);
+    CHECK(probe.bridge_state().size() == 1);
+    const auto& b0 = probe.bridge_state()[0];
+    const double A = M_PI * b0.bridge_radius * b0.bridge_radius;
+    const double k = s.bridge.youngs_modulus * A / b0.rest_length;
+    const double m_eff = 0.5 * probe.mass(0), omega = std::sqrt(k / m_eff);
+    const double x_b = sigma_b * A / k, x_max = 2 * x_b, v_rel = x_max * omega;
+    Film f = make_film({{Vec3(100e-9, 100e-9, 100e-9), d, 0, Vec3(-0.5 * v_rel, 0, 0)},
+                        {Vec3(100e-9 + d, 100e-9, 100e-9), d, 0, Vec3(0.5 * v_rel, 0, 0)}});
+    Engine e(f, s);
+    const double period = 2 * M_PI / omega;
+    for (int step = 0; e.time() < 0.5 * period && step < 1000000; ++step) e.step();
+    const SinterBridge& b = e.bridge_state()[0];
+    CHECK(b.status == BridgeStatus::broken_normal);
+    CHECK(e.observe().bridges_broken_normal == 1 && e.observe().bridges_intact == 0);
+    const double t_b = std::asin(x_b / x_max) / omega;  // pi / 6 w
+    CHECK(std::fabs(b.break_time - t_b) < 2 * dt);
+    // The stress that broke it: sigma_B, overshot by at most one step's stretch.
+    CHECK(b.break_sigma >= sigma_b);
+    CHECK(b.break_sigma - sigma_b < 2 * k * v_rel * dt / A);
+    const double x_break = b.break_sigma * A / k;
+    const double v_after = (e.velocities()[1] - e.velocities()[0]).x();
+    // (5e-3: the step before the break gives half a kick of the bridge's force that a continuous
+    // release would give in full, about w dt / 2 cos(w t_b) = 1.7e-3 here.)
+    CHECK_REL(v_after * v_after, v_rel * v_rel - k * x_break * x_break / m_eff, 5e-3);
+    // Unloaded after the break: the centre of mass at rest, the spheres in uniform motion.
+    CHECK(e.forces()[0].norm() == 0 && e.forces()[1].norm() == 0);
+    CHECK((e.velocities()[0] + e.velocities()[1]).norm() < 1e-12 * v_rel);
+    CHECK((b.break_position - Vec3(100e-9 + 0.5 * d, 100e-9, 100e-9)).norm() < 1e-15);
+  }
 }
 
 TEST(bridge_twist_oscillation_for_both_rotation_measures) {
