@@ -2,12 +2,15 @@
 the same primaries, radii, aggregates and ids, rows permuted (the physics does not depend on the
 order; only the sums' rounding and the memory access do).
 
-    python3 bench/film_order.py FILM.h5 OUT.h5 [--order morton|random]
+    python3 bench/film_order.py FILM.h5 OUT.h5 [--order morton|aggregates|height|random]
 
 morton: Z-order of the positions (21 bits an axis over the film's extent), the order LIGGGHTS and
 LAMMPS sort their atoms into; aggregates: each aggregate's primaries together in their own
 order, the aggregates in Z-order of their centroids (minimum image ignored: an aggregate
-across the box's edge is placed by its mean position); random: a fixed shuffle (seed 1). Reads and writes
+across the box's edge is placed by its mean position); height: each aggregate's primaries
+together, the aggregates by the height of their centroids (the order a deposition gives, as
+the lowest aggregates arrive first; a film tiled from copies of a smaller one is in tile order
+until reordered so); random: a fixed shuffle (seed 1). Reads and writes
 the files written by filmdem's tools (`/particles/all`: id, position, radius, aggregate, and
 velocity where present); refuses a film with bridges or contact history stored, whose indices
 would need renumbering."""
@@ -32,7 +35,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("film")
     ap.add_argument("out")
-    ap.add_argument("--order", choices=("morton", "aggregates", "random"), default="morton")
+    ap.add_argument("--order", choices=("morton", "aggregates", "height", "random"),
+                    default="morton")
     a = ap.parse_args()
     with h5py.File(a.film, "r") as h:
         if "connectivity" in h or "filmdem/contact_history" in h:
@@ -53,6 +57,12 @@ def main():
             q = ((p - lo) / np.maximum(hi - lo, 1e-30) * (2**21 - 1)).astype(np.uint64)
             code = spread(q[:, 0]) | (spread(q[:, 1]) << np.uint64(1)) | (spread(q[:, 2]) << np.uint64(2))
             order = np.argsort(code, kind="stable")  # stable: members keep their film order
+        elif a.order == "height":
+            _, inverse, counts = np.unique(g["aggregate"][...], return_inverse=True,
+                                           return_counts=True)
+            height = np.zeros(len(counts))
+            np.add.at(height, inverse, x[:, 2])
+            order = np.argsort((height / counts)[inverse], kind="stable")
         else:
             order = np.random.default_rng(1).permutation(len(x))
         for name in ("id", "radius", "aggregate"):

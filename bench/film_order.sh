@@ -3,7 +3,8 @@
 # aggregate by aggregate) as "before" and on the same film reordered by bench/film_order.py as
 # "after", by bench/paired.sh (rounds alternate, medians and ranges of the ratios).
 # Usage: bench/film_order.sh DEM_RUN FILM.h5 [STEPS] [ROUNDS] [ORDER]
-# Environment: SETS, THREADS as in bench/paired.sh. ORDER: morton (default), aggregates or random.
+# Environment: SETS, THREADS as in bench/paired.sh. ORDER: morton (default), aggregates, height or
+# random.
 set -euo pipefail
 BIN=$1 FILM=$2
 STEPS=${3:-1000}

@@ -1,5 +1,8 @@
 // NeighbourList: rows in increasing partner order, slots for the near pairs only, the transposed
-// index, and contact history carried across rebuilds for the pairs that stay.
+// index, contact history carried across rebuilds for the pairs that stay; the cell search; the
+// thread blocks the rows run in.
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -183,4 +186,72 @@ TEST(the_cell_search_finds_every_pair_in_range_and_no_other) {
     found += static_cast<long>(expected.size());
   }
   CHECK(found > 600);  // the test sees pairs: about 3 a primary
+}
+
+TEST(thread_blocks_run_every_chunk_once_whoever_takes_it) {
+  // ThreadBlocks::for_each: each chunk exactly once and the chunks' rows covering the masked
+  // rows once each, with the first block's owner held in its first chunk until another thread
+  // has helped it (from its far end), and with one thread granted for several blocks (a nested
+  // region without nesting), where that thread must take all of them.
+  std::vector<std::uint8_t> mask(5000, 1);
+  for (std::size_t i = 700; i < 900; ++i) mask[i] = 0;  // a gap: runs of rows, as on a rank
+  for (const int blocks : {1, 2, 3}) {
+    ThreadBlocks rows;
+    rows.make(mask, blocks, [](std::size_t) { return 1.0; });
+    for (const bool nested : {false, true}) {
+      std::vector<int> runs(rows.chunks(), 0), covered(mask.size(), 0);
+      std::vector<int> thread_of(rows.chunks(), -1);
+      int helped = 0, threads = 1;
+      auto pass = [&] {
+        rows.for_each([&](std::size_t lo, std::size_t hi, std::size_t c, int t) {
+          if (blocks == 2 && c == 0 && t == 0) {
+            // Wait (at most 2 s) for the other thread to take a chunk of this block.
+            const double until = omp_get_wtime() + 2;
+            for (int seen = 0; seen == 0 && omp_get_wtime() < until;) {
+#pragma omp atomic read
+              seen = helped;
+            }
+          }
+          if (t != 0 && lo < 2500) {
+#pragma omp atomic write
+            helped = 1;
+          }
+          if (lo < 2500)  // the first block's chunks take 0.2 ms each: the threads overlap there
+            for (const double until = omp_get_wtime() + 2e-4; omp_get_wtime() < until;) {
+            }
+#pragma omp critical
+          threads = std::max(threads, t + 1);
+#pragma omp atomic
+          ++runs[c];
+          for (std::size_t i = lo; i < hi; ++i) {
+#pragma omp atomic
+            ++covered[i];
+          }
+          thread_of[c] = t;
+        });
+      };
+      if (nested) {
+#pragma omp parallel num_threads(2)
+        {
+#pragma omp single
+          pass();
+        }
+      } else {
+        pass();
+      }
+      for (int r : runs) CHECK_EQ(r, 1);
+      for (std::size_t i = 0; i < mask.size(); ++i) CHECK_EQ(covered[i], mask[i] ? 1 : 0);
+      if (blocks == 2 && !nested && threads == 2) {
+        // The helper took the first block's chunks from its end: its owner's chunks (if it
+        // got any before the helper took them all) come first, the helper's after them.
+        bool helper_seen = false, owner_after_helper = false;
+        for (std::size_t c = 0; c < rows.chunks() && rows.lo(c) < 2500; ++c) {
+          if (thread_of[c] != 0) helper_seen = true;
+          if (thread_of[c] == 0 && helper_seen) owner_after_helper = true;
+        }
+        CHECK(helper_seen);
+        CHECK(!owner_after_helper);
+      }
+    }
+  }
 }

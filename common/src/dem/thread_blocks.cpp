@@ -39,7 +39,7 @@ void ThreadBlocks::make(const std::vector<std::uint8_t>& mask, int nb,
     }
     block_.push_back(lo_.size());
   }
-  next_.reset(new Counter[static_cast<std::size_t>(nb)]);
+  left_.reset(new Left[static_cast<std::size_t>(nb)]);
 }
 
 }  // namespace filmdem::dem

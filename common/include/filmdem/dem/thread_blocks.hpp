@@ -1,8 +1,9 @@
 #pragma once
 // The engine's rows (particles) cut into one block per thread of about equal work, each block
 // into chunks of up to 256 consecutive rows: a thread runs its own block's chunks and then takes
-// what the others have left, one atomic add per chunk. Which thread runs a chunk never changes a
-// result: every pass writes per-row or per-entry values, summed afterwards in a fixed order.
+// what the others have left, one compare-and-swap per chunk. Which thread runs a chunk never
+// changes a result: every pass writes per-row or per-entry values, summed afterwards in a fixed
+// order.
 #include <omp.h>
 
 #include <atomic>
@@ -35,17 +36,20 @@ class ThreadBlocks {
       for (std::size_t c = 0; c < lo_.size(); ++c) body(lo_[c], hi_[c], c, 0);
       return;
     }
-    for (int b = 0; b < nb; ++b) next_[b].next.store(block_[b], std::memory_order_relaxed);
+    for (int b = 0; b < nb; ++b)
+      left_[b].chunks.store(pack(block_[b], block_[b + 1]), std::memory_order_relaxed);
 #pragma omp parallel num_threads(nb)
     {
-      // Own block first, then whatever the others left; with fewer threads than blocks granted,
-      // the same loop still takes every chunk once.
+      // Own block first, from its front; then whatever the others left, from their backs, so
+      // that a block's owner and a thread helping it work at opposite ends (chunks taken by
+      // turns from one end moved between the cores' caches, pass after pass). With fewer
+      // threads than blocks granted, the same loop still takes every chunk once.
       const int t = omp_get_thread_num();
       for (int k = 0; k < nb; ++k) {
         const int b = (t + k) % nb;
         for (;;) {
-          const std::size_t c = next_[b].next.fetch_add(1, std::memory_order_relaxed);
-          if (c >= block_[b + 1]) break;
+          const std::size_t c = take(left_[b].chunks, k == 0);
+          if (c == none) break;
           body(lo_[c], hi_[c], c, t);
         }
       }
@@ -53,12 +57,30 @@ class ThreadBlocks {
   }
 
  private:
-  struct alignas(64) Counter {  // one cache line each: the threads take chunks at once
-    std::atomic<std::size_t> next{0};
+  // The chunks of a block not yet taken, [front, back), as one word: taking from either end is
+  // one compare-and-swap.
+  struct alignas(64) Left {  // one cache line each: the threads take chunks at once
+    std::atomic<std::uint64_t> chunks{0};
   };
+  static constexpr std::size_t none = static_cast<std::size_t>(-1);
+  static std::uint64_t pack(std::size_t front, std::size_t back) {
+    return (static_cast<std::uint64_t>(front) << 32) | static_cast<std::uint64_t>(back);
+  }
+  // The next chunk from the front (or the back) of what is left, none when nothing is.
+  static std::size_t take(std::atomic<std::uint64_t>& left, bool front) {
+    std::uint64_t now = left.load(std::memory_order_relaxed);
+    for (;;) {
+      const std::size_t f = static_cast<std::size_t>(now >> 32),
+                        b = static_cast<std::size_t>(now & 0xffffffffu);
+      if (f >= b) return none;
+      const std::uint64_t next = front ? pack(f + 1, b) : pack(f, b - 1);
+      if (left.compare_exchange_weak(now, next, std::memory_order_relaxed))
+        return front ? f : b - 1;
+    }
+  }
   // Chunk c is rows [lo_[c], hi_[c]), block b chunks [block_[b], block_[b + 1]).
   std::vector<std::size_t> lo_, hi_, block_;
-  std::unique_ptr<Counter[]> next_;
+  std::unique_ptr<Left[]> left_;
 };
 
 }  // namespace filmdem::dem
