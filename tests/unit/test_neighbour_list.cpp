@@ -204,9 +204,10 @@ TEST(thread_blocks_run_every_chunk_once_whoever_takes_it) {
       int helped = 0, threads = 1;
       auto pass = [&] {
         rows.for_each([&](std::size_t lo, std::size_t hi, std::size_t c, int t) {
-          if (blocks == 2 && c == 0 && t == 0) {
-            // Wait (at most 2 s) for the other thread to take a chunk of this block.
-            const double until = omp_get_wtime() + 2;
+          if (blocks == 2 && c == 0 && t == 0 && omp_get_num_threads() >= 2) {
+            // Wait for the other thread, which exists, to take a chunk of this block (at most a
+            // minute: a machine that busy has other problems).
+            const double until = omp_get_wtime() + 60;
             for (int seen = 0; seen == 0 && omp_get_wtime() < until;) {
 #pragma omp atomic read
               seen = helped;
@@ -220,7 +221,7 @@ TEST(thread_blocks_run_every_chunk_once_whoever_takes_it) {
             for (const double until = omp_get_wtime() + 2e-4; omp_get_wtime() < until;) {
             }
 #pragma omp critical
-          threads = std::max(threads, t + 1);
+          threads = std::max(threads, omp_get_num_threads());
 #pragma omp atomic
           ++runs[c];
           for (std::size_t i = lo; i < hi; ++i) {
