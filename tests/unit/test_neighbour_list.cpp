@@ -195,6 +195,8 @@ TEST(thread_blocks_run_every_chunk_once_whoever_takes_it) {
   // region without nesting), where that thread must take all of them.
   std::vector<std::uint8_t> mask(5000, 1);
   for (std::size_t i = 700; i < 900; ++i) mask[i] = 0;  // a gap: runs of rows, as on a rank
+  // With two blocks of equal work the first ends at row 2,600 (2,400 rows set): rows below
+  // 2,500 lie in it.
   for (const int blocks : {1, 2, 3}) {
     ThreadBlocks rows;
     rows.make(mask, blocks, [](std::size_t) { return 1.0; });

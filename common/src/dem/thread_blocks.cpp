@@ -19,7 +19,7 @@ void ThreadBlocks::make(const std::vector<std::uint8_t>& mask, int nb,
     }
   }
   // Chunks of 256 rows (the last of a block shorter): small enough to rebalance a stalled
-  // thread's block, large enough that taking one (an atomic add) costs nothing.
+  // thread's block, large enough that taking one (a compare-and-swap) costs nothing.
   constexpr std::size_t chunk = 256;
   lo_.clear();
   hi_.clear();

@@ -58,7 +58,7 @@ class ThreadBlocks {
 
  private:
   // The chunks of a block not yet taken, [front, back), as one word: taking from either end is
-  // one compare-and-swap.
+  // one compare-and-swap. 32 bits each suffice: rows are 32-bit indices in the engine's lists.
   struct alignas(64) Left {  // one cache line each: the threads take chunks at once
     std::atomic<std::uint64_t> chunks{0};
   };
