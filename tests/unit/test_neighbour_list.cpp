@@ -137,8 +137,12 @@ TEST(a_slot_written_as_a_row_and_read_back_is_the_same_history) {
 
 TEST(the_cell_search_finds_every_pair_in_range_and_no_other) {
   // CellList::visit_in_range_of against all pairs: mixed radii (one ten times the smallest),
-  // a periodic box in x and y with primaries on and just inside its edges, some not binned.
-  // Independent expectation: the minimum-image distance of every pair, by brute force.
+  // a periodic box in x and y (4 and 3 cells) with primaries on and just inside its edges, some
+  // not binned. Independent expectation: the minimum-image distance of every pair, by brute
+  // force, to the bit. Four films: every coordinate inside the box (runs without a wrap skip the
+  // minimum image), one on the box's far edge (the same place as 0), one a rounding bins there
+  // (the last double below the edge: (y - 0) / h rounds to the cell count) and one just outside
+  // the box (all three keep it everywhere).
   Box box;
   box.edges = Vec3(60e-9, 45e-9, 80e-9);
   box.periodic = {true, true, false};
@@ -156,36 +160,47 @@ TEST(the_cell_search_finds_every_pair_in_range_and_no_other) {
     r.push_back(p % 37 == 0 ? 6e-9 : 0.6e-9 + 2.4e-9 * uniform());
   }
   x[1].x() = 0;
-  x[2].x() = box.edges.x();  // on the edge: the same place as x = 0
-  x[3].y() = std::nextafter(box.edges.y(), 0.0);
+  x[2].x() = box.edges.x() * (1 - 1e-12);
+  x[3].y() = box.edges.y() * (1 - 1e-12);
   x[4] = x[1] + Vec3(0, 0, 1e-9);
   std::vector<std::uint8_t> binned(x.size(), 1);
   for (std::size_t p = 5; p < x.size(); p += 7) binned[p] = 0;
   const double beyond = 1.5e-9, skin = 1e-9;
   double rmax = 0;
   for (double v : r) rmax = std::max(rmax, v);
-  const CellList cells(x, box, 2 * rmax + beyond + skin, binned.data(), r.data());
   const PeriodicImage image(box);
-  long found = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    std::set<std::uint32_t> expected, got;
-    for (std::size_t j = i + 1; j < x.size(); ++j) {
-      if (!binned[j]) continue;
-      Vec3 d = x[i] - x[j];
-      minimum_image(d, image);
-      const double range = r[i] + r[j] + beyond + skin;
-      if (d.squaredNorm() < range * range) expected.insert(static_cast<std::uint32_t>(j));
+  auto check_search = [&](const std::vector<Vec3>& y, bool skips_minimum_image) {
+    const CellList cells(y, box, 2 * rmax + beyond + skin, binned.data(), r.data());
+    CHECK(cells.skips_minimum_image() == skips_minimum_image);
+    long found = 0;
+    for (std::size_t i = 0; i < y.size(); ++i) {
+      std::set<std::uint32_t> expected, got;
+      for (std::size_t j = i + 1; j < y.size(); ++j) {
+        if (!binned[j]) continue;
+        Vec3 d = y[i] - y[j];
+        minimum_image(d, image);
+        const double range = r[i] + r[j] + beyond + skin;
+        if (d.squaredNorm() < range * range) expected.insert(static_cast<std::uint32_t>(j));
+      }
+      cells.visit_in_range_of(i, r[i], beyond, skin, [&](std::uint32_t j, double r2) {
+        Vec3 d = y[i] - y[j];
+        minimum_image(d, image);
+        CHECK(r2 == d.squaredNorm());
+        CHECK(got.insert(j).second);  // each pair once
+      });
+      CHECK(got == expected);
+      found += static_cast<long>(expected.size());
     }
-    cells.visit_in_range_of(i, r[i], beyond, skin, [&](std::uint32_t j, double r2) {
-      Vec3 d = x[i] - x[j];
-      minimum_image(d, image);
-      CHECK(r2 == d.squaredNorm());
-      CHECK(got.insert(j).second);  // each pair once
-    });
-    CHECK(got == expected);
-    found += static_cast<long>(expected.size());
-  }
-  CHECK(found > 600);  // the test sees pairs: about 3 a primary
+    CHECK(found > 600);  // the test sees pairs: about 3 a primary
+  };
+  check_search(x, true);
+  std::vector<Vec3> on_edge = x, rounded = x, outside = x;
+  on_edge[2].x() = box.edges.x();  // a wrap that rounds up gives this
+  check_search(on_edge, false);
+  rounded[3].y() = std::nextafter(box.edges.y(), 0.0);
+  check_search(rounded, false);
+  outside[6].y() = -0.5e-9;
+  check_search(outside, false);
 }
 
 TEST(thread_blocks_run_every_chunk_once_whoever_takes_it) {

@@ -63,6 +63,14 @@ CellList::CellList(const std::vector<Vec3>& x, const Box& box, double cut, const
     for (std::size_t q = 0; q < binned; ++q) sorted_r_[q] = radius[items_[q]];
   }
   cut2_ = cut * cut;
+  // Positions are wrapped into the box before a build, but not every one need be (a caller's own
+  // positions), and a wrap can round onto the far edge: one such particle keeps the minimum image
+  // in every run, as do fewer than three cells along a periodic axis (each visited once, a pair's
+  // nearest image may lie across the box).
+  binned_in_box_ = true;
+  for (int k = 0; k < 2; ++k)
+    if (box.periodic[k] && nc_[k] < 3) binned_in_box_ = false;
+  for (std::size_t i = 0; i < n && binned_in_box_; ++i) binned_in_box_ = in_box_cells(x[i]);
 }
 
 void NeighbourList::build(

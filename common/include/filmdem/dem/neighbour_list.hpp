@@ -42,6 +42,11 @@ class CellList {
     });
   }
 
+  // Whether the scans skip the minimum image in runs of cells without a wrap (every particle in
+  // its own cell's image, at least three cells along each periodic axis); the same visits and
+  // bits either way.
+  bool skips_minimum_image() const { return binned_in_box_; }
+
   template <class Visit>
   void visit_pairs_of(std::size_t i, Visit&& visit) const {
     const double cut2 = cut2_;
@@ -94,9 +99,22 @@ class CellList {
             candidate(q, items[q], d);
           }
         };
+        // A run that wraps in no axis needs no minimum image where every binned coordinate lies
+        // in its own cell's image (binned_in_box_): a pair within the cut then lies in cells
+        // adjacent without a wrap, at a difference below half the box, which the minimum image
+        // leaves as it is (the same bits); one farther than the cut is out of range either way.
+        auto run_in_box = [&](std::size_t first_cell, std::size_t end_cell) {
+          for (std::uint32_t q = cell_start[first_cell]; q < cell_start[end_cell]; ++q)
+            candidate(q, items[q], Vec3(xi - sorted_x[q]));
+        };
+        const bool row_wrapped = static_cast<std::size_t>(az) != wz || ay != wrap_cell(ay, nc[1]);
         if (span[0][0] >= 0 && span[0][1] < nc[0]) {
-          run(row + static_cast<std::size_t>(span[0][0]),
-              row + static_cast<std::size_t>(span[0][1]) + 1);
+          const std::size_t first = row + static_cast<std::size_t>(span[0][0]),
+                            end = row + static_cast<std::size_t>(span[0][1]) + 1;
+          if (binned_in_box_ && !row_wrapped)
+            run_in_box(first, end);
+          else
+            run(first, end);
         } else {
           for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
             const std::size_t cc = row + static_cast<std::size_t>(wrap_cell(ax, nc[0]));
@@ -112,10 +130,23 @@ class CellList {
     if (box_.periodic[k]) c = ((c % nc_[k]) + nc_[k]) % nc_[k];
     return std::clamp(c, 0, nc_[k] - 1);
   }
+  // Whether p's cell along every periodic axis is the one its coordinate falls in without a wrap
+  // (not so for a coordinate outside the box, or one a rounding puts on the box's far edge).
+  bool in_box_cells(const Vec3& p) const {
+    for (int k = 0; k < 2; ++k) {
+      if (!box_.periodic[k]) continue;
+      const int c = static_cast<int>(std::floor((p[k] - origin_[k]) / h_[k]));
+      if (c < 0 || c >= nc_[k]) return false;
+    }
+    return true;
+  }
   const std::vector<Vec3>& x_;
   const Box& box_;
   int nc_[3] = {1, 1, 1};
   double h_[3] = {0, 0, 0}, origin_[3] = {0, 0, 0}, cut2_ = 0;
+  // Every particle (binned or searched from) in_box_cells: runs without a wrap skip the minimum
+  // image.
+  bool binned_in_box_ = false;
   std::vector<std::uint32_t> start_, items_;
   std::vector<Vec3> sorted_x_;    // x of items_[q]
   std::vector<double> sorted_r_;  // radius of items_[q], where kept
