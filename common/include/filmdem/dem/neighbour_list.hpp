@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <type_traits>
 #include <vector>
 
 #include "filmdem/dem/contact_history.hpp"
@@ -92,41 +93,41 @@ class CellList {
                                 static_cast<std::size_t>(nc[0]);
         // The cells of a row that need no wrap are consecutive, and so are their particles: one
         // run of them (a loop per cell, of a few candidates each, cost more than their tests).
-        auto run = [&](std::size_t first_cell, std::size_t end_cell) {
-          for (std::uint32_t q = cell_start[first_cell]; q < cell_start[end_cell]; ++q) {
-            Vec3 d = xi - sorted_x[q];
-            minimum_image(d, box);
-            candidate(q, items[q], d);
-          }
-        };
         // A run that wraps in no axis needs no minimum image where every binned coordinate lies
         // in its own cell's image (binned_in_box_): a pair within the cut then lies in cells
         // adjacent without a wrap, at a difference below half the box, which the minimum image
         // leaves as it is (the same bits); one farther than the cut is out of range either way.
-        auto run_in_box = [&](std::size_t first_cell, std::size_t end_cell) {
-          for (std::uint32_t q = cell_start[first_cell]; q < cell_start[end_cell]; ++q)
-            candidate(q, items[q], Vec3(xi - sorted_x[q]));
+        auto run = [&](auto with_image, std::size_t first_cell, std::size_t end_cell) {
+          for (std::uint32_t q = cell_start[first_cell]; q < cell_start[end_cell]; ++q) {
+            Vec3 d = xi - sorted_x[q];
+            if constexpr (decltype(with_image)::value) minimum_image(d, box);
+            candidate(q, items[q], d);
+          }
         };
         const bool row_wrapped = static_cast<std::size_t>(az) != wz || ay != wrap_cell(ay, nc[1]);
         if (span[0][0] >= 0 && span[0][1] < nc[0]) {
           const std::size_t first = row + static_cast<std::size_t>(span[0][0]),
                             end = row + static_cast<std::size_t>(span[0][1]) + 1;
           if (binned_in_box_ && !row_wrapped)
-            run_in_box(first, end);
+            run(std::false_type{}, first, end);
           else
-            run(first, end);
+            run(std::true_type{}, first, end);
         } else {
           for (int ax = span[0][0]; ax <= span[0][1]; ++ax) {
             const std::size_t cc = row + static_cast<std::size_t>(wrap_cell(ax, nc[0]));
-            run(cc, cc + 1);
+            run(std::true_type{}, cc, cc + 1);
           }
         }
       }
     }
   }
 
+  // The cell p's coordinate falls in along k, before any wrap.
+  int unwrapped_cell(const Vec3& p, int k) const {
+    return static_cast<int>(std::floor((p[k] - origin_[k]) / h_[k]));
+  }
   int cell_of(const Vec3& p, int k) const {
-    int c = static_cast<int>(std::floor((p[k] - origin_[k]) / h_[k]));
+    int c = unwrapped_cell(p, k);
     if (box_.periodic[k]) c = ((c % nc_[k]) + nc_[k]) % nc_[k];
     return std::clamp(c, 0, nc_[k] - 1);
   }
@@ -135,7 +136,7 @@ class CellList {
   bool in_box_cells(const Vec3& p) const {
     for (int k = 0; k < 2; ++k) {
       if (!box_.periodic[k]) continue;
-      const int c = static_cast<int>(std::floor((p[k] - origin_[k]) / h_[k]));
+      const int c = unwrapped_cell(p, k);
       if (c < 0 || c >= nc_[k]) return false;
     }
     return true;
